@@ -1,0 +1,262 @@
+//! The description of one section: tendon geometry, routing, limits and connector.
+
+use crate::arc::SectionShape;
+use crate::error::{Bound, DescriptionError, KinematicsError};
+use crate::math::{Pose, Real};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Slack allowed on every limit check (m for lengths, rad for angles, 1/m for curvature), so
+/// that a configuration computed exactly at a bound (for example by a tendon round trip) is
+/// not refused for a rounding error. It is six orders of magnitude below any fabrication tolerance.
+pub const LIMIT_SLACK: Real = 1e-12;
+
+/// How the three tendons run from the base plate to the tip plate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum Routing {
+    /// Tendons follow the backbone at constant offset: `l_i = s (1 − κ d_i)`.
+    Continuous,
+    /// Tendons run as straight chords between `count` equally spaced spacer disks
+    /// (`count` chords per section): `l_i = 2 n sin(κ s / 2n) (1/κ − d_i)` (eq. 2.4).
+    /// The dissertation's origami modules have no intermediate disks: `count = 1`.
+    Disks {
+        /// Number of chords `n ≥ 1`.
+        count: u32,
+    },
+}
+
+/// One constant-curvature section: its tendon geometry, limits and the rigid connector to the
+/// next section.
+///
+/// All lengths in metres, angles in radians. Tendon `i` passes through the plates at distance
+/// [`tendon_radius`](Self::tendon_radius) from the backbone, at angle `α_i =
+/// tendon_angles[i]` measured from the base frame's `+x` about `+z`; its offset in the bending
+/// plane is `d_i = r cos(φ − α_i)` (eq. 2.4 with the dissertation's default
+/// `α = (90°, 210°, 330°)`).
+///
+/// A configuration is within limits when `length_min ≤ s ≤ length_max`, `|κ s| ≤ bend_max`
+/// and, if set, `|κ| ≤ curvature_max` (each with [`LIMIT_SLACK`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Section {
+    /// Distance `r` of the tendons from the backbone, m.
+    pub tendon_radius: Real,
+    /// Angles `α_1, α_2, α_3` of the tendons about the backbone, rad. Must be distinct.
+    pub tendon_angles: [Real; 3],
+    /// Tendon routing model.
+    pub routing: Routing,
+    /// Shortest backbone length (fully compressed), m.
+    pub length_min: Real,
+    /// Longest backbone length (fully extended), m.
+    pub length_max: Real,
+    /// Largest bending angle `|θ| = |κ s|`, rad.
+    pub bend_max: Real,
+    /// Largest curvature `|κ|`, 1/m, where the limit is stated in curvature (chapter 5.2's arm).
+    #[serde(default)]
+    pub curvature_max: Option<Real>,
+    /// Outer radius of the body, m, for drawing and collision checks; the tendon radius when absent.
+    #[serde(default)]
+    pub body_radius: Option<Real>,
+    /// Rigid transform from this section's tip plate to the next section's base frame
+    /// (for the last section: to the robot's tool frame).
+    #[serde(with = "crate::description::pose_serde")]
+    pub connector: Pose,
+}
+
+/// Tendon angles of eq. 2.4: 90°, 210°, 330°.
+pub const DEFAULT_TENDON_ANGLES: [Real; 3] = [PI / 2.0, 7.0 * PI / 6.0, 11.0 * PI / 6.0];
+
+impl Section {
+    /// Outer radius of the body (m): [`body_radius`](Self::body_radius) or the tendon radius.
+    pub fn body_radius(&self) -> Real {
+        self.body_radius.unwrap_or(self.tendon_radius)
+    }
+
+    /// Largest bending angle reachable at arc length `s` (m): `bend_max`, or
+    /// `curvature_max · s` where that is smaller.
+    pub fn bend_limit_at(&self, s: Real) -> Real {
+        match self.curvature_max {
+            Some(k) => self.bend_max.min(k * s),
+            None => self.bend_max,
+        }
+    }
+
+    /// Checks that a configuration of this section is finite and within limits.
+    /// Errors report section index 0; [`crate::Robot`] methods report the real index.
+    pub fn check_arc<S: SectionShape>(&self, shape: &S) -> Result<(), KinematicsError> {
+        check_finite(0, shape)?;
+        let arc = shape.arc_params();
+        let s = arc.length;
+        let out = |bound, quantity, value, limit| KinematicsError::OutOfLimits {
+            section: 0,
+            bound,
+            quantity,
+            value,
+            limit,
+        };
+        if s < self.length_min - LIMIT_SLACK {
+            return Err(out(Bound::LengthMin, "s [m]", s, self.length_min));
+        }
+        if s > self.length_max + LIMIT_SLACK {
+            return Err(out(Bound::LengthMax, "s [m]", s, self.length_max));
+        }
+        let theta = arc.bend_angle().abs();
+        if theta > self.bend_max + LIMIT_SLACK {
+            return Err(out(Bound::BendMax, "|kappa s| [rad]", theta, self.bend_max));
+        }
+        if let Some(kmax) = self.curvature_max {
+            let k = arc.curvature.abs();
+            if k > kmax + LIMIT_SLACK {
+                return Err(out(Bound::CurvatureMax, "|kappa| [1/m]", k, kmax));
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks every field; `prefix` names the section in errors (e.g. `sections[2]`).
+    pub fn validate(&self, prefix: &str) -> Result<(), DescriptionError> {
+        let bad = |field: &str, reason: String| DescriptionError::Invalid {
+            field: format!("{prefix}.{field}"),
+            reason,
+        };
+        let positive = |field: &str, v: Real| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(bad(field, format!("must be a positive finite number, got {v}")))
+            }
+        };
+        positive("tendon_radius", self.tendon_radius)?;
+        positive("length_min", self.length_min)?;
+        positive("length_max", self.length_max)?;
+        positive("bend_max", self.bend_max)?;
+        if let Some(k) = self.curvature_max {
+            positive("curvature_max", k)?;
+        }
+        if let Some(b) = self.body_radius {
+            positive("body_radius", b)?;
+        }
+        for (i, a) in self.tendon_angles.iter().enumerate() {
+            if !a.is_finite() {
+                return Err(bad(&format!("tendon_angles[{i}]"), format!("is not finite ({a})")));
+            }
+        }
+        for i in 0..3 {
+            for j in i + 1..3 {
+                let d = (self.tendon_angles[i] - self.tendon_angles[j]).rem_euclid(2.0 * PI);
+                if d.min(2.0 * PI - d) < 1e-3 {
+                    return Err(bad(
+                        "tendon_angles",
+                        format!("tendons {} and {} coincide (angles must differ by more than 1 mrad)", i + 1, j + 1),
+                    ));
+                }
+            }
+        }
+        if self.length_max < self.length_min {
+            return Err(bad(
+                "length_max",
+                format!("{} m is below length_min = {} m", self.length_max, self.length_min),
+            ));
+        }
+        if let Routing::Disks { count } = self.routing {
+            if count == 0 {
+                return Err(bad("routing.count", "must be at least 1".into()));
+            }
+            if self.bend_max >= Real::from(count) * PI {
+                return Err(bad(
+                    "bend_max",
+                    format!(
+                        "{} rad reaches {count} pi, where {count} chord(s) can no longer tell bending angles apart",
+                        self.bend_max
+                    ),
+                ));
+            }
+        }
+        // Every in-limit configuration must keep all tendons taut and positive: the worst case is
+        // the shortest section at its largest bend, where the inner tendon is s − r θ (times σ).
+        let worst = self.length_min - self.tendon_radius * self.bend_limit_at(self.length_min);
+        if worst <= 0.0 {
+            return Err(bad(
+                "bend_max",
+                format!(
+                    "at length_min = {} m a bend of {} rad would need a tendon of length {worst} m \
+                     (tendon_radius * bend must stay below length_min)",
+                    self.length_min,
+                    self.bend_limit_at(self.length_min)
+                ),
+            ));
+        }
+        crate::description::validate_pose(&self.connector, &format!("{prefix}.connector"))?;
+        Ok(())
+    }
+}
+
+/// NaN/infinity and negative-length check shared by every map.
+pub(crate) fn check_finite<S: SectionShape>(section: usize, shape: &S) -> Result<(), KinematicsError> {
+    if !shape.is_finite() {
+        let a = shape.arc_params();
+        let e = shape.exp_coords();
+        let (quantity, value) = [
+            ("s", a.length),
+            ("kappa", a.curvature),
+            ("phi", a.bend_direction),
+            ("u", e.u),
+            ("v", e.v),
+        ]
+        .into_iter()
+        .find(|(_, v)| !v.is_finite())
+        .unwrap_or(("s", a.length));
+        return Err(KinematicsError::NonFinite {
+            section,
+            quantity,
+            value,
+        });
+    }
+    let s = shape.exp_coords().length;
+    if s < 0.0 {
+        return Err(KinematicsError::NegativeLength { section, value: s });
+    }
+    Ok(())
+}
+
+impl KinematicsError {
+    /// The same error, reported for section `index` (single-section maps report 0).
+    pub fn at_section(self, index: usize) -> Self {
+        match self {
+            Self::NonFinite { quantity, value, .. } => Self::NonFinite {
+                section: index,
+                quantity,
+                value,
+            },
+            Self::NegativeLength { value, .. } => Self::NegativeLength {
+                section: index,
+                value,
+            },
+            Self::OutOfLimits {
+                bound,
+                quantity,
+                value,
+                limit,
+                ..
+            } => Self::OutOfLimits {
+                section: index,
+                bound,
+                quantity,
+                value,
+                limit,
+            },
+            Self::UnreachableTendons { lengths, reason, .. } => Self::UnreachableTendons {
+                section: index,
+                lengths,
+                reason,
+            },
+            Self::ArcPositionOutOfRange { value, length, .. } => Self::ArcPositionOutOfRange {
+                section: index,
+                value,
+                length,
+            },
+            other => other,
+        }
+    }
+}

@@ -1,0 +1,9 @@
+//! Integration tests of cc-kinematics: one binary, one module per concern.
+
+mod common;
+mod description;
+mod forward;
+mod jacobian;
+mod taylor;
+mod tendon;
+mod urdf;
