@@ -1,1 +1,99 @@
-fn main(){}
+//! A tour of cc-toolkit on the default robot (`origami-arm`: three second-generation
+//! origami modules): forward kinematics, tendon lengths, the tendon-space Jacobian, a URDF
+//! export checked against our own frames, and a picture of the backbone.
+//!
+//! Run with `cargo run --release --example tour`. Files go to `target/tour/`.
+
+use anyhow::{Context, ensure};
+use cc_toolkit::kinematics::math::pose_distance;
+use cc_toolkit::prelude::*;
+use std::path::PathBuf;
+
+fn main() -> anyhow::Result<()> {
+    let robot = Robot::default();
+    let out_dir =
+        PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into()))
+            .join("tour");
+    std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
+
+    // A pick-and-place-like pose: base bends out, middle straight, tip bends back.
+    let q = [
+        ArcParams::new(0.14, 6.0, 0.0),
+        ArcParams::straight(0.16),
+        ArcParams::new(0.12, 7.5, std::f64::consts::PI),
+    ];
+    robot.check_limits(&q)?;
+    println!(
+        "robot: {} ({} sections, SI units)",
+        robot.name().unwrap_or("?"),
+        robot.section_count()
+    );
+
+    println!("\n== forward kinematics (world frame, m) ==");
+    let fwd = robot.forward(&q)?;
+    for (i, p) in fwd.tip_plates.iter().enumerate() {
+        let t = p.translation.vector;
+        println!(
+            "section {i} tip plate: [{:+.5}, {:+.5}, {:+.5}]",
+            t.x, t.y, t.z
+        );
+    }
+    let tip = fwd.tip;
+    let t = tip.translation.vector;
+    println!(
+        "robot tip:            [{:+.5}, {:+.5}, {:+.5}]",
+        t.x, t.y, t.z
+    );
+    let (roll, pitch, yaw) = tip.rotation.euler_angles();
+    println!("tip rpy [rad]:        [{roll:+.5}, {pitch:+.5}, {yaw:+.5}]");
+
+    println!("\n== tendon lengths (m) ==");
+    let tendons = robot.tendon_lengths(&q)?;
+    for (i, l) in tendons.iter().enumerate() {
+        println!(
+            "section {i}: l1 = {:.6}, l2 = {:.6}, l3 = {:.6}",
+            l[0], l[1], l[2]
+        );
+    }
+    let back = robot.check_tendons(&tendons)?;
+    let (dp, dr) = pose_distance(&robot.tip_pose(&back)?, &tip);
+    println!("round trip tendons -> arcs -> tip: {dp:.1e} m, {dr:.1e} rad");
+    ensure!(dp < 1e-12 && dr < 1e-12, "tendon round trip drifted");
+
+    println!("\n== tendon-space Jacobian, 6 x 9 (rows vx vy vz wx wy wz; m/m, rad/m) ==");
+    let j = robot.jacobian(&q, Coordinates::Tendon)?;
+    for r in 0..6 {
+        let row: Vec<String> = (0..j.ncols())
+            .map(|c| format!("{:+8.3}", j[(r, c)]))
+            .collect();
+        println!("{}", row.join(" "));
+    }
+    let sv = j.svd(false, false).singular_values;
+    println!(
+        "singular values: {:?}",
+        sv.iter().map(|s| format!("{s:.3}")).collect::<Vec<_>>()
+    );
+    ensure!(sv.min() > 1e-3, "Jacobian lost rank");
+
+    println!("\n== URDF export ==");
+    let k = 4;
+    let urdf_path = out_dir.join("origami-arm.urdf");
+    std::fs::write(&urdf_path, robot.to_urdf(k)?)?;
+    let joints = robot.urdf_joint_values(&q, k)?;
+    let bounds = robot.urdf_sagitta_bounds(k);
+    println!(
+        "{} ({} links per section, {} movable joints, backbone deviation <= {:.2} mm)",
+        urdf_path.display(),
+        k,
+        joints.len(),
+        bounds.iter().fold(0.0f64, |a, b| a.max(*b)) * 1e3
+    );
+
+    println!("\n== picture ==");
+    let svg = out_dir.join("origami-arm.svg");
+    let straight = robot.mid_straight().iter().map(|e| e.to_arc()).collect();
+    let curl = vec![ArcParams::new(0.15, 5.0, 1.2); 3];
+    cc_toolkit::plot::backbone_views(&robot, &[q.to_vec(), straight, curl], &svg, (1200, 420))?;
+    println!("{}", svg.display());
+    Ok(())
+}

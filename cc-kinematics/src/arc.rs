@@ -187,6 +187,8 @@ pub trait SectionShape: Copy {
     fn transform(&self) -> Pose;
     /// True when every number is finite.
     fn is_finite(&self) -> bool;
+    /// Arc length `s`, m.
+    fn length(&self) -> Real;
 }
 
 impl SectionShape for ArcParams {
@@ -210,6 +212,10 @@ impl SectionShape for ArcParams {
     fn is_finite(&self) -> bool {
         Self::is_finite(self)
     }
+    #[inline]
+    fn length(&self) -> Real {
+        self.length
+    }
 }
 
 impl SectionShape for ExpCoords {
@@ -228,6 +234,10 @@ impl SectionShape for ExpCoords {
     #[inline]
     fn is_finite(&self) -> bool {
         Self::is_finite(self)
+    }
+    #[inline]
+    fn length(&self) -> Real {
+        self.length
     }
 }
 

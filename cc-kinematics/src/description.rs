@@ -106,7 +106,10 @@ impl crate::Robot {
             path: path.display().to_string(),
             source,
         })?;
-        if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("toml")) {
+        if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
+        {
             Self::from_toml_str(&text)
         } else {
             Self::from_json_str(&text)
@@ -197,7 +200,10 @@ pub mod pose_serde {
                 ));
             }
             let rot = Rotation3::from_matrix_eps(&m, 1e-15, 100, Rotation3::identity());
-            Ok(Pose::from_parts(Vector3::from(self.translation).into(), rot))
+            Ok(Pose::from_parts(
+                Vector3::from(self.translation).into(),
+                rot,
+            ))
         }
     }
 
@@ -208,6 +214,8 @@ pub mod pose_serde {
 
     /// Deserialises and validates a pose.
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Pose, D::Error> {
-        PoseJson::deserialize(d)?.to_pose().map_err(D::Error::custom)
+        PoseJson::deserialize(d)?
+            .to_pose()
+            .map_err(D::Error::custom)
     }
 }

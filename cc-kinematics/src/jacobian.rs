@@ -106,7 +106,7 @@ impl Robot {
         coefficients: impl Fn(Real) -> Coefficients,
     ) {
         let mut acc = *self.base();
-        for (i, (sec, shape)) in self.sections().iter().zip(q).enumerate() {
+        for (i, shape) in q.iter().enumerate() {
             let e = shape.exp_coords();
             let (s, u, v) = (e.length, e.u, e.v);
             let x = u * u + v * v;
@@ -125,7 +125,7 @@ impl Robot {
             set_column(out, k, rot * dp_s, Vec3::zeros());
             set_column(out, k + 1, rot * dp_u - om_u.cross(&tip_i), om_u);
             set_column(out, k + 2, rot * dp_v - om_v.cross(&tip_i), om_v);
-            acc = plate * sec.connector;
+            acc = self.then_connector(i, plate);
         }
         // Add ω × p_tip to every linear part: lin = A ∂p + ω × (p_tip − e_i).
         let p_tip = acc.translation.vector;
@@ -144,10 +144,14 @@ impl Robot {
                     let e = shape.exp_coords();
                     let (sin, cos) = a.bend_direction.sin_cos();
                     let k = 3 * i;
-                    let (js, ju, jv) = (out.column(k).into_owned(), out.column(k + 1).into_owned(), out.column(k + 2).into_owned());
+                    let (js, ju, jv) = (
+                        out.column(k).into_owned(),
+                        out.column(k + 1).into_owned(),
+                        out.column(k + 2).into_owned(),
+                    );
                     let kappa = a.curvature;
-                    out.set_column(k, &(js + (kappa * cos) * &ju + (kappa * sin) * &jv));
-                    out.set_column(k + 1, &((a.length * cos) * &ju + (a.length * sin) * &jv));
+                    out.set_column(k, &(js + (kappa * cos) * ju + (kappa * sin) * jv));
+                    out.set_column(k + 1, &((a.length * cos) * ju + (a.length * sin) * jv));
                     out.set_column(k + 2, &(-e.v * ju + e.u * jv));
                 }
             }

@@ -64,7 +64,7 @@
 //!
 //! # Features
 //! * `proptest-support`: proptest strategies for sections, robots and configurations
-//!   ([`proptest`] module), used by this crate's tests and available to dependants.
+//!   (the `proptest` module), used by this crate's tests and available to dependants.
 //!
 //! # Limitations
 //! * Constant curvature per section; no torsion or shear.

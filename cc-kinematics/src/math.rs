@@ -74,6 +74,22 @@ pub(crate) const C_SERIES: [Real; SERIES_TERMS] = series(3, false);
 pub(crate) const DA_SERIES: [Real; SERIES_TERMS] = series(1, true);
 pub(crate) const DB_SERIES: [Real; SERIES_TERMS] = series(2, true);
 
+/// Estrin evaluation of a ten-term series `Σ c[k] x^k`: a dependency chain of depth four
+/// instead of Horner's ten, which matters on the forward-kinematics hot path. Every term
+/// is smaller than the one before for `x < 1`, so both schemes round alike (to about an ulp).
+#[inline]
+fn estrin10(c: &[Real; SERIES_TERMS], x: Real) -> Real {
+    let x2 = x * x;
+    let x4 = x2 * x2;
+    let x8 = x4 * x4;
+    let p01 = c[0] + c[1] * x;
+    let p23 = c[2] + c[3] * x;
+    let p45 = c[4] + c[5] * x;
+    let p67 = c[6] + c[7] * x;
+    let p89 = c[8] + c[9] * x;
+    (p01 + p23 * x2) + (p45 + p67 * x2) * x4 + p89 * x8
+}
+
 /// Horner evaluation of `Σ coeffs[k] x^k`.
 #[inline]
 pub(crate) fn horner(coeffs: &[Real], x: Real) -> Real {
@@ -103,11 +119,11 @@ impl Coefficients {
     pub fn new(x: Real) -> Self {
         if x < SERIES_LIMIT {
             Self {
-                a: horner(&A_SERIES, x),
-                b: horner(&B_SERIES, x),
-                c: horner(&C_SERIES, x),
-                da: horner(&DA_SERIES, x),
-                db: horner(&DB_SERIES, x),
+                a: estrin10(&A_SERIES, x),
+                b: estrin10(&B_SERIES, x),
+                c: estrin10(&C_SERIES, x),
+                da: estrin10(&DA_SERIES, x),
+                db: estrin10(&DB_SERIES, x),
             }
         } else {
             let theta = x.sqrt();
@@ -130,7 +146,7 @@ impl Coefficients {
     pub(crate) fn forward_from_theta(theta: Real) -> (Real, Real) {
         let x = theta * theta;
         if x < SERIES_LIMIT {
-            (horner(&A_SERIES, x), horner(&B_SERIES, x))
+            (estrin10(&A_SERIES, x), estrin10(&B_SERIES, x))
         } else {
             let (sin, cos) = theta.sin_cos();
             (sin / theta, (1.0 - cos) / x)
@@ -141,7 +157,7 @@ impl Coefficients {
     #[inline]
     pub(crate) fn forward(x: Real) -> (Real, Real) {
         if x < SERIES_LIMIT {
-            (horner(&A_SERIES, x), horner(&B_SERIES, x))
+            (estrin10(&A_SERIES, x), estrin10(&B_SERIES, x))
         } else {
             Self::forward_from_theta(x.sqrt())
         }
@@ -168,7 +184,11 @@ pub fn skew(w: &Vec3) -> Matrix3<Real> {
 /// part vanishes.
 pub fn rotation_log(r: &Rotation3<Real>) -> Vec3 {
     let m = r.matrix();
-    let w = Vec3::new(m[(2, 1)] - m[(1, 2)], m[(0, 2)] - m[(2, 0)], m[(1, 0)] - m[(0, 1)]);
+    let w = Vec3::new(
+        m[(2, 1)] - m[(1, 2)],
+        m[(0, 2)] - m[(2, 0)],
+        m[(1, 0)] - m[(0, 1)],
+    );
     let sin = 0.5 * w.norm();
     let cos = 0.5 * (m.trace() - 1.0);
     let angle = sin.atan2(cos);

@@ -23,11 +23,11 @@
 //!   bend it allows at full length, `10.69 × 0.145 = 1.550 rad`; tendon radius 0.035 m (the
 //!   7 cm body); connector 10 mm as above.
 
+use crate::description::RobotDescription;
 use crate::error::DescriptionError;
 use crate::math::{Pose, Real, z_offset};
 use crate::robot::Robot;
 use crate::section::{DEFAULT_TENDON_ANGLES, Routing, Section};
-use crate::description::RobotDescription;
 
 /// Names accepted by [`Robot::preset`] and by `cctk --robot`.
 pub const PRESET_NAMES: [&str; 4] = ["origami-gen1", "origami-gen2", "origami-arm", "wrap-arm"];

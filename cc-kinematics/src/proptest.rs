@@ -30,11 +30,7 @@ pub fn section_arc(section: &Section) -> impl Strategy<Value = ArcParams> + use<
 
 /// An in-limit configuration of a robot, as arc parameters.
 pub fn configuration(robot: &Robot) -> impl Strategy<Value = Vec<ArcParams>> + use<> {
-    robot
-        .sections()
-        .iter()
-        .map(section_arc)
-        .collect::<Vec<_>>()
+    robot.sections().iter().map(section_arc).collect::<Vec<_>>()
 }
 
 /// An in-limit configuration of a robot, as exponential coordinates.
@@ -95,24 +91,26 @@ pub fn section() -> impl Strategy<Value = Section> {
         small_pose(),
         ::proptest::option::of(5.0..40.0f64),
     )
-        .prop_map(|(r, lmin, extra, frac, routing, (a0, g1, g2), connector, kmax)| {
-            let chord_cap = match routing {
-                crate::Routing::Continuous => f64::INFINITY,
-                crate::Routing::Disks { count } => 0.95 * PI * f64::from(count),
-            };
-            let bend_max = frac * (lmin / r).min(chord_cap).min(2.5);
-            Section {
-                tendon_radius: r,
-                tendon_angles: [a0, a0 + g1, a0 + g1 + g2],
-                routing,
-                length_min: lmin,
-                length_max: lmin + extra,
-                bend_max,
-                curvature_max: kmax,
-                body_radius: None,
-                connector,
-            }
-        })
+        .prop_map(
+            |(r, lmin, extra, frac, routing, (a0, g1, g2), connector, kmax)| {
+                let chord_cap = match routing {
+                    crate::Routing::Continuous => f64::INFINITY,
+                    crate::Routing::Disks { count } => 0.95 * PI * f64::from(count),
+                };
+                let bend_max = frac * (lmin / r).min(chord_cap).min(2.5);
+                Section {
+                    tendon_radius: r,
+                    tendon_angles: [a0, a0 + g1, a0 + g1 + g2],
+                    routing,
+                    length_min: lmin,
+                    length_max: lmin + extra,
+                    bend_max,
+                    curvature_max: kmax,
+                    body_radius: None,
+                    connector,
+                }
+            },
+        )
 }
 
 /// A random valid robot of 1 to `max_sections` sections on a random base pose.

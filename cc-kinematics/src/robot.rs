@@ -24,6 +24,10 @@ use serde::{Deserialize, Serialize};
 pub struct Robot {
     description: RobotDescription,
     maps: Vec<TendonMap>,
+    /// Per section: `Some(d)` when the connector is a pure translation by `d` along `z`
+    /// (the usual module stack), applied as one column update instead of a pose product.
+    z_connectors: Vec<Option<Real>>,
+    base_is_identity: bool,
 }
 
 /// The frames of one forward-kinematics evaluation, world frame.
@@ -80,7 +84,22 @@ impl Robot {
     pub fn new(description: RobotDescription) -> Result<Self, DescriptionError> {
         description.validate()?;
         let maps = description.sections.iter().map(TendonMap::new).collect();
-        Ok(Self { description, maps })
+        let z_connectors = description
+            .sections
+            .iter()
+            .map(|s| {
+                let t = s.connector.translation.vector;
+                let pure = *s.connector.rotation.matrix() == nalgebra::Matrix3::identity();
+                (pure && t.x == 0.0 && t.y == 0.0).then_some(t.z)
+            })
+            .collect();
+        let base_is_identity = description.base == Pose::identity();
+        Ok(Self {
+            description,
+            maps,
+            z_connectors,
+            base_is_identity,
+        })
     }
 
     /// Robot on the identity base pose from a list of sections.
@@ -134,6 +153,30 @@ impl Robot {
         self.maps.get(i)
     }
 
+    /// `acc · C_i`, exploiting the common pure-`z` connector (bit-identical to the product,
+    /// since the skipped terms are exact zeros).
+    #[inline]
+    pub(crate) fn then_connector(&self, i: usize, acc: Pose) -> Pose {
+        match self.z_connectors[i] {
+            Some(d) => {
+                let mut out = acc;
+                out.translation.vector += acc.rotation.matrix().column(2) * d;
+                out
+            }
+            None => acc * self.description.sections[i].connector,
+        }
+    }
+
+    /// `base · T` for the first section, skipping the product when the base is the identity.
+    #[inline]
+    pub(crate) fn after_base(&self, t: Pose) -> Pose {
+        if self.base_is_identity {
+            t
+        } else {
+            self.description.base * t
+        }
+    }
+
     #[inline]
     pub(crate) fn maps_at(&self, i: usize) -> &TendonMap {
         &self.maps[i]
@@ -169,9 +212,14 @@ impl Robot {
     #[inline]
     pub fn tip_pose<S: SectionShape>(&self, q: &[S]) -> Result<Pose, KinematicsError> {
         self.check_input(q)?;
-        let mut acc = self.description.base;
-        for (sec, s) in self.sections().iter().zip(q) {
-            acc = acc * s.transform() * sec.connector;
+        let mut acc = Pose::identity();
+        for (i, s) in q.iter().enumerate() {
+            let plate = if i == 0 {
+                self.after_base(s.transform())
+            } else {
+                acc * s.transform()
+            };
+            acc = self.then_connector(i, plate);
         }
         Ok(acc)
     }
@@ -191,10 +239,10 @@ impl Robot {
             });
         }
         let mut acc = self.description.base;
-        for ((sec, s), out) in self.sections().iter().zip(q).zip(tip_plates.iter_mut()) {
+        for (i, (s, out)) in q.iter().zip(tip_plates.iter_mut()).enumerate() {
             let plate = acc * s.transform();
             *out = plate;
-            acc = plate * sec.connector;
+            acc = self.then_connector(i, plate);
         }
         Ok(acc)
     }
@@ -206,11 +254,11 @@ impl Robot {
         let mut section_bases = Vec::with_capacity(n);
         let mut tip_plates = Vec::with_capacity(n);
         let mut acc = self.description.base;
-        for (sec, s) in self.sections().iter().zip(q) {
+        for (i, s) in q.iter().enumerate() {
             section_bases.push(acc);
             let plate = acc * s.transform();
             tip_plates.push(plate);
-            acc = plate * sec.connector;
+            acc = self.then_connector(i, plate);
         }
         Ok(Forward {
             section_bases,
@@ -243,8 +291,8 @@ impl Robot {
             });
         }
         let mut acc = self.description.base;
-        for (sec, s) in self.sections().iter().zip(q).take(section) {
-            acc = acc * s.transform() * sec.connector;
+        for (i, s) in q.iter().enumerate().take(section) {
+            acc = self.then_connector(i, acc * s.transform());
         }
         Ok(acc * e.sub_arc(t).transform())
     }
@@ -260,7 +308,7 @@ impl Robot {
         let per = per_section.max(1);
         let mut out = Vec::with_capacity(q.len() * (per + 1));
         let mut acc = self.description.base;
-        for (i, (sec, s)) in self.sections().iter().zip(q).enumerate() {
+        for (i, s) in q.iter().enumerate() {
             let e = s.exp_coords();
             for k in 0..=per {
                 let t = e.length * k as Real / per as Real;
@@ -270,20 +318,26 @@ impl Robot {
                     pose: acc * e.sub_arc(t).transform(),
                 });
             }
-            acc = acc * s.transform() * sec.connector;
+            acc = self.then_connector(i, acc * s.transform());
         }
         Ok(out)
     }
 
     /// Tendon lengths (m) of every section, checked for size, finiteness and `s ≥ 0`.
-    pub fn tendon_lengths<S: SectionShape>(&self, q: &[S]) -> Result<Vec<[Real; 3]>, KinematicsError> {
+    pub fn tendon_lengths<S: SectionShape>(
+        &self,
+        q: &[S],
+    ) -> Result<Vec<[Real; 3]>, KinematicsError> {
         self.check_input(q)?;
         Ok(self.maps.iter().zip(q).map(|(m, s)| m.lengths(s)).collect())
     }
 
     /// The configuration (exponential coordinates) with the given tendon lengths (m), by the
     /// exact closed-form inverse. Does not check limits: see [`Self::check_tendons`].
-    pub fn config_from_tendons(&self, lengths: &[[Real; 3]]) -> Result<Vec<ExpCoords>, KinematicsError> {
+    pub fn config_from_tendons(
+        &self,
+        lengths: &[[Real; 3]],
+    ) -> Result<Vec<ExpCoords>, KinematicsError> {
         if lengths.len() != self.section_count() {
             return Err(KinematicsError::SectionCount {
                 expected: self.section_count(),

@@ -124,7 +124,10 @@ impl Section {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(bad(field, format!("must be a positive finite number, got {v}")))
+                Err(bad(
+                    field,
+                    format!("must be a positive finite number, got {v}"),
+                ))
             }
         };
         positive("tendon_radius", self.tendon_radius)?;
@@ -139,7 +142,10 @@ impl Section {
         }
         for (i, a) in self.tendon_angles.iter().enumerate() {
             if !a.is_finite() {
-                return Err(bad(&format!("tendon_angles[{i}]"), format!("is not finite ({a})")));
+                return Err(bad(
+                    &format!("tendon_angles[{i}]"),
+                    format!("is not finite ({a})"),
+                ));
             }
         }
         for i in 0..3 {
@@ -148,7 +154,11 @@ impl Section {
                 if d.min(2.0 * PI - d) < 1e-3 {
                     return Err(bad(
                         "tendon_angles",
-                        format!("tendons {} and {} coincide (angles must differ by more than 1 mrad)", i + 1, j + 1),
+                        format!(
+                            "tendons {} and {} coincide (angles must differ by more than 1 mrad)",
+                            i + 1,
+                            j + 1
+                        ),
                     ));
                 }
             }
@@ -156,7 +166,10 @@ impl Section {
         if self.length_max < self.length_min {
             return Err(bad(
                 "length_max",
-                format!("{} m is below length_min = {} m", self.length_max, self.length_min),
+                format!(
+                    "{} m is below length_min = {} m",
+                    self.length_max, self.length_min
+                ),
             ));
         }
         if let Routing::Disks { count } = self.routing {
@@ -193,7 +206,11 @@ impl Section {
 }
 
 /// NaN/infinity and negative-length check shared by every map.
-pub(crate) fn check_finite<S: SectionShape>(section: usize, shape: &S) -> Result<(), KinematicsError> {
+#[inline]
+pub(crate) fn check_finite<S: SectionShape>(
+    section: usize,
+    shape: &S,
+) -> Result<(), KinematicsError> {
     if !shape.is_finite() {
         let a = shape.arc_params();
         let e = shape.exp_coords();
@@ -213,7 +230,7 @@ pub(crate) fn check_finite<S: SectionShape>(section: usize, shape: &S) -> Result
             value,
         });
     }
-    let s = shape.exp_coords().length;
+    let s = shape.length();
     if s < 0.0 {
         return Err(KinematicsError::NegativeLength { section, value: s });
     }
@@ -224,7 +241,9 @@ impl KinematicsError {
     /// The same error, reported for section `index` (single-section maps report 0).
     pub fn at_section(self, index: usize) -> Self {
         match self {
-            Self::NonFinite { quantity, value, .. } => Self::NonFinite {
+            Self::NonFinite {
+                quantity, value, ..
+            } => Self::NonFinite {
                 section: index,
                 quantity,
                 value,
@@ -246,7 +265,9 @@ impl KinematicsError {
                 value,
                 limit,
             },
-            Self::UnreachableTendons { lengths, reason, .. } => Self::UnreachableTendons {
+            Self::UnreachableTendons {
+                lengths, reason, ..
+            } => Self::UnreachableTendons {
                 section: index,
                 lengths,
                 reason,

@@ -103,7 +103,8 @@ impl TaylorModel {
         let t = theta.abs();
         // First omitted term of a (index len_a, factorial 2k+1) and of b (index len_b, 2k+2).
         let (ka, kb) = (self.len_a, self.len_b);
-        if x >= ((2 * ka + 2) * (2 * ka + 3)) as Real || x >= ((2 * kb + 3) * (2 * kb + 4)) as Real {
+        if x >= ((2 * ka + 2) * (2 * ka + 3)) as Real || x >= ((2 * kb + 3) * (2 * kb + 4)) as Real
+        {
             return None;
         }
         let da = x.powi(ka as i32) * INV_FACTORIAL[2 * ka + 1];
@@ -123,11 +124,11 @@ impl Robot {
     ) -> Result<Pose, KinematicsError> {
         self.check_input(q)?;
         let mut acc = *self.base();
-        for (sec, shape) in self.sections().iter().zip(q) {
+        for (i, shape) in q.iter().enumerate() {
             let e = shape.exp_coords();
             let x = e.u * e.u + e.v * e.v;
             let c = model.coefficients(x);
-            acc = acc * arc_transform(e.length, e.u, e.v, x, c.a, c.b) * sec.connector;
+            acc = self.then_connector(i, acc * arc_transform(e.length, e.u, e.v, x, c.a, c.b));
         }
         Ok(acc)
     }

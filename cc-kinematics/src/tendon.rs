@@ -63,7 +63,9 @@ impl TendonMap {
             1 => -r * cos[i],
             _ => -r * sin[i],
         });
-        let m_inv = m.try_inverse().unwrap_or_else(|| Matrix3::from_element(Real::NAN));
+        let m_inv = m
+            .try_inverse()
+            .unwrap_or_else(|| Matrix3::from_element(Real::NAN));
         let two_n = match section.routing {
             Routing::Continuous => None,
             Routing::Disks { count } => Some(2.0 * Real::from(count)),

@@ -184,11 +184,20 @@ impl Robot {
                 let (limits, mimic) = if j == 0 {
                     ((-half_bend, half_bend), None)
                 } else {
-                    ((-2.0 * half_bend, 2.0 * half_bend), Some((format!("s{i}_bend0"), 2.0)))
+                    (
+                        (-2.0 * half_bend, 2.0 * half_bend),
+                        Some((format!("s{i}_bend0"), 2.0)),
+                    )
                 };
                 add(format!("s{i}_bend{j}"), revolute.clone(), y, limits, mimic);
                 let mimic = (j > 0).then(|| (format!("s{i}_chord0"), 1.0));
-                add(format!("s{i}_chord{j}"), urdf_rs::JointType::Prismatic, z, chords, mimic);
+                add(
+                    format!("s{i}_chord{j}"),
+                    urdf_rs::JointType::Prismatic,
+                    z,
+                    chords,
+                    mimic,
+                );
             }
             add(
                 format!("s{i}_bend{k}"),
@@ -197,7 +206,13 @@ impl Robot {
                 (-half_bend, half_bend),
                 Some((format!("s{i}_bend0"), 1.0)),
             );
-            add(format!("s{i}_unphi"), revolute, z, (-PI, PI), Some((format!("s{i}_phi"), -1.0)));
+            add(
+                format!("s{i}_unphi"),
+                revolute,
+                z,
+                (-PI, PI),
+                Some((format!("s{i}_phi"), -1.0)),
+            );
             joints.push(joint(JointSpec {
                 name: format!("s{i}_connector"),
                 kind: urdf_rs::JointType::Fixed,
@@ -238,7 +253,7 @@ impl Robot {
             let half = theta / (2.0 * kf);
             let chord = arc.length / kf * crate::math::sinc(half);
             out.insert(format!("s{i}_phi"), arc.bend_direction);
-            out.insert(format!("s{i}_unphi"), -arc.bend_direction);
+            out.insert(format!("s{i}_unphi"), 0.0 - arc.bend_direction);
             for j in 0..=k {
                 let bend = if j == 0 || j == k { half } else { 2.0 * half };
                 out.insert(format!("s{i}_bend{j}"), bend);
@@ -255,7 +270,13 @@ impl Robot {
     pub fn urdf_sagitta_bounds(&self, links_per_section: usize) -> Vec<Real> {
         self.sections()
             .iter()
-            .map(|s| sagitta(s.length_max, s.bend_limit_at(s.length_max), links_per_section))
+            .map(|s| {
+                sagitta(
+                    s.length_max,
+                    s.bend_limit_at(s.length_max),
+                    links_per_section,
+                )
+            })
             .collect()
     }
 }

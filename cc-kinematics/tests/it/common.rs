@@ -5,12 +5,12 @@ use cc_kinematics::nalgebra::{Matrix6xX, Rotation3};
 use cc_kinematics::{ExpCoords, Pose, Real, Robot};
 
 /// Position (m) and angle (rad) between two poses.
-pub fn pose_gap(a: &Pose, b: &Pose) -> (Real, Real) {
+pub(crate) fn pose_gap(a: &Pose, b: &Pose) -> (Real, Real) {
     cc_kinematics::math::pose_distance(a, b)
 }
 
 /// World-frame twist between two nearby poses: (Δp, ω) with R_b R_aᵀ = exp([ω]×).
-pub fn twist(a: &Pose, b: &Pose) -> [Real; 6] {
+pub(crate) fn twist(a: &Pose, b: &Pose) -> [Real; 6] {
     let dp = b.translation.vector - a.translation.vector;
     let w = rotation_log(&Rotation3::from_matrix_unchecked(
         b.rotation.matrix() * a.rotation.matrix().transpose(),
@@ -19,7 +19,7 @@ pub fn twist(a: &Pose, b: &Pose) -> [Real; 6] {
 }
 
 /// Central differences of a pose-valued function of `n` variables, step `h`.
-pub fn central_jacobian(
+pub(crate) fn central_jacobian(
     x0: &[Real],
     h: Real,
     mut pose: impl FnMut(&[Real]) -> Pose,
@@ -41,18 +41,20 @@ pub fn central_jacobian(
 }
 
 /// Flattens exponential coordinates to (s, u, v, s, u, v, ...).
-pub fn flatten_exp(q: &[ExpCoords]) -> Vec<Real> {
+pub(crate) fn flatten_exp(q: &[ExpCoords]) -> Vec<Real> {
     q.iter().flat_map(|e| [e.length, e.u, e.v]).collect()
 }
 
 /// The inverse of [`flatten_exp`].
-pub fn unflatten_exp(x: &[Real]) -> Vec<ExpCoords> {
-    x.chunks(3).map(|c| ExpCoords::new(c[0], c[1], c[2])).collect()
+pub(crate) fn unflatten_exp(x: &[Real]) -> Vec<ExpCoords> {
+    x.chunks(3)
+        .map(|c| ExpCoords::new(c[0], c[1], c[2]))
+        .collect()
 }
 
 /// Every corner of a robot's limit box: each section at (length_min | length_max) ×
 /// (straight | full bend) × a few directions.
-pub fn limit_corners(robot: &Robot) -> Vec<Vec<cc_kinematics::ArcParams>> {
+pub(crate) fn limit_corners(robot: &Robot) -> Vec<Vec<cc_kinematics::ArcParams>> {
     use cc_kinematics::ArcParams;
     let mut out = Vec::new();
     for &phi in &[0.0, 1.0, -2.5, std::f64::consts::PI] {

@@ -4,7 +4,9 @@
 use crate::common::pose_gap;
 use cc_kinematics::nalgebra::{Matrix3, Rotation3, Vector3};
 use cc_kinematics::proptest::{any_robot_and_config, robot_and_config};
-use cc_kinematics::{ArcParams, Bound, ExpCoords, KinematicsError, Pose, Real, Robot, SectionShape};
+use cc_kinematics::{
+    ArcParams, Bound, ExpCoords, KinematicsError, Pose, Real, Robot, SectionShape,
+};
 use proptest::prelude::*;
 
 /// Eq. 3.1 literally: Rz(φ) [Ry(θ) | p] Rz(−φ), with p from (1 − cos θ)/κ and sin θ/κ.
@@ -105,12 +107,19 @@ fn continuous_through_straight_and_the_series_switch() {
     let s = 0.15;
     // Across θ = 0 (sign change) and θ² = 1 (series ↔ closed form).
     for &(t0, t1) in &[(-1e-9, 1e-9), (1.0 - 1e-12, 1.0 + 1e-12), (0.0, 1e-300)] {
-        let a = robot.tip_pose(&[ArcParams::from_bend_angle(s, t0, 0.7)]).unwrap();
-        let b = robot.tip_pose(&[ArcParams::from_bend_angle(s, t1, 0.7)]).unwrap();
+        let a = robot
+            .tip_pose(&[ArcParams::from_bend_angle(s, t0, 0.7)])
+            .unwrap();
+        let b = robot
+            .tip_pose(&[ArcParams::from_bend_angle(s, t1, 0.7)])
+            .unwrap();
         let (dp, dr) = pose_gap(&a, &b);
         // The true pose moves by about s |Δθ| and |Δθ|.
         let dt = (t1 - t0).abs();
-        assert!(dp <= s * dt + 1e-16 && dr <= dt + 1e-15, "θ {t0}→{t1}: {dp:e} {dr:e}");
+        assert!(
+            dp <= s * dt + 1e-16 && dr <= dt + 1e-15,
+            "θ {t0}→{t1}: {dp:e} {dr:e}"
+        );
     }
 }
 
@@ -120,19 +129,29 @@ fn input_errors_name_the_section_and_quantity() {
     let good = ArcParams::new(0.1, 1.0, 0.0);
     let bad = ArcParams::new(0.1, f64::NAN, 0.0);
     match robot.tip_pose(&[good, bad, good]) {
-        Err(KinematicsError::NonFinite { section: 1, quantity: "kappa", .. }) => {}
+        Err(KinematicsError::NonFinite {
+            section: 1,
+            quantity: "kappa",
+            ..
+        }) => {}
         other => panic!("{other:?}"),
     }
     assert!(matches!(
         robot.tip_pose(&[good, good]),
-        Err(KinematicsError::SectionCount { expected: 3, got: 2 })
+        Err(KinematicsError::SectionCount {
+            expected: 3,
+            got: 2
+        })
     ));
     assert!(matches!(
         robot.tip_pose(&[good, good, ArcParams::new(-0.1, 0.0, 0.0)]),
         Err(KinematicsError::NegativeLength { section: 2, .. })
     ));
     let e = robot.tip_pose(&[good, ExpCoords::new(0.1, f64::INFINITY, 0.0).to_arc(), good]);
-    assert!(matches!(e, Err(KinematicsError::NonFinite { section: 1, .. })), "{e:?}");
+    assert!(
+        matches!(e, Err(KinematicsError::NonFinite { section: 1, .. })),
+        "{e:?}"
+    );
     let msg = robot.tip_pose(&[good, bad, good]).unwrap_err().to_string();
     assert!(msg.contains("section 1") && msg.contains("kappa"), "{msg}");
 }
@@ -143,13 +162,26 @@ fn limit_checks_name_the_bound() {
     let sec = &robot.sections()[0];
     let ok = ArcParams::new(0.1, 0.0, 0.0);
     let cases = [
-        (ArcParams::new(sec.length_min - 1e-6, 0.0, 0.0), Bound::LengthMin),
-        (ArcParams::new(sec.length_max + 1e-6, 0.0, 0.0), Bound::LengthMax),
-        (ArcParams::from_bend_angle(0.1, -(sec.bend_max + 1e-6), 0.3), Bound::BendMax),
+        (
+            ArcParams::new(sec.length_min - 1e-6, 0.0, 0.0),
+            Bound::LengthMin,
+        ),
+        (
+            ArcParams::new(sec.length_max + 1e-6, 0.0, 0.0),
+            Bound::LengthMax,
+        ),
+        (
+            ArcParams::from_bend_angle(0.1, -(sec.bend_max + 1e-6), 0.3),
+            Bound::BendMax,
+        ),
     ];
     for (arc, bound) in cases {
         match robot.check_limits(&[ok, ok, arc]) {
-            Err(KinematicsError::OutOfLimits { section: 2, bound: b, .. }) => assert_eq!(b, bound),
+            Err(KinematicsError::OutOfLimits {
+                section: 2,
+                bound: b,
+                ..
+            }) => assert_eq!(b, bound),
             other => panic!("{arc:?}: {other:?}"),
         }
     }
@@ -161,7 +193,11 @@ fn limit_checks_name_the_bound() {
     let k = ArcParams::new(0.09, 10.7, 0.0);
     assert!(matches!(
         wrap.check_limits(&[k, ArcParams::straight(0.1), ArcParams::straight(0.1)]),
-        Err(KinematicsError::OutOfLimits { section: 0, bound: Bound::CurvatureMax, .. })
+        Err(KinematicsError::OutOfLimits {
+            section: 0,
+            bound: Bound::CurvatureMax,
+            ..
+        })
     ));
     let msg = wrap.check_limits(&[k, k, k]).unwrap_err().to_string();
     assert!(msg.contains("curvature_max"), "{msg}");
@@ -175,7 +211,10 @@ fn frame_at_refuses_positions_off_the_arc() {
         robot.frame_at(&q, 0, 0.11),
         Err(KinematicsError::ArcPositionOutOfRange { .. })
     ));
-    assert!(matches!(robot.frame_at(&q, 1, 0.0), Err(KinematicsError::SectionIndex { .. })));
+    assert!(matches!(
+        robot.frame_at(&q, 1, 0.0),
+        Err(KinematicsError::SectionIndex { .. })
+    ));
     assert!(robot.frame_at(&q, 0, f64::NAN).is_err());
     let _ = q[0].transform();
 }

@@ -13,12 +13,24 @@ use proptest::prelude::*;
 /// more) still fails it.
 const H: Real = 1e-6;
 
-fn assert_close(exact: &Matrix6xX<Real>, numeric: &Matrix6xX<Real>, tol: Real) -> Result<(), TestCaseError> {
+fn assert_close(
+    exact: &Matrix6xX<Real>,
+    numeric: &Matrix6xX<Real>,
+    tol: Real,
+) -> Result<(), TestCaseError> {
     for k in 0..exact.ncols() {
-        let scale = exact.column(k).norm().max(numeric.column(k).norm()).max(1.0);
+        let scale = exact
+            .column(k)
+            .norm()
+            .max(numeric.column(k).norm())
+            .max(1.0);
         let err = (exact.column(k) - numeric.column(k)).norm();
-        prop_assert!(err <= tol * scale, "column {k}: |Δ| = {err:e}, scale {scale:e}\nexact {}\nnumeric {}",
-            exact.column(k).transpose(), numeric.column(k).transpose());
+        prop_assert!(
+            err <= tol * scale,
+            "column {k}: |Δ| = {err:e}, scale {scale:e}\nexact {}\nnumeric {}",
+            exact.column(k).transpose(),
+            numeric.column(k).transpose()
+        );
     }
     Ok(())
 }
@@ -73,7 +85,11 @@ fn straight_configurations_lose_no_rank_in_exponential_and_tendon_space() {
     let rank = |q: &[ArcParams], wrt| robot.jacobian(q, wrt).unwrap().svd(false, false).rank(1e-9);
     // One straight section among bent ones: full rank 6 in (s, u, v) and in tendon space,
     // and in (s, κ, φ) too, because the other sections supply the lost direction.
-    let mixed = [ArcParams::new(0.12, 5.0, 0.0), ArcParams::straight(0.15), ArcParams::new(0.1, -8.0, 1.2)];
+    let mixed = [
+        ArcParams::new(0.12, 5.0, 0.0),
+        ArcParams::straight(0.15),
+        ArcParams::new(0.1, -8.0, 1.2),
+    ];
     assert_eq!(rank(&mixed, Coordinates::Exponential), 6);
     assert_eq!(rank(&mixed, Coordinates::Tendon), 6);
     // The whole arm straight: rotation about the common axis is impossible for twist-free
@@ -97,7 +113,11 @@ fn straight_configurations_lose_no_rank_in_exponential_and_tendon_space() {
     // The fifth singular value does not collapse as the arm passes through straight.
     let sigma5 = |t: Real| {
         let q = vec![ArcParams::from_bend_angle(0.13, t, 0.3); 3];
-        let mut sv = robot.jacobian(&q, Coordinates::Tendon).unwrap().svd(false, false).singular_values;
+        let mut sv = robot
+            .jacobian(&q, Coordinates::Tendon)
+            .unwrap()
+            .svd(false, false)
+            .singular_values;
         sv.as_mut_slice().sort_by(|a, b| b.total_cmp(a));
         sv[4]
     };
@@ -112,11 +132,19 @@ fn jacobian_into_checks_its_buffer_and_degree() {
     let mut small = Matrix6xX::zeros(6);
     assert!(matches!(
         robot.jacobian_into(&q, Coordinates::Arc, Expansion::Exact, &mut small),
-        Err(KinematicsError::BufferSize { expected: 9, got: 6 })
+        Err(KinematicsError::BufferSize {
+            expected: 9,
+            got: 6
+        })
     ));
     let mut out = Matrix6xX::zeros(9);
     assert!(matches!(
-        robot.jacobian_into(&q, Coordinates::Arc, Expansion::Taylor { degree: 0 }, &mut out),
+        robot.jacobian_into(
+            &q,
+            Coordinates::Arc,
+            Expansion::Taylor { degree: 0 },
+            &mut out
+        ),
         Err(KinematicsError::InvalidSetting { .. })
     ));
     assert!(robot.jacobian(&q[..2], Coordinates::Arc).is_err());

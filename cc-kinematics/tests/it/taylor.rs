@@ -52,9 +52,16 @@ fn taylor_claim() {
     let model = TaylorModel::new(10).unwrap();
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
-        if errors(&robot, &model, mid).0 > claim { hi = mid } else { lo = mid }
+        if errors(&robot, &model, mid).0 > claim {
+            hi = mid
+        } else {
+            lo = mid
+        }
     }
-    eprintln!("degree 10 meets 0.05 % up to θ = {lo:.4} rad ({:.1}°)", lo.to_degrees());
+    eprintln!(
+        "degree 10 meets 0.05 % up to θ = {lo:.4} rad ({:.1}°)",
+        lo.to_degrees()
+    );
     // Where the first omitted term of a, θ¹⁰/11!, reaches 5e-4 (θ ≈ 2.70), give or take the
     // partial cancellation with the b term.
     assert!((2.60..2.80).contains(&lo), "{lo}");

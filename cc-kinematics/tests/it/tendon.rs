@@ -15,7 +15,9 @@ const ROUND_TRIP: f64 = 1e-12;
 
 fn round_trip(robot: &Robot, q: &[ArcParams]) -> Result<(), TestCaseError> {
     let l = robot.tendon_lengths(q).unwrap();
-    let back = robot.check_tendons(&l).map_err(|e| TestCaseError::fail(e.to_string()))?;
+    let back = robot
+        .check_tendons(&l)
+        .map_err(|e| TestCaseError::fail(e.to_string()))?;
     let l2 = robot.tendon_lengths(&back).unwrap();
     for (a, b) in l.iter().flatten().zip(l2.iter().flatten()) {
         prop_assert!((a - b).abs() < ROUND_TRIP, "tendon {a} vs {b}");
@@ -24,7 +26,10 @@ fn round_trip(robot: &Robot, q: &[ArcParams]) -> Result<(), TestCaseError> {
     let fwd_b = robot.forward(&back).unwrap();
     for (pa, pb) in fwd_a.tip_plates.iter().zip(&fwd_b.tip_plates) {
         let (dp, dr) = pose_gap(pa, pb);
-        prop_assert!(dp < ROUND_TRIP && dr < ROUND_TRIP, "pose {dp:e} m {dr:e} rad");
+        prop_assert!(
+            dp < ROUND_TRIP && dr < ROUND_TRIP,
+            "pose {dp:e} m {dr:e} rad"
+        );
     }
     Ok(())
 }
@@ -72,7 +77,11 @@ proptest! {
 
 #[test]
 fn corners_of_the_reachable_set_round_trip() {
-    for robot in [Robot::origami_gen1(), Robot::origami_arm(), Robot::wrap_arm()] {
+    for robot in [
+        Robot::origami_gen1(),
+        Robot::origami_arm(),
+        Robot::wrap_arm(),
+    ] {
         for q in limit_corners(&robot) {
             round_trip(&robot, &q).unwrap();
         }
@@ -109,7 +118,10 @@ fn chords_converge_to_continuous_routing() {
         // l_disks / l_cont = sinc(θ/2n) = 1 − θ²/24n² + O(θ⁴/n⁴): 6e-8 at θ = 1.2, n = 1000.
         let expect = 1.2f64.powi(2) / (24.0 * 1000f64.powi(2));
         let rel = (a - b) / a;
-        assert!((rel - expect).abs() < 1e-3 * expect, "{rel:e} vs {expect:e}");
+        assert!(
+            (rel - expect).abs() < 1e-3 * expect,
+            "{rel:e} vs {expect:e}"
+        );
     }
 }
 
@@ -153,15 +165,24 @@ fn arbitrary_hole_angles_invert_in_closed_form() {
 fn impossible_tendon_lengths_are_refused() {
     let robot = Robot::origami_gen2();
     let err = |l: [f64; 3]| robot.config_from_tendons(&[l]).unwrap_err();
-    assert!(matches!(err([0.1, f64::NAN, 0.1]), KinematicsError::NonFinite { quantity: "l2", .. }));
+    assert!(matches!(
+        err([0.1, f64::NAN, 0.1]),
+        KinematicsError::NonFinite { quantity: "l2", .. }
+    ));
     assert!(matches!(
         err([0.1, -0.01, 0.1]),
-        KinematicsError::UnreachableTendons { reason: TendonIssue::NonPositive, .. }
+        KinematicsError::UnreachableTendons {
+            reason: TendonIssue::NonPositive,
+            ..
+        }
     ));
     // One chord of radius r spans at most a difference of 2 × (3/2) r between tendons.
     assert!(matches!(
         err([0.30, 0.01, 0.01]),
-        KinematicsError::UnreachableTendons { reason: TendonIssue::BeyondChordModel, .. }
+        KinematicsError::UnreachableTendons {
+            reason: TendonIssue::BeyondChordModel,
+            ..
+        }
     ));
     // Invertible but beyond the bend limit: check_tendons says which bound.
     let sec = &robot.sections()[0];
@@ -170,7 +191,10 @@ fn impossible_tendon_lengths_are_refused() {
     assert!(robot.config_from_tendons(&l).is_ok());
     assert!(matches!(
         robot.check_tendons(&l),
-        Err(KinematicsError::OutOfLimits { bound: cc_kinematics::Bound::BendMax, .. })
+        Err(KinematicsError::OutOfLimits {
+            bound: cc_kinematics::Bound::BendMax,
+            ..
+        })
     ));
     assert!(matches!(
         robot.config_from_tendons(&[[0.1; 3], [0.1; 3]]),

@@ -1,1 +1,88 @@
-fn main(){}
+//! `cctk`: the cc-toolkit command line. JSON on stdin and stdout, errors on stderr.
+
+mod kinematics;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+const CONTRACT: &str = "\
+JSON CONTRACT (stable: fields may be added, never renamed or removed)
+  Units are SI: metres, radians, 1/m. Input is read from stdin, output written to stdout.
+  POSE    {\"translation\":[x,y,z],\"rotation\":[[r00,r01,r02],[r10,r11,r12],[r20,r21,r22]]}
+          (rotation matrix row-major, orthonormal to 1e-6)
+  SECTION {\"s\":m,\"kappa\":1/m,\"phi\":rad}     CONFIG  [SECTION, ...]  (base first)
+  TENDONS [l1,l2,l3] per section, metres
+
+  robot        prints the robot description (accepted back by --robot FILE.json)
+  fk           [CONFIG,..]  -> [{\"tip\":POSE,\"frames\":[POSE,..],\"tendon_lengths\":[TENDONS,..]},..]
+               frames[i] is section i's tip plate before its connector, world frame;
+               tip = base * prod(T_i * connector_i)
+  config       [[TENDONS,..],..] -> [CONFIG,..]   (kappa >= 0, phi in (-pi, pi], phi = 0 if straight)
+  jacobian     [CONFIG,..]  -> [{\"wrt\":..,\"rows\":6,\"cols\":3n,\"matrix\":[[row],..]}]
+               rows vx,vy,vz,wx,wy,wz of the tip in world axes
+  export-urdf  writes the K-links-per-section URDF (-o FILE, or stdout), prints a summary
+  urdf-joints  [CONFIG,..]  -> [{joint_name: value},..]  (rad or m; mimic joints included)
+
+  A NaN, a missing field or an out-of-limits value is refused with a message naming it,
+  on stderr, with exit status 1 (2 for command-line usage errors).";
+
+/// cc-toolkit command line: continuum-robot kinematics as JSON in, JSON out.
+#[derive(Debug, Parser)]
+#[command(name = "cctk", version, about, after_long_help = CONTRACT)]
+struct Cli {
+    /// Robot: a preset (origami-gen1, origami-gen2, origami-arm, wrap-arm) or a TOML/JSON file.
+    #[arg(long, global = true, default_value = "origami-arm")]
+    robot: String,
+
+    /// Pretty-print JSON output.
+    #[arg(long, global = true)]
+    pretty: bool,
+
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Print the robot description as JSON.
+    Robot,
+    /// Forward kinematics of configurations read from stdin.
+    Fk,
+    /// Configurations from tendon lengths read from stdin.
+    Config,
+    /// Tip Jacobians of configurations read from stdin.
+    Jacobian {
+        /// Coordinates of the columns: arc (s, kappa, phi), exponential (s, u, v), tendon (l1, l2, l3).
+        #[arg(long, value_enum, default_value = "tendon")]
+        wrt: kinematics::Wrt,
+        /// Use the Taylor-expanded model of this degree (2 to 19) instead of the exact one.
+        #[arg(long)]
+        taylor: Option<u32>,
+    },
+    /// Write the rigid-link URDF approximation.
+    ExportUrdf {
+        /// Chord links per section (K >= 1); section-end frames are exact for every K.
+        #[arg(long, default_value_t = 4)]
+        links_per_section: usize,
+        /// Output file; the URDF goes to stdout when absent.
+        #[arg(short, long)]
+        output: Option<std::path::PathBuf>,
+    },
+    /// URDF joint values of configurations read from stdin.
+    UrdfJoints {
+        /// Chord links per section, as for export-urdf.
+        #[arg(long, default_value_t = 4)]
+        links_per_section: usize,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match kinematics::run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("cctk: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,189 @@
+//! The kinematics subcommands: robot, fk, config, jacobian, export-urdf, urdf-joints.
+
+use crate::{Cli, Command};
+use anyhow::{Context, Result, bail};
+use cc_kinematics::pose_serde::PoseJson;
+use cc_kinematics::{ArcParams, Coordinates, Expansion, Real, Robot};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+use std::io::Read;
+
+/// Jacobian column coordinates on the command line.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub(crate) enum Wrt {
+    /// (s, kappa, phi) per section.
+    Arc,
+    /// (s, u, v) per section.
+    Exponential,
+    /// (l1, l2, l3) per section.
+    Tendon,
+}
+
+impl Wrt {
+    fn coordinates(self) -> Coordinates {
+        match self {
+            Self::Arc => Coordinates::Arc,
+            Self::Exponential => Coordinates::Exponential,
+            Self::Tendon => Coordinates::Tendon,
+        }
+    }
+    fn name(self) -> &'static str {
+        match self {
+            Self::Arc => "arc",
+            Self::Exponential => "exponential",
+            Self::Tendon => "tendon",
+        }
+    }
+}
+
+/// Reads and parses stdin, naming the offending element on failure (`[0][1].kappa`).
+fn read_stdin<T: DeserializeOwned>(what: &str) -> Result<T> {
+    let mut text = String::new();
+    std::io::stdin()
+        .read_to_string(&mut text)
+        .context("reading stdin")?;
+    let de = &mut serde_json::Deserializer::from_str(&text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let at = if path == "." {
+            String::new()
+        } else {
+            format!(" at `{path}`")
+        };
+        anyhow::anyhow!("stdin is not {what}{at}: {}", e.inner())
+    })
+}
+
+fn write<T: Serialize>(value: &T, pretty: bool) -> Result<()> {
+    let text = if pretty {
+        serde_json::to_string_pretty(value)?
+    } else {
+        serde_json::to_string(value)?
+    };
+    println!("{text}");
+    Ok(())
+}
+
+fn configs(robot: &Robot) -> Result<Vec<Vec<ArcParams>>> {
+    let qs: Vec<Vec<ArcParams>> =
+        read_stdin("a JSON array of configurations [[{\"s\",\"kappa\",\"phi\"},..],..]")?;
+    for (i, q) in qs.iter().enumerate() {
+        robot
+            .check_limits(q)
+            .with_context(|| format!("configuration {i}"))?;
+    }
+    Ok(qs)
+}
+
+#[derive(Serialize)]
+struct FkOut {
+    tip: PoseJson,
+    frames: Vec<PoseJson>,
+    tendon_lengths: Vec<[Real; 3]>,
+}
+
+#[derive(Serialize)]
+struct JacobianOut {
+    wrt: &'static str,
+    rows: usize,
+    cols: usize,
+    matrix: Vec<Vec<Real>>,
+}
+
+#[derive(Serialize)]
+struct UrdfSummary {
+    file: Option<String>,
+    links_per_section: usize,
+    movable_joints: usize,
+    sagitta_bound_m: Vec<Real>,
+}
+
+pub(crate) fn run(cli: &Cli) -> Result<()> {
+    let robot = Robot::from_preset_or_file(&cli.robot).context("--robot")?;
+    let pretty = cli.pretty;
+    match &cli.command {
+        Command::Robot => write(robot.description(), pretty),
+        Command::Fk => {
+            let out = configs(&robot)?
+                .iter()
+                .map(|q| {
+                    let fwd = robot.forward(q)?;
+                    Ok(FkOut {
+                        tip: (&fwd.tip).into(),
+                        frames: fwd.tip_plates.iter().map(PoseJson::from).collect(),
+                        tendon_lengths: robot.tendon_lengths(q)?,
+                    })
+                })
+                .collect::<Result<Vec<_>>>()?;
+            write(&out, pretty)
+        }
+        Command::Config => {
+            let sets: Vec<Vec<[Real; 3]>> =
+                read_stdin("a JSON array of tendon-length sets [[[l1,l2,l3],..],..]")?;
+            let out = sets
+                .iter()
+                .enumerate()
+                .map(|(i, l)| {
+                    let q = robot
+                        .check_tendons(l)
+                        .with_context(|| format!("tendon set {i}"))?;
+                    Ok(q.iter().map(|e| e.to_arc()).collect::<Vec<_>>())
+                })
+                .collect::<Result<Vec<_>>>()?;
+            write(&out, pretty)
+        }
+        Command::Jacobian { wrt, taylor } => {
+            let expansion = match taylor {
+                None => Expansion::Exact,
+                Some(degree) => Expansion::Taylor { degree: *degree },
+            };
+            let mut j = cc_kinematics::nalgebra::Matrix6xX::zeros(robot.dof());
+            let out = configs(&robot)?
+                .iter()
+                .map(|q| {
+                    robot.jacobian_into(q, wrt.coordinates(), expansion, &mut j)?;
+                    Ok(JacobianOut {
+                        wrt: wrt.name(),
+                        rows: 6,
+                        cols: j.ncols(),
+                        matrix: j.row_iter().map(|r| r.iter().copied().collect()).collect(),
+                    })
+                })
+                .collect::<Result<Vec<_>>>()?;
+            write(&out, pretty)
+        }
+        Command::ExportUrdf {
+            links_per_section,
+            output,
+        } => {
+            let text = robot.to_urdf(*links_per_section)?;
+            let Some(path) = output else {
+                print!("{text}");
+                return Ok(());
+            };
+            std::fs::write(path, &text).with_context(|| format!("writing {}", path.display()))?;
+            let movable = robot
+                .urdf_joint_values(&robot.mid_straight(), *links_per_section)?
+                .len();
+            write(
+                &UrdfSummary {
+                    file: Some(path.display().to_string()),
+                    links_per_section: *links_per_section,
+                    movable_joints: movable,
+                    sagitta_bound_m: robot.urdf_sagitta_bounds(*links_per_section),
+                },
+                pretty,
+            )
+        }
+        Command::UrdfJoints { links_per_section } => {
+            if *links_per_section == 0 {
+                bail!("--links-per-section must be at least 1");
+            }
+            let out = configs(&robot)?
+                .iter()
+                .map(|q| Ok(robot.urdf_joint_values(q, *links_per_section)?))
+                .collect::<Result<Vec<_>>>()?;
+            write(&out, pretty)
+        }
+    }
+}
