@@ -70,17 +70,23 @@ pub(crate) fn validate_pose(p: &Pose, field: &str) -> Result<(), DescriptionErro
     }
 }
 
+/// Deserialises a description, reporting the path of the failing field.
+fn parse_description<'de, D: serde::Deserializer<'de>>(
+    de: D,
+    format: &'static str,
+) -> Result<RobotDescription, DescriptionError> {
+    serde_path_to_error::deserialize(de).map_err(|e| DescriptionError::Parse {
+        format,
+        field: Some(e.path().to_string()),
+        message: e.inner().to_string(),
+    })
+}
+
 impl crate::Robot {
     /// Parses and validates a JSON description.
     pub fn from_json_str(text: &str) -> Result<Self, DescriptionError> {
         let de = &mut serde_json::Deserializer::from_str(text);
-        let d: RobotDescription =
-            serde_path_to_error::deserialize(de).map_err(|e| DescriptionError::Parse {
-                format: "JSON",
-                field: Some(e.path().to_string()),
-                message: e.inner().to_string(),
-            })?;
-        Self::new(d)
+        Self::new(parse_description(de, "JSON")?)
     }
 
     /// Parses and validates a TOML description (same fields as JSON).
@@ -90,13 +96,7 @@ impl crate::Robot {
             field: None,
             message: e.to_string(),
         })?;
-        let d: RobotDescription =
-            serde_path_to_error::deserialize(de).map_err(|e| DescriptionError::Parse {
-                format: "TOML",
-                field: Some(e.path().to_string()),
-                message: e.inner().to_string(),
-            })?;
-        Self::new(d)
+        Self::new(parse_description(de, "TOML")?)
     }
 
     /// Reads a description file: TOML when the name ends in `.toml`, JSON otherwise.

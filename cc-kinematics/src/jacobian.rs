@@ -28,6 +28,11 @@
 //! `−v J_u + u J_v` that vanishes at straight: the arc-parameter Jacobian loses rank there, the
 //! exponential and tendon forms do not. In tendon space, `J_l = J_q · ∂q/∂l` with the closed-form
 //! `∂q/∂l` of [`crate::TendonMap::exp_jacobian`].
+//!
+//! One true singularity remains in every parameterisation: when *all* sections are straight
+//! and coaxial, no twist-free section can rotate the tip about that common axis, so the
+//! Jacobian has rank 5 at most. The exponential and tendon forms reach 5 there; the arc form
+//! drops to 3.
 
 use crate::arc::{SectionShape, arc_transform};
 use crate::error::KinematicsError;

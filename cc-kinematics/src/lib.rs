@@ -56,11 +56,14 @@
 //! `base · T₁ C₁ · T₂ C₂ ⋯` with connectors `C_i` ([`Robot`]); all returned poses are in the
 //! world frame. Jacobians are geometric, world axes, tip origin ([`jacobian`]).
 //!
+#![doc = include_str!("../docs/arc-frames.svg")]
+//!
 //! # Singularity-free forms
 //! Every coefficient that looks like `0/0` at `θ = 0` is an entire function of `θ²`,
 //! evaluated from its series near zero ([`math`]); the tendon maps are linear in `(s, u, v)`
 //! up to a chord factor, and their inverse works from tendon-length differences ([`tendon`]).
-//! Round trips reproduce tendon lengths and poses to about 1e-15 m, straight or bent.
+//! Round trips reproduce tendon lengths and poses to 1e-12 (m, rad) over the whole reachable
+//! set, straight or fully bent, as the property tests assert (typically to 1e-16).
 //!
 //! # Features
 //! * `proptest-support`: proptest strategies for sections, robots and configurations

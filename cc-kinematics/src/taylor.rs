@@ -97,7 +97,7 @@ impl TaylorModel {
 
     /// Bounds on one section's errors at bending angle `θ` (rad): `(position error / s,
     /// Frobenius rotation error)`. Valid while the omitted terms decrease, i.e. for
-    /// `θ² < (2k+2)(2k+3)` at the first omitted index (θ < 11 rad for degree 10); `None` beyond.
+    /// `θ² < (2k+2)(2k+3)` at the first omitted index (θ < 12.4 rad for degree 10); `None` beyond.
     pub fn section_error_bound(&self, theta: Real) -> Option<(Real, Real)> {
         let x = theta * theta;
         let t = theta.abs();

@@ -48,9 +48,10 @@ proptest! {
         for p in fwd.tip_plates.iter().chain([&fwd.tip]) {
             let m = p.rotation.matrix();
             let err = (m.transpose() * m - Matrix3::identity()).norm();
-            // Each product adds a few ulps; 8 products of 3 × 3 matrices stay below 1e-14.
-            prop_assert!(err < 1e-14, "|RᵀR − I| = {err:e}");
-            prop_assert!((m.determinant() - 1.0).abs() < 1e-14);
+            // A product of two rotations is orthonormal to γ₃ ‖A‖_F ‖B‖_F ≈ 3ε · 3 = 2e-15
+            // (Frobenius); up to 9 products (base, 4 sections, 4 connectors) give ≤ 2e-14.
+            prop_assert!(err < 4e-14, "|RᵀR − I| = {err:e}");
+            prop_assert!((m.determinant() - 1.0).abs() < 4e-14);
         }
     }
 
@@ -58,7 +59,9 @@ proptest! {
     fn arc_and_exponential_inputs_agree((robot, q) in robot_and_config()) {
         let e: Vec<ExpCoords> = q.iter().map(ArcParams::to_exp).collect();
         let (dp, dr) = pose_gap(&robot.tip_pose(&q).unwrap(), &robot.tip_pose(&e).unwrap());
-        prop_assert!(dp < 1e-15 && dr < 1e-15, "{dp:e} {dr:e}");
+        // Two rounding paths (sin_cos of φ first, or not): about ε per operation on O(0.5 m)
+        // and O(1) quantities, some twenty operations along the chain.
+        prop_assert!(dp < 5e-15 && dr < 5e-15, "{dp:e} {dr:e}");
     }
 
     #[test]
@@ -73,7 +76,9 @@ proptest! {
             let end = robot.frame_at(&q, i, q[i].length).unwrap();
             let (d0, r0) = pose_gap(&start, &fwd.section_bases[i]);
             let (d1, r1) = pose_gap(&end, &fwd.tip_plates[i]);
-            prop_assert!(d0 < 1e-15 && r0 < 1e-15 && d1 < 1e-15 && r1 < 1e-15);
+            // frame_at evaluates the arc through (s, u, v), forward through (s, κ, φ): the same
+            // rounding argument as `arc_and_exponential_inputs_agree`.
+            prop_assert!(d0 < 5e-15 && r0 < 5e-15 && d1 < 5e-15 && r1 < 5e-15);
         }
         let mut plates = vec![Pose::identity(); n];
         let tip = robot.tip_plates_into(&q, &mut plates).unwrap();
