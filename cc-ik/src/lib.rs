@@ -1,7 +1,50 @@
-//! Inverse kinematics for constant-curvature continuum robots (not implemented yet).
+//! Inverse kinematics for constant-curvature continuum robots.
 //!
-//! This crate will own damped least squares with variable damping, constrained optimisation
-//! (clarabel), trajectories and task-space feedback, built on [`cc_kinematics`]. Until then it
-//! only re-exports the kinematics it will build on.
+//! Built on [`cc_kinematics`]. Every solver works on an n-section robot, in tendon-length
+//! space (the dissertation's choice) or in arc-parameter space (through the exponential
+//! coordinates `(s, u, v)`, full rank at the straight configuration), for full-pose or
+//! position-only targets, and respects every section's limits. Invalid input is an
+//! [`IkError`]; every algorithmic outcome is an [`IkStatus`] inside an [`IkSolution`], with
+//! the best iterate in both spaces and its residuals.
+//!
+//! | item | what it is |
+//! | --- | --- |
+//! | [`solve_dls`], [`DlsSettings`] | damped least squares with the variable damping of eq. 3.5 |
+//! | [`solve_constrained`], [`SqpSettings`], [`Cost`] | eqs. 3.7–3.8 as SQPs with exact limit cones (clarabel) |
+//! | [`solve_trajectory`], [`Method`], [`jerkiness`] | warm-started sequences and their smoothness |
+//! | [`TaskSpaceFeedback`], [`SimulatedPlant`] | the task-space loop of Fig. 3.8 and a plant with model error |
+//! | [`IkTarget`], [`Space`], [`Weights`], [`Tolerances`] | what to solve, and how |
+//! | [`IkSolution`], [`IkStatus`] | what came out |
+//!
+//! ```
+//! use cc_ik::{IkTarget, DlsSettings, solve_dls};
+//! use cc_kinematics::{ArcParams, Robot};
+//!
+//! let robot = Robot::origami_arm();
+//! let truth = [ArcParams::new(0.12, 5.0, 0.3), ArcParams::new(0.15, 3.0, 2.0), ArcParams::new(0.10, 6.0, -1.0)];
+//! let target = IkTarget::pose(robot.tip_pose(&truth)?);
+//! let sol = solve_dls(&robot, &target, &robot.mid_straight(), &DlsSettings::default())?;
+//! assert!(sol.converged() && sol.position_error < 1e-6);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Units: metres, radians. Pose errors are world-frame: position difference and the
+//! axis-angle of `R_target R_currentᵀ`, as in the dissertation.
+
+mod dls;
+mod error;
+mod feedback;
+mod problem;
+mod sqp;
+mod trajectory;
+
+pub use dls::{DlsSettings, seed, solve_dls};
+pub use error::IkError;
+pub use feedback::{SimulatedPlant, TaskSpaceFeedback};
+pub use problem::{
+    IkSolution, IkStatus, IkTarget, Space, Tolerances, Weights, pose_error, project_to_limits,
+};
+pub use sqp::{Cost, SqpSettings, solve_constrained};
+pub use trajectory::{Method, Trajectory, jerkiness, solve_trajectory};
 
 pub use cc_kinematics as kinematics;

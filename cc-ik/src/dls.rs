@@ -1,0 +1,442 @@
+//! Damped least squares with the variable damping of eq. 3.5.
+//!
+//! Each iteration computes the weighted pose error `e` and Jacobian `J` (6 × 3n, or 3 × 3n
+//! for position-only targets) in the chosen [`Space`], the smallest singular value `σ_min` of
+//! `J`, the damping
+//!
+//! ```text
+//! λ² = 0                              if σ_min > ε
+//! λ² = (1 − (σ_min / ε)²) λ_max²      otherwise          (eq. 3.5)
+//! ```
+//!
+//! and the update `Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e` (eq. 3.6). Away from singularities this is the
+//! minimum-norm Gauss–Newton step, which converges quadratically: no gain to tune.
+//!
+//! `σ_min` comes from a few steps of inverse iteration on the Cholesky factor of `J Jᵀ`
+//! (6 × 6), which is all eq. 3.5 needs and much cheaper than an SVD; a failed factorisation
+//! means `σ_min ≈ 0`. Steps are limited (per-variable caps, uniform scaling so the direction is
+//! kept) and followed by a backtracking check that the weighted error decreased; iterates are
+//! projected onto the limits ([`crate::project_to_limits`]). In tendon space the iterate is the
+//! tendon vector, mapped to arc parameters by the exact closed-form inverse; a step the
+//! routing model cannot realise is halved.
+//!
+//! When an attempt stalls or exhausts its iterations, the solver restarts from a fixed,
+//! deterministic set of bent seed configurations and keeps the best iterate over all attempts.
+
+use crate::error::IkError;
+use crate::problem::{
+    IkSolution, IkStatus, IkTarget, Space, Tolerances, Weights, check_initial, pose_error,
+    project_to_limits, solution,
+};
+use cc_kinematics::nalgebra::{
+    DVector, Matrix3, Matrix6, Matrix6xX, SMatrix, SVector, Vector3, Vector6,
+};
+use cc_kinematics::{Coordinates, ExpCoords, Expansion, Real, Robot};
+use serde::{Deserialize, Serialize};
+
+/// Settings of [`solve_dls`]. `Default` converges on every preset without tuning.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DlsSettings {
+    /// Iteration variables.
+    pub space: Space,
+    /// `ε_λ`: the size of the singular region, in units of `σ` (the Jacobian's, after weighting).
+    pub singular_region: Real,
+    /// `λ_max`: the damping at an exact singularity.
+    pub damping_max: Real,
+    /// Iterations per attempt.
+    pub max_iterations: usize,
+    /// Restarts from seed configurations after a failed attempt.
+    pub restarts: usize,
+    /// Convergence tolerances.
+    pub tolerances: Tolerances,
+    /// Error weights.
+    pub weights: Weights,
+    /// Largest change of one length variable per iteration (tendon length or `s`), m.
+    pub max_length_step: Real,
+    /// Largest change of `u` or `v` per iteration (arc space), rad.
+    pub max_angle_step: Real,
+}
+
+impl Default for DlsSettings {
+    fn default() -> Self {
+        Self {
+            space: Space::Tendon,
+            singular_region: 0.01,
+            damping_max: 0.05,
+            max_iterations: 60,
+            restarts: 6,
+            tolerances: Tolerances::default(),
+            weights: Weights::default(),
+            max_length_step: 0.02,
+            max_angle_step: 0.4,
+        }
+    }
+}
+
+impl DlsSettings {
+    /// The same settings iterating in arc (exponential-coordinate) space.
+    pub fn arc_space() -> Self {
+        Self {
+            space: Space::Arc,
+            ..Self::default()
+        }
+    }
+
+    pub(crate) fn validate(&self) -> Result<(), IkError> {
+        let positive = |name, v: Real| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(IkError::Setting {
+                    name,
+                    value: v,
+                    reason: "must be positive and finite",
+                })
+            }
+        };
+        positive("singular_region", self.singular_region)?;
+        positive("damping_max", self.damping_max)?;
+        positive("tolerances.position", self.tolerances.position)?;
+        positive("tolerances.orientation", self.tolerances.orientation)?;
+        positive("weights.position", self.weights.position)?;
+        positive("weights.orientation", self.weights.orientation)?;
+        positive("max_length_step", self.max_length_step)?;
+        positive("max_angle_step", self.max_angle_step)?;
+        if self.max_iterations == 0 {
+            return Err(IkError::Setting {
+                name: "max_iterations",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Deterministic seed configurations for restarts: seed 0 is the caller's start; seed `k ≥ 1`
+/// has every section at a length and bend spread over the workspace, in directions spaced by
+/// the golden angle.
+pub fn seed(robot: &Robot, k: usize, start: &[ExpCoords]) -> Vec<ExpCoords> {
+    if k == 0 {
+        return start.to_vec();
+    }
+    let golden = 2.399_963_229_728_653;
+    robot
+        .sections()
+        .iter()
+        .enumerate()
+        .map(|(i, sec)| {
+            let f = [0.5, 0.25, 0.75][(k + i) % 3];
+            let s = sec.length_min + f * (sec.length_max - sec.length_min);
+            let theta =
+                0.5 * sec.bend_limit_at(s) * if (k + i).is_multiple_of(2) { 1.0 } else { 0.5 };
+            let phi = golden * (k * 3 + i) as Real;
+            ExpCoords::new(s, theta * phi.cos(), theta * phi.sin())
+        })
+        .collect()
+}
+
+/// Reusable buffers of one solve.
+struct Work {
+    jac: Matrix6xX<Real>,
+    /// Per section: the metric-inverse block `P_i` (3 × 3) of the current step.
+    blocks: Vec<Matrix3<Real>>,
+}
+
+/// Which limits are held fixed in the current step of one section.
+#[derive(Clone, Copy, Default)]
+struct Held {
+    length: bool,
+    bend: bool,
+}
+
+/// `P_i = N (Nᵀ M N)⁻¹ Nᵀ` for the section's metric `M` and the null space `N` of its held
+/// limits: the step metric restricted to directions that keep held limits fixed.
+fn metric_block(robot: &Robot, i: usize, e: &ExpCoords, space: Space, held: Held) -> Matrix3<Real> {
+    let sec = &robot.sections()[i];
+    let m = match space {
+        Space::Tendon => match robot.tendon_map(i) {
+            Some(map) => {
+                let l = map.length_jacobian(e);
+                l.transpose() * l
+            }
+            None => Matrix3::identity(),
+        },
+        // Scale u, v by the tendon radius so that a unit of every variable moves a tendon
+        // by about a metre: the arc-space step is then comparable to the tendon-space one.
+        Space::Arc => {
+            let r2 = sec.tendon_radius * sec.tendon_radius;
+            Matrix3::from_diagonal(&Vector3::new(1.0, r2, r2))
+        }
+    };
+    let theta = e.bend_angle();
+    let radial_free = !held.bend || theta == 0.0;
+    let mut cols: Vec<Vector3<Real>> = Vec::with_capacity(3);
+    if !held.length {
+        cols.push(Vector3::x());
+    }
+    if radial_free {
+        cols.push(Vector3::y());
+        cols.push(Vector3::z());
+    } else {
+        cols.push(Vector3::new(0.0, -e.v / theta, e.u / theta));
+    }
+    if cols.len() == 3 {
+        return m.try_inverse().unwrap_or_else(Matrix3::identity);
+    }
+    let n = cc_kinematics::nalgebra::Matrix3xX::from_columns(&cols);
+    let g = n.transpose() * m * &n;
+    match g.try_inverse() {
+        Some(gi) => &n * gi * n.transpose(),
+        None => Matrix3::zeros(),
+    }
+}
+
+/// Limits that the unconstrained step would push further out of, for sections already on them.
+fn newly_held(robot: &Robot, q: &[ExpCoords], dq: &DVector<Real>, held: &mut [Held]) -> bool {
+    const ON: Real = 1e-9;
+    let mut changed = false;
+    for (i, (sec, e)) in robot.sections().iter().zip(q).enumerate() {
+        let ds = dq[3 * i];
+        if !held[i].length
+            && ((e.length <= sec.length_min + ON && ds < 0.0)
+                || (e.length >= sec.length_max - ON && ds > 0.0))
+        {
+            held[i].length = true;
+            changed = true;
+        }
+        let theta = e.bend_angle();
+        let outward = e.u * dq[3 * i + 1] + e.v * dq[3 * i + 2] > 0.0;
+        if !held[i].bend && theta > 0.0 && theta >= sec.bend_limit_at(e.length) - ON && outward {
+            held[i].bend = true;
+            changed = true;
+        }
+    }
+    changed
+}
+
+/// Weighted error and convergence test at `q`. Returns (weighted error, converged, cost).
+fn evaluate(
+    robot: &Robot,
+    target: &IkTarget,
+    q: &[ExpCoords],
+    w: &Weights,
+    tol: &Tolerances,
+) -> Result<(Vector6<Real>, bool, Real), IkError> {
+    let tip = robot.tip_pose(q).map_err(IkError::Initial)?;
+    let mut e = pose_error(&target.pose, &tip);
+    let ep = e.fixed_rows::<3>(0).norm();
+    let eo = if target.position_only {
+        0.0
+    } else {
+        e.fixed_rows::<3>(3).norm()
+    };
+    let done = ep < tol.position && eo < tol.orientation;
+    for k in 0..3 {
+        e[k] *= w.position;
+        e[k + 3] = if target.position_only {
+            0.0
+        } else {
+            e[k + 3] * w.orientation
+        };
+    }
+    Ok((e, done, e.norm_squared()))
+}
+
+/// Smallest eigenvalue of a symmetric positive (semi)definite matrix by inverse iteration on
+/// its Cholesky factor; `None` when the factorisation fails (numerically singular).
+fn smallest_eigenvalue<const N: usize>(a: &SMatrix<Real, N, N>) -> Option<Real> {
+    let chol = a.cholesky()?;
+    let mut x = SVector::<Real, N>::repeat(1.0 / (N as Real).sqrt());
+    let mut lambda = Real::INFINITY;
+    for _ in 0..6 {
+        let y = chol.solve(&x);
+        let n = y.norm();
+        if !(n.is_finite() && n > 0.0) {
+            return None;
+        }
+        lambda = 1.0 / n;
+        x = y / n;
+    }
+    Some(lambda)
+}
+
+/// Damping factor λ² of eq. 3.5 from `A = J Jᵀ` (`rows` = 6, or 3 for position only).
+fn damping(a: &Matrix6<Real>, rows: usize, settings: &DlsSettings) -> Real {
+    let eps = settings.singular_region;
+    let lmax2 = settings.damping_max * settings.damping_max;
+    let smallest = if rows == 6 {
+        smallest_eigenvalue(a)
+    } else {
+        smallest_eigenvalue(&a.fixed_view::<3, 3>(0, 0).clone_owned())
+    };
+    let Some(lambda_min) = smallest else {
+        return lmax2;
+    };
+    let sigma = lambda_min.max(0.0).sqrt();
+    if sigma > eps {
+        0.0
+    } else {
+        (1.0 - (sigma / eps).powi(2)) * lmax2
+    }
+}
+
+/// One attempt from `start`. Returns (best q, best cost, converged, iterations).
+fn attempt(
+    robot: &Robot,
+    target: &IkTarget,
+    start: Vec<ExpCoords>,
+    settings: &DlsSettings,
+    work: &mut Work,
+) -> Result<(Vec<ExpCoords>, Real, bool, usize), IkError> {
+    let (w, tol) = (&settings.weights, &settings.tolerances);
+    let rows = if target.position_only { 3 } else { 6 };
+    let mut q = start;
+    project_to_limits(robot, &mut q);
+    let (mut e, mut done, mut cost) = evaluate(robot, target, &q, w, tol)?;
+    let mut best = (q.clone(), cost);
+    let mut last_improvement = 0;
+    for it in 0..settings.max_iterations {
+        if done {
+            return Ok((q, cost, true, it));
+        }
+        robot
+            .jacobian_into(
+                &q,
+                Coordinates::Exponential,
+                Expansion::Exact,
+                &mut work.jac,
+            )
+            .map_err(IkError::Initial)?;
+        let jac = &mut work.jac;
+        for mut row in jac.row_iter_mut().take(3) {
+            row *= w.position;
+        }
+        for mut row in jac.row_iter_mut().skip(3) {
+            if target.position_only {
+                row.fill(0.0);
+            } else {
+                row *= w.orientation;
+            }
+        }
+        // Active set: hold the limits a step would push further out of, and re-solve.
+        let mut held = vec![Held::default(); q.len()];
+        let mut dq = DVector::zeros(robot.dof());
+        for _ in 0..4 {
+            work.blocks.clear();
+            for (i, e) in q.iter().enumerate() {
+                work.blocks
+                    .push(metric_block(robot, i, e, settings.space, held[i]));
+            }
+            // J P (6 × 3n), block by block, then A = J P Jᵀ (6 × 6).
+            let mut jp = Matrix6xX::zeros(robot.dof());
+            for (i, b) in work.blocks.iter().enumerate() {
+                let block = jac.fixed_columns::<3>(3 * i) * b;
+                jp.fixed_columns_mut::<3>(3 * i).copy_from(&block);
+            }
+            let mut a: Matrix6<Real> = &jp * jac.transpose();
+            let lambda2 = damping(&a, rows, settings);
+            for k in 0..6 {
+                a[(k, k)] += if k < rows { lambda2 } else { 1.0 };
+            }
+            let Some(chol) = a.cholesky() else { break };
+            dq = jp.transpose() * chol.solve(&e);
+            if !newly_held(robot, &q, &dq, &mut held) {
+                break;
+            }
+        }
+        // Step limiting: scale uniformly so that no variable exceeds its cap.
+        let mut scale: Real = 1.0;
+        for (k, d) in dq.iter().enumerate() {
+            let cap = if k % 3 != 0 {
+                settings.max_angle_step
+            } else {
+                settings.max_length_step
+            };
+            if d.abs() > cap {
+                scale = scale.min(cap / d.abs());
+            }
+        }
+        dq *= scale;
+        // Backtracking: accept the first step that lowers the weighted error.
+        let mut accepted = false;
+        for _ in 0..6 {
+            let cand = apply(robot, &q, &dq);
+            let (e2, done2, cost2) = evaluate(robot, target, &cand, w, tol)?;
+            if cost2 < cost || done2 {
+                (q, e, done, cost) = (cand, e2, done2, cost2);
+                accepted = true;
+                break;
+            }
+            dq *= 0.5;
+        }
+        if !accepted {
+            return Ok((best.0, best.1, false, it + 1));
+        }
+        if cost < best.1 * (1.0 - 1e-6) {
+            best = (q.clone(), cost);
+            last_improvement = it;
+        } else if it - last_improvement > 15 {
+            return Ok((best.0, best.1, false, it + 1));
+        }
+    }
+    if done {
+        return Ok((q, cost, true, settings.max_iterations));
+    }
+    Ok((best.0, best.1, false, settings.max_iterations))
+}
+
+/// `q + Δ`, projected onto the limits.
+fn apply(robot: &Robot, q: &[ExpCoords], dq: &DVector<Real>) -> Vec<ExpCoords> {
+    let mut out: Vec<ExpCoords> = q
+        .iter()
+        .enumerate()
+        .map(|(i, e)| {
+            ExpCoords::new(
+                e.length + dq[3 * i],
+                e.u + dq[3 * i + 1],
+                e.v + dq[3 * i + 2],
+            )
+        })
+        .collect();
+    project_to_limits(robot, &mut out);
+    out
+}
+
+/// Solves one target by damped least squares from `initial` (exponential coordinates; use
+/// [`Robot::mid_straight`] for the default start). See the [module docs](self).
+pub fn solve_dls(
+    robot: &Robot,
+    target: &IkTarget,
+    initial: &[ExpCoords],
+    settings: &DlsSettings,
+) -> Result<IkSolution, IkError> {
+    settings.validate()?;
+    target.check()?;
+    check_initial(robot, initial)?;
+    let mut work = Work {
+        jac: Matrix6xX::zeros(robot.dof()),
+        blocks: Vec::with_capacity(robot.section_count()),
+    };
+    let mut total = 0;
+    let mut best: Option<(Vec<ExpCoords>, Real)> = None;
+    for k in 0..=settings.restarts {
+        let (q, cost, converged, iterations) =
+            attempt(robot, target, seed(robot, k, initial), settings, &mut work)?;
+        total += iterations;
+        if converged {
+            return solution(robot, target, &q, IkStatus::Converged, total, k);
+        }
+        if best.as_ref().is_none_or(|b| cost < b.1) {
+            best = Some((q, cost));
+        }
+    }
+    let (q, _) = best.unwrap_or_else(|| (initial.to_vec(), Real::INFINITY));
+    // Every attempt stalled or ran out: report the closest pose found as best effort.
+    let status = if total >= (settings.restarts + 1) * settings.max_iterations {
+        IkStatus::IterationLimit
+    } else {
+        IkStatus::Infeasible
+    };
+    solution(robot, target, &q, status, total, settings.restarts)
+}

@@ -1,0 +1,28 @@
+//! Errors for input the caller must fix. Algorithmic outcomes are [`crate::IkStatus`] values.
+
+use cc_kinematics::KinematicsError;
+
+/// Invalid input to a solver.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum IkError {
+    /// A target pose has a NaN or infinite entry.
+    #[error("target pose has a non-finite entry")]
+    NonFiniteTarget,
+    /// The initial or previous configuration is not valid for the robot (size, NaN, sign).
+    #[error("initial configuration: {0}")]
+    Initial(#[source] KinematicsError),
+    /// A setting is out of its domain. `name` says which.
+    #[error("setting {name} = {value} is invalid: {reason}")]
+    Setting {
+        /// Setting name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        reason: &'static str,
+    },
+    /// An empty trajectory was given.
+    #[error("a trajectory needs at least one target")]
+    EmptyTrajectory,
+}

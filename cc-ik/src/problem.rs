@@ -1,0 +1,191 @@
+//! Targets, settings shared by every solver, and the result type.
+
+use crate::error::IkError;
+use cc_kinematics::math::rotation_log;
+use cc_kinematics::nalgebra::{Rotation3, Vector6};
+use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Robot};
+use serde::{Deserialize, Serialize};
+
+/// What the tip should reach: a full pose, or only its position.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IkTarget {
+    /// Desired tool-frame pose, world frame, metres.
+    pub pose: Pose,
+    /// Ignore orientation when true.
+    pub position_only: bool,
+}
+
+impl IkTarget {
+    /// A full-pose target.
+    pub fn pose(pose: Pose) -> Self {
+        Self {
+            pose,
+            position_only: false,
+        }
+    }
+
+    /// A position-only target (m).
+    pub fn position(p: [Real; 3]) -> Self {
+        Self {
+            pose: Pose::translation(p[0], p[1], p[2]),
+            position_only: true,
+        }
+    }
+
+    pub(crate) fn check(&self) -> Result<(), IkError> {
+        let finite = self.pose.translation.vector.iter().all(|v| v.is_finite())
+            && self.pose.rotation.matrix().iter().all(|v| v.is_finite());
+        if !finite {
+            return Err(IkError::NonFiniteTarget);
+        }
+        Ok(())
+    }
+}
+
+/// The variables a solver iterates on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Space {
+    /// Tendon lengths `(l₁, l₂, l₃)` per section, metres: the dissertation's choice.
+    #[default]
+    Tendon,
+    /// Exponential coordinates `(s, u, v)` per section (arc-parameter space without the
+    /// singularity of `φ` at straight).
+    Arc,
+}
+
+/// Relative weights of position and orientation error (the dissertation's `w_p`, `w_o`).
+/// Orientation error in radians is multiplied by `orientation` and position error in metres
+/// by `position`; only their ratio matters for converged solutions.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Weights {
+    /// Weight of position error (1/m).
+    pub position: Real,
+    /// Weight of orientation error (1/rad).
+    pub orientation: Real,
+}
+
+impl Default for Weights {
+    /// `position = 1`, `orientation = 0.1`: one radian of orientation error weighs as much
+    /// as 0.1 m of position error (the default arm is about 0.5 m long).
+    fn default() -> Self {
+        Self {
+            position: 1.0,
+            orientation: 0.1,
+        }
+    }
+}
+
+/// Convergence tolerances, m and rad.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Tolerances {
+    /// Position error below which a solve has converged, m.
+    pub position: Real,
+    /// Orientation error (axis-angle norm) below which a solve has converged, rad.
+    pub orientation: Real,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self {
+            position: 1e-7,
+            orientation: 1e-6,
+        }
+    }
+}
+
+/// How a solve ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IkStatus {
+    /// Within both tolerances, inside every limit.
+    Converged,
+    /// The iteration budget (including restarts) ran out while still progressing.
+    IterationLimit,
+    /// The target appears unreachable within the limits: the solver returns the closest
+    /// reachable pose it found (best effort).
+    Infeasible,
+}
+
+/// The result of one solve: status, the best iterate in both spaces, residuals.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IkSolution {
+    /// How the solve ended.
+    pub status: IkStatus,
+    /// Best configuration found (inside the limits), canonical arc parameters.
+    pub config: Vec<ArcParams>,
+    /// The same configuration as tendon lengths, m.
+    pub tendon_lengths: Vec<[Real; 3]>,
+    /// Position error of `config`, m.
+    pub position_error: Real,
+    /// Orientation error of `config` (axis-angle norm), rad; 0 for position-only targets.
+    pub orientation_error: Real,
+    /// Iterations used, all restarts included.
+    pub iterations: usize,
+    /// Restarts used.
+    pub restarts: usize,
+}
+
+impl IkSolution {
+    /// True when the status is [`IkStatus::Converged`].
+    pub fn converged(&self) -> bool {
+        self.status == IkStatus::Converged
+    }
+}
+
+/// Pose error `(target − current)` as a world-frame twist-like 6-vector: position difference
+/// (m) and the axis-angle of `R_target R_currentᵀ` (rad), the dissertation's `[e_p; e_o]`.
+pub fn pose_error(target: &Pose, current: &Pose) -> Vector6<Real> {
+    let dp = target.translation.vector - current.translation.vector;
+    let r = Rotation3::from_matrix_unchecked(
+        target.rotation.matrix() * current.rotation.matrix().transpose(),
+    );
+    let w = rotation_log(&r);
+    Vector6::new(dp.x, dp.y, dp.z, w.x, w.y, w.z)
+}
+
+/// Projects exponential coordinates onto a robot's limits: clamps `s`, then scales `(u, v)`
+/// radially to the bend limit at that `s` (the nearest point for fixed `s`).
+pub fn project_to_limits(robot: &Robot, q: &mut [ExpCoords]) {
+    for (sec, e) in robot.sections().iter().zip(q.iter_mut()) {
+        e.length = e.length.clamp(sec.length_min, sec.length_max);
+        let theta = e.bend_angle();
+        let max = sec.bend_limit_at(e.length);
+        if theta > max {
+            let f = max / theta;
+            e.u *= f;
+            e.v *= f;
+        }
+    }
+}
+
+/// Checks an initial configuration: right size, finite.
+pub(crate) fn check_initial(robot: &Robot, q: &[ExpCoords]) -> Result<(), IkError> {
+    robot.tip_pose(q).map(|_| ()).map_err(IkError::Initial)
+}
+
+/// Builds the solution record of a configuration.
+pub(crate) fn solution(
+    robot: &Robot,
+    target: &IkTarget,
+    q: &[ExpCoords],
+    status: IkStatus,
+    iterations: usize,
+    restarts: usize,
+) -> Result<IkSolution, IkError> {
+    let tip = robot.tip_pose(q).map_err(IkError::Initial)?;
+    let e = pose_error(&target.pose, &tip);
+    Ok(IkSolution {
+        status,
+        config: q.iter().map(ExpCoords::to_arc).collect(),
+        tendon_lengths: robot.tendon_lengths(q).map_err(IkError::Initial)?,
+        position_error: e.fixed_rows::<3>(0).norm(),
+        orientation_error: if target.position_only {
+            0.0
+        } else {
+            e.fixed_rows::<3>(3).norm()
+        },
+        iterations,
+        restarts,
+    })
+}

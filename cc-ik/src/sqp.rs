@@ -1,0 +1,678 @@
+//! Constrained optimisation (eqs. 3.7–3.8) as sequential quadratic programs.
+//!
+//! The variables are the exponential coordinates `(s, u, v)` of every section, so that the
+//! limits are *convex* and exact in every subproblem: `length_min ≤ s ≤ length_max` are
+//! linear, `‖(u, v)‖ ≤ bend_max` and `‖(u, v)‖ ≤ curvature_max · s` are second-order cones.
+//! The costs are the dissertation's, in tendon lengths `l(q)`:
+//!
+//! * [`Cost::PoseError`] (Cost 1): `w_p² |e_p|² + w_o² |e_o|²` within the limits. The
+//!   dissertation writes `w_o |e_o|` (not squared); the squared form has the same minimisers
+//!   when the pose is reachable and is smooth at zero error.
+//! * [`Cost::MinCurvature`] (Cost 2): `Σ (l_i1 − l_i2)² + (l_i1 − l_i3)² + (l_i2 − l_i3)²`
+//!   subject to the pose.
+//! * [`Cost::MinStep`] (Cost 3, the dissertation's final choice): `Σ |l_i − l_i,prev|²`
+//!   subject to the pose.
+//!
+//! Each SQP iteration linearises the pose error (`e − J d`) and the tendon map (`l + L d`)
+//! and solves a QP with a trust region `|d_s| ≤ Δ_s`, `|d_u|, |d_v| ≤ Δ_θ` and the exact limit
+//! cones. The QP is first solved without its inequalities (a dense KKT solve); when that
+//! solution satisfies them it *is* the QP's solution (the QP is convex), otherwise
+//! `clarabel` solves the full conic QP. Cost 1 is Levenberg–Marquardt-damped (the damping
+//! adapts to the achieved reduction); Costs 2 and 3 start by reaching the pose with
+//! [`crate::solve_dls`] and then keep the pose as a linearised equality, with a Gauss–Newton
+//! restoration after each step. Where the pose is unreachable, Costs 2 and 3 return the
+//! closest reachable pose (found by Cost 1) with [`IkStatus::Infeasible`].
+//!
+//! Convergence argument: Cost 1 is a trust-region Gauss–Newton method with exact convex
+//! constraints, accepting only steps that reduce the cost, so the cost decreases
+//! monotonically to a constrained stationary point. Costs 2/3 iterate projected
+//! Newton steps on the pose manifold and stop when the step falls below `step_tolerance`.
+//!
+//! Warm starts: trajectories start each step from the previous solution (SQP-level warm
+//! start). Clarabel is an interior-point method without a primal warm start, and its
+//! presolve is off so that it never prints; `verbose` is off.
+
+use crate::dls::{DlsSettings, solve_dls};
+use crate::error::IkError;
+use crate::problem::{
+    IkSolution, IkStatus, IkTarget, Tolerances, Weights, check_initial, pose_error,
+    project_to_limits, solution,
+};
+use cc_kinematics::nalgebra::{DMatrix, DVector, Matrix6xX};
+use cc_kinematics::{Coordinates, ExpCoords, Expansion, Real, Robot};
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettings, DefaultSolver, IPSolver, NonnegativeConeT, SecondOrderConeT, SolverStatus,
+    SupportedConeT, ZeroConeT,
+};
+use serde::{Deserialize, Serialize};
+
+/// The cost functions of eq. 3.8.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Cost {
+    /// Cost 1: weighted pose error within the limits.
+    PoseError,
+    /// Cost 2: minimum tendon-length differences (curvature) subject to the pose.
+    MinCurvature,
+    /// Cost 3: minimum tendon-length change from the previous solution subject to the pose.
+    MinStep,
+}
+
+/// Settings of [`solve_constrained`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SqpSettings {
+    /// Which cost.
+    pub cost: Cost,
+    /// Convergence tolerances on the pose.
+    pub tolerances: Tolerances,
+    /// Error weights (Cost 1, and the reach phase of Costs 2/3).
+    pub weights: Weights,
+    /// SQP iterations.
+    pub max_iterations: usize,
+    /// Trust region on `s`, m.
+    pub trust_length: Real,
+    /// Trust region on `u` and `v`, rad.
+    pub trust_angle: Real,
+    /// Stop Costs 2/3 when the step's largest entry is below this (m or rad).
+    pub step_tolerance: Real,
+    /// Settings of the reach phase (Costs 2/3) and of Cost 1's start.
+    pub dls: DlsSettings,
+}
+
+impl Default for SqpSettings {
+    fn default() -> Self {
+        Self {
+            cost: Cost::MinStep,
+            tolerances: Tolerances::default(),
+            weights: Weights::default(),
+            max_iterations: 40,
+            trust_length: 0.03,
+            trust_angle: 0.6,
+            step_tolerance: 1e-6,
+            dls: DlsSettings::default(),
+        }
+    }
+}
+
+impl SqpSettings {
+    /// Default settings for a cost.
+    pub fn with_cost(cost: Cost) -> Self {
+        Self {
+            cost,
+            ..Self::default()
+        }
+    }
+}
+
+/// One QP: `min ½ dᵀ H d + gᵀ d` s.t. `E d = f` (if any), the trust region and the limits.
+struct Qp<'a> {
+    h: DMatrix<Real>,
+    g: DVector<Real>,
+    eq: Option<(DMatrix<Real>, DVector<Real>)>,
+    robot: &'a Robot,
+    q: &'a [ExpCoords],
+    /// Trust region `(Δ_s, Δ_θ)`; `None` for none (the caller scales the step instead).
+    trust: Option<(Real, Real)>,
+}
+
+impl Qp<'_> {
+    /// Box bounds `(lower, upper)` on `d_k` from the trust region and the length limits.
+    fn box_bounds(&self, k: usize) -> (Real, Real) {
+        let (i, var) = (k / 3, k % 3);
+        let (ts, ta) = self.trust.unwrap_or((Real::INFINITY, Real::INFINITY));
+        if var == 0 {
+            let sec = &self.robot.sections()[i];
+            let s = self.q[i].length;
+            (
+                -ts.min(s - sec.length_min).max(0.0),
+                ts.min(sec.length_max - s).max(0.0),
+            )
+        } else {
+            (-ta, ta)
+        }
+    }
+
+    /// Whether `d` satisfies the bend cones (with a tiny slack).
+    fn cones_hold(&self, d: &DVector<Real>) -> bool {
+        const SLACK: Real = 1e-12;
+        self.robot
+            .sections()
+            .iter()
+            .zip(self.q)
+            .enumerate()
+            .all(|(i, (sec, e))| {
+                let s = e.length + d[3 * i];
+                let theta = (e.u + d[3 * i + 1]).hypot(e.v + d[3 * i + 2]);
+                theta <= sec.bend_max + SLACK
+                    && sec.curvature_max.is_none_or(|k| theta <= k * s + SLACK)
+            })
+    }
+
+    /// Dense KKT solve with the equality rows plus `fixed` variables held at given values.
+    /// Returns the step and the multipliers of the fixed variables.
+    fn kkt(&self, fixed: &[(usize, Real)]) -> Option<(DVector<Real>, Vec<Real>)> {
+        let n = self.g.len();
+        let m_eq = self.eq.as_ref().map_or(0, |(e, _)| e.nrows());
+        let m = m_eq + fixed.len();
+        let mut k = DMatrix::zeros(n + m, n + m);
+        k.view_mut((0, 0), (n, n)).copy_from(&self.h);
+        let mut rhs = DVector::zeros(n + m);
+        rhs.rows_mut(0, n).copy_from(&(-&self.g));
+        if let Some((e, f)) = &self.eq {
+            k.view_mut((n, 0), (m_eq, n)).copy_from(e);
+            k.view_mut((0, n), (n, m_eq)).copy_from(&e.transpose());
+            rhs.rows_mut(n, m_eq).copy_from(f);
+        }
+        for (r, &(var, value)) in fixed.iter().enumerate() {
+            k[(n + m_eq + r, var)] = 1.0;
+            k[(var, n + m_eq + r)] = 1.0;
+            rhs[n + m_eq + r] = value;
+        }
+        let sol = k.lu().solve(&rhs)?;
+        if sol.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let nu = (0..fixed.len()).map(|r| sol[n + m_eq + r]).collect();
+        Some((sol.rows(0, n).into_owned(), nu))
+    }
+
+    /// Solves the QP; `None` when it is infeasible or clarabel fails.
+    ///
+    /// First an active-set guess on the box bounds with dense KKT solves: a solution that
+    /// satisfies every constraint and whose held bounds have multipliers of the right sign
+    /// satisfies the KKT conditions of this convex QP, so it is its solution. Otherwise (a bend
+    /// cone would be crossed, or the guess does not settle) clarabel solves the conic QP.
+    fn solve(&self) -> Option<DVector<Real>> {
+        const SLACK: Real = 1e-12;
+        let n = self.g.len();
+        let mut fixed: Vec<(usize, Real)> = Vec::new();
+        for _ in 0..12 {
+            let Some((d, nu)) = self.kkt(&fixed) else {
+                break;
+            };
+            if !self.cones_hold(&d) {
+                break;
+            }
+            // The most violated free bound, if any, joins the active set.
+            let mut worst: Option<(usize, Real, Real)> = None;
+            for k in 0..n {
+                if fixed.iter().any(|f| f.0 == k) {
+                    continue;
+                }
+                let (lo, hi) = self.box_bounds(k);
+                let (excess, value) = if d[k] > hi + SLACK {
+                    (d[k] - hi, hi)
+                } else if d[k] < lo - SLACK {
+                    (lo - d[k], lo)
+                } else {
+                    continue;
+                };
+                if worst.is_none_or(|w| excess > w.2) {
+                    worst = Some((k, value, excess));
+                }
+            }
+            if let Some((k, value, _)) = worst {
+                fixed.push((k, value));
+                continue;
+            }
+            // Stationarity H d + g + Σ ν_k e_k = 0 matches the inequality form
+            // H d + g + z e_k = 0 (upper bound, z ≥ 0) or H d + g − z e_k = 0 (lower
+            // bound): ν ≥ 0 on held upper bounds, ν ≤ 0 on held lower bounds. A held bound
+            // with the wrong sign leaves the active set.
+            let wrong = fixed
+                .iter()
+                .zip(&nu)
+                .enumerate()
+                .map(|(r, (&(k, value), &v))| {
+                    let (lo, hi) = self.box_bounds(k);
+                    let upper = value == hi && value != lo;
+                    (r, if upper { -v } else { v })
+                })
+                .filter(|(_, bad)| *bad > 0.0)
+                .max_by(|a, b| a.1.total_cmp(&b.1));
+            match wrong {
+                None => return Some(d),
+                Some((r, _)) => {
+                    fixed.remove(r);
+                }
+            }
+        }
+        self.solve_conic()
+    }
+
+    fn solve_conic(&self) -> Option<DVector<Real>> {
+        let n = self.g.len();
+        // Rows of A (dense, then converted) and b, with the cone list.
+        let mut rows: Vec<Vec<Real>> = Vec::new();
+        let mut b: Vec<Real> = Vec::new();
+        let mut cones: Vec<SupportedConeT<Real>> = Vec::new();
+        if let Some((e, f)) = &self.eq {
+            for r in 0..e.nrows() {
+                rows.push(e.row(r).iter().copied().collect());
+                b.push(f[r]);
+            }
+            cones.push(ZeroConeT(e.nrows()));
+        }
+        let unit = |k: usize, v: Real| {
+            let mut row = vec![0.0; n];
+            row[k] = v;
+            row
+        };
+        let mut nonneg = 0;
+        for k in 0..n {
+            // Box bounds: lo ≤ d_k ≤ hi (trust region and length limits).
+            let (lo, hi) = self.box_bounds(k);
+            if hi.is_finite() {
+                rows.push(unit(k, 1.0));
+                b.push(hi);
+                nonneg += 1;
+            }
+            if lo.is_finite() {
+                rows.push(unit(k, -1.0));
+                b.push(-lo);
+                nonneg += 1;
+            }
+        }
+        cones.push(NonnegativeConeT(nonneg));
+        for (i, (sec, e)) in self.robot.sections().iter().zip(self.q).enumerate() {
+            // (bend_max, u + d_u, v + d_v) ∈ SOC.
+            rows.push(vec![0.0; n]);
+            b.push(sec.bend_max);
+            rows.push(unit(3 * i + 1, -1.0));
+            b.push(e.u);
+            rows.push(unit(3 * i + 2, -1.0));
+            b.push(e.v);
+            cones.push(SecondOrderConeT(3));
+            if let Some(k) = sec.curvature_max {
+                // (k (s + d_s), u + d_u, v + d_v) ∈ SOC.
+                rows.push(unit(3 * i, -k));
+                b.push(k * e.length);
+                rows.push(unit(3 * i + 1, -1.0));
+                b.push(e.u);
+                rows.push(unit(3 * i + 2, -1.0));
+                b.push(e.v);
+                cones.push(SecondOrderConeT(3));
+            }
+        }
+        let a = dense_to_csc(rows.len(), n, |r, c| rows[r][c]);
+        let p = dense_to_csc(n, n, |r, c| if r <= c { self.h[(r, c)] } else { 0.0 });
+        let settings = DefaultSettings::<Real> {
+            verbose: false,
+            presolve_enable: false,
+            max_iter: 100,
+            ..DefaultSettings::default()
+        };
+        let mut solver =
+            DefaultSolver::new(&p, self.g.as_slice(), &a, &b, &cones, settings).ok()?;
+        solver.solve();
+        match solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                Some(DVector::from_vec(solver.solution.x.clone()))
+            }
+            _ => None,
+        }
+    }
+}
+
+/// A CSC matrix from a dense accessor, keeping only non-zeros.
+fn dense_to_csc(m: usize, n: usize, at: impl Fn(usize, usize) -> Real) -> CscMatrix<Real> {
+    let mut colptr = Vec::with_capacity(n + 1);
+    let mut rowval = Vec::new();
+    let mut nzval = Vec::new();
+    colptr.push(0);
+    for c in 0..n {
+        for r in 0..m {
+            let v = at(r, c);
+            if v != 0.0 {
+                rowval.push(r);
+                nzval.push(v);
+            }
+        }
+        colptr.push(rowval.len());
+    }
+    CscMatrix::new(m, n, colptr, rowval, nzval)
+}
+
+/// Weighted pose residual and Jacobian (rows 3..6 zero for position-only targets).
+fn linearise(
+    robot: &Robot,
+    target: &IkTarget,
+    q: &[ExpCoords],
+    w: &Weights,
+    jac: &mut Matrix6xX<Real>,
+) -> Result<(DVector<Real>, Real, Real), IkError> {
+    let tip = robot.tip_pose(q).map_err(IkError::Initial)?;
+    let e6 = pose_error(&target.pose, &tip);
+    robot
+        .jacobian_into(q, Coordinates::Exponential, Expansion::Exact, jac)
+        .map_err(IkError::Initial)?;
+    let rows = if target.position_only { 3 } else { 6 };
+    let mut e = DVector::zeros(rows);
+    for k in 0..rows {
+        let wk = if k < 3 { w.position } else { w.orientation };
+        e[k] = e6[k] * wk;
+        let mut row = jac.row_mut(k);
+        row *= wk;
+    }
+    let ep = e6.fixed_rows::<3>(0).norm();
+    let eo = if target.position_only {
+        0.0
+    } else {
+        e6.fixed_rows::<3>(3).norm()
+    };
+    Ok((e, ep, eo))
+}
+
+fn add(q: &[ExpCoords], d: &DVector<Real>) -> Vec<ExpCoords> {
+    q.iter()
+        .enumerate()
+        .map(|(i, e)| ExpCoords::new(e.length + d[3 * i], e.u + d[3 * i + 1], e.v + d[3 * i + 2]))
+        .collect()
+}
+
+/// Cost 1: trust-region Levenberg–Marquardt with exact limit cones.
+fn pose_error_sqp(
+    robot: &Robot,
+    target: &IkTarget,
+    start: Vec<ExpCoords>,
+    settings: &SqpSettings,
+) -> Result<(Vec<ExpCoords>, usize, bool), IkError> {
+    let n = robot.dof();
+    let mut jac = Matrix6xX::zeros(n);
+    let mut q = start;
+    project_to_limits(robot, &mut q);
+    let tol = settings.tolerances;
+    let mut mu = 1e-6;
+    for it in 0..settings.max_iterations {
+        let (e, ep, eo) = linearise(robot, target, &q, &settings.weights, &mut jac)?;
+        if ep < tol.position && eo < tol.orientation {
+            return Ok((q, it, true));
+        }
+        let rows = e.len();
+        let j = jac.rows(0, rows).clone_owned();
+        let jtj = j.transpose() * &j;
+        let cost = e.norm_squared();
+        let mut accepted = false;
+        for _ in 0..8 {
+            let mut h = jtj.clone();
+            for k in 0..n {
+                h[(k, k)] += mu * (1.0 + jtj[(k, k)]);
+            }
+            let qp = Qp {
+                h,
+                g: -(j.transpose() * &e),
+                eq: None,
+                robot,
+                q: &q,
+                trust: Some((settings.trust_length, settings.trust_angle)),
+            };
+            if let Some(d) = qp.solve() {
+                let mut cand = add(&q, &d);
+                project_to_limits(robot, &mut cand);
+                let (e2, ..) = linearise(robot, target, &cand, &settings.weights, &mut jac)?;
+                if e2.norm_squared() < cost {
+                    q = cand;
+                    mu = (mu / 3.0).max(1e-12);
+                    accepted = true;
+                    // The step is tiny: a constrained stationary point.
+                    if d.amax() < settings.step_tolerance {
+                        return Ok((q, it + 1, false));
+                    }
+                    break;
+                }
+            }
+            mu *= 8.0;
+        }
+        if !accepted {
+            return Ok((q, it + 1, false));
+        }
+    }
+    let (_, ep, eo) = linearise(robot, target, &q, &settings.weights, &mut jac)?;
+    Ok((
+        q.clone(),
+        settings.max_iterations,
+        ep < tol.position && eo < tol.orientation,
+    ))
+}
+
+/// Tendon-space cost `½ |D (l + L d) − c|²` pieces for Costs 2 and 3: returns (H, g).
+fn tendon_cost(
+    robot: &Robot,
+    q: &[ExpCoords],
+    cost: Cost,
+    previous: &[[Real; 3]],
+) -> (DMatrix<Real>, DVector<Real>) {
+    let n = robot.dof();
+    let mut h = DMatrix::zeros(n, n);
+    let mut g = DVector::zeros(n);
+    for (i, e) in q.iter().enumerate() {
+        let Some(map) = robot.tendon_map(i) else {
+            continue;
+        };
+        let l = map.lengths(e);
+        let jl = map.length_jacobian(e);
+        // Residual rows r = D l − c and their Jacobian D L (per section).
+        let (d, c): (Vec<[Real; 3]>, Vec<Real>) = match cost {
+            Cost::MinCurvature => (
+                vec![[1.0, -1.0, 0.0], [1.0, 0.0, -1.0], [0.0, 1.0, -1.0]],
+                vec![0.0; 3],
+            ),
+            _ => (
+                vec![[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                previous[i].to_vec(),
+            ),
+        };
+        for (row, ck) in d.iter().zip(&c) {
+            let r = row[0] * l[0] + row[1] * l[1] + row[2] * l[2] - ck;
+            let grad: Vec<Real> = (0..3)
+                .map(|col| row[0] * jl[(0, col)] + row[1] * jl[(1, col)] + row[2] * jl[(2, col)])
+                .collect();
+            for a in 0..3 {
+                g[3 * i + a] += 2.0 * r * grad[a];
+                for b2 in 0..3 {
+                    h[(3 * i + a, 3 * i + b2)] += 2.0 * grad[a] * grad[b2];
+                }
+            }
+        }
+    }
+    (h, g)
+}
+
+/// Gauss–Newton restoration of the pose after a manifold step (minimum-norm corrections);
+/// true when the pose is back within a tenth of the tolerances.
+fn restore(
+    robot: &Robot,
+    target: &IkTarget,
+    cand: &mut Vec<ExpCoords>,
+    settings: &SqpSettings,
+    jac: &mut Matrix6xX<Real>,
+) -> Result<bool, IkError> {
+    let tol = settings.tolerances;
+    for _ in 0..4 {
+        let (e2, ep, eo) = linearise(robot, target, cand, &settings.weights, jac)?;
+        if ep < 0.1 * tol.position && eo < 0.1 * tol.orientation {
+            return Ok(true);
+        }
+        let j2 = jac.rows(0, e2.len()).clone_owned();
+        let Some(chol) = (&j2 * j2.transpose()).cholesky() else {
+            return Ok(false);
+        };
+        let corr = j2.transpose() * chol.solve(&e2);
+        *cand = add(cand, &corr);
+        project_to_limits(robot, cand);
+    }
+    let (_, ep, eo) = linearise(robot, target, cand, &settings.weights, jac)?;
+    Ok(ep < 0.1 * tol.position && eo < 0.1 * tol.orientation)
+}
+
+/// Costs 2 and 3 on the pose manifold, from a configuration that reaches the pose.
+fn manifold_sqp(
+    robot: &Robot,
+    target: &IkTarget,
+    start: Vec<ExpCoords>,
+    previous: &[[Real; 3]],
+    settings: &SqpSettings,
+) -> Result<(Vec<ExpCoords>, usize), IkError> {
+    let n = robot.dof();
+    let mut jac = Matrix6xX::zeros(n);
+    let mut q = start;
+    let mut iterations = 0;
+    for _ in 0..settings.max_iterations {
+        iterations += 1;
+        let (e, ..) = linearise(robot, target, &q, &settings.weights, &mut jac)?;
+        let rows = e.len();
+        let j = jac.rows(0, rows).clone_owned();
+        let (mut h, g) = tendon_cost(robot, &q, settings.cost, previous);
+        // Proximal term ½ μ |d|²: keeps H positive definite (Cost 2 does not see s) and keeps
+        // the steps short; it vanishes at a fixed point (d = 0), so it does not move optima.
+        let mu = 1e-3 * h.trace() / n as Real + 1e-12;
+        for k in 0..n {
+            h[(k, k)] += mu;
+        }
+        let qp = Qp {
+            h,
+            g,
+            eq: Some((j, e)),
+            robot,
+            q: &q,
+            trust: None,
+        };
+        let Some(mut d) = qp.solve() else { break };
+        // Trust region by uniform scaling, which keeps the direction (and J d = e for e ≈ 0).
+        let mut scale: Real = 1.0;
+        for (k, v) in d.iter().enumerate() {
+            let cap = if k % 3 == 0 {
+                settings.trust_length
+            } else {
+                settings.trust_angle
+            };
+            if v.abs() > cap {
+                scale = scale.min(cap / v.abs());
+            }
+        }
+        d *= scale;
+        // Backtrack until the Gauss–Newton restoration brings the pose back within tolerance.
+        let mut accepted = None;
+        let mut alpha = 1.0;
+        for _ in 0..4 {
+            let mut cand = add(&q, &(&d * alpha));
+            project_to_limits(robot, &mut cand);
+            if restore(robot, target, &mut cand, settings, &mut jac)? {
+                accepted = Some(cand);
+                break;
+            }
+            alpha *= 0.5;
+        }
+        let Some(cand) = accepted else { break };
+        q = cand;
+        if alpha * d.amax() < settings.step_tolerance {
+            break;
+        }
+    }
+    Ok((q, iterations))
+}
+
+/// Solves one target with the constrained formulation of eqs. 3.7–3.8 (see the
+/// [module docs](self)). `previous` is the previous solution for [`Cost::MinStep`]
+/// (`initial` when `None`).
+pub fn solve_constrained(
+    robot: &Robot,
+    target: &IkTarget,
+    initial: &[ExpCoords],
+    previous: Option<&[ExpCoords]>,
+    settings: &SqpSettings,
+) -> Result<IkSolution, IkError> {
+    settings.dls.validate()?;
+    target.check()?;
+    check_initial(robot, initial)?;
+    if let Some(p) = previous {
+        check_initial(robot, p)?;
+    }
+    let tol = settings.tolerances;
+    let dls = DlsSettings {
+        tolerances: Tolerances {
+            position: 0.5 * tol.position,
+            orientation: 0.5 * tol.orientation,
+        },
+        weights: settings.weights,
+        ..settings.dls
+    };
+    match settings.cost {
+        Cost::PoseError => {
+            // Reach with DLS (fast, restarts), polish or fall back with the exact-limit SQP.
+            let reach = solve_dls(robot, target, initial, &dls)?;
+            let start: Vec<ExpCoords> = reach.config.iter().map(|a| a.to_exp()).collect();
+            if reach.converged() {
+                return solution(
+                    robot,
+                    target,
+                    &start,
+                    IkStatus::Converged,
+                    reach.iterations,
+                    reach.restarts,
+                );
+            }
+            let (q, it, ok) = pose_error_sqp(robot, target, start, settings)?;
+            let status = if ok {
+                IkStatus::Converged
+            } else {
+                IkStatus::Infeasible
+            };
+            solution(
+                robot,
+                target,
+                &q,
+                status,
+                reach.iterations + it,
+                reach.restarts,
+            )
+        }
+        Cost::MinCurvature | Cost::MinStep => {
+            let reach = solve_dls(robot, target, initial, &dls)?;
+            let mut start: Vec<ExpCoords> = reach.config.iter().map(|a| a.to_exp()).collect();
+            let mut iterations = reach.iterations;
+            if !reach.converged() {
+                let (q, it, ok) = pose_error_sqp(robot, target, start, settings)?;
+                iterations += it;
+                if !ok {
+                    // Unreachable: the closest reachable pose, said so.
+                    return solution(
+                        robot,
+                        target,
+                        &q,
+                        IkStatus::Infeasible,
+                        iterations,
+                        reach.restarts,
+                    );
+                }
+                start = q;
+            }
+            let prev_q = previous.unwrap_or(initial);
+            let prev_l = robot.tendon_lengths(prev_q).map_err(IkError::Initial)?;
+            let (q, it) = manifold_sqp(robot, target, start.clone(), &prev_l, settings)?;
+            iterations += it;
+            // Keep the manifold result only if it still reaches the pose.
+            let sol = solution(
+                robot,
+                target,
+                &q,
+                IkStatus::Converged,
+                iterations,
+                reach.restarts,
+            )?;
+            if sol.position_error < tol.position && sol.orientation_error < tol.orientation {
+                Ok(sol)
+            } else {
+                solution(
+                    robot,
+                    target,
+                    &start,
+                    IkStatus::Converged,
+                    iterations,
+                    reach.restarts,
+                )
+            }
+        }
+    }
+}

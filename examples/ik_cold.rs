@@ -1,0 +1,118 @@
+//! Cold-solve study: 1000 random reachable full-pose targets for the default arm (targets are
+//! the forward kinematics of random in-limit configurations), solved from the straight,
+//! mid-length configuration. Prints success rates at 1e-6 m / 1e-5 rad, failure modes and
+//! solve-time percentiles for each method and space.
+//!
+//! Run with `cargo run --release --example ik_cold [-- COUNT SEED]`.
+
+use cc_ik::{Cost, DlsSettings, IkTarget, Method, Space, SqpSettings};
+use cc_toolkit::prelude::*;
+use std::time::Instant;
+
+/// SplitMix64: a tiny deterministic generator, so that the study is reproducible.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// Random in-limit configuration: uniform length, uniform bend in [0, limit], uniform φ.
+fn random_config(robot: &Robot, rng: &mut Rng) -> Vec<ArcParams> {
+    robot
+        .sections()
+        .iter()
+        .map(|s| {
+            let len = s.length_min + rng.next() * (s.length_max - s.length_min);
+            let theta = rng.next() * s.bend_limit_at(len);
+            ArcParams::from_bend_angle(len, theta, (2.0 * rng.next() - 1.0) * std::f64::consts::PI)
+        })
+        .collect()
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+fn main() -> anyhow::Result<()> {
+    let args: Vec<String> = std::env::args().collect();
+    let count: usize = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(1000);
+    let seed: u64 = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(1);
+    let robot = Robot::origami_arm();
+    let mut rng = Rng(seed);
+    let targets: Vec<IkTarget> = (0..count)
+        .map(|_| {
+            Ok(IkTarget::pose(
+                robot.tip_pose(&random_config(&robot, &mut rng))?,
+            ))
+        })
+        .collect::<anyhow::Result<_>>()?;
+    let start = robot.mid_straight();
+    println!("{count} random reachable full-pose targets, default arm, cold start from straight");
+    println!(
+        "| method | space | success (1e-6 m, 1e-5 rad) | median µs | p90 µs | max µs | mean iterations | restarts used |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- |");
+    let mut methods = Vec::new();
+    for space in [Space::Tendon, Space::Arc] {
+        let dls = DlsSettings {
+            space,
+            ..DlsSettings::default()
+        };
+        methods.push(("dls", space, Method::Dls(dls)));
+        for (name, cost) in [
+            ("pose-error", Cost::PoseError),
+            ("min-curvature", Cost::MinCurvature),
+            ("min-step", Cost::MinStep),
+        ] {
+            methods.push((
+                name,
+                space,
+                Method::Constrained(SqpSettings {
+                    cost,
+                    dls,
+                    ..SqpSettings::default()
+                }),
+            ));
+        }
+    }
+    for (name, space, method) in methods {
+        let mut times = Vec::with_capacity(count);
+        let (mut ok, mut iters, mut restarts) = (0, 0, 0);
+        let mut failures = Vec::new();
+        for (i, t) in targets.iter().enumerate() {
+            let t0 = Instant::now();
+            let sol = method.solve(&robot, t, &start, None)?;
+            times.push(t0.elapsed().as_secs_f64() * 1e6);
+            iters += sol.iterations;
+            restarts += sol.restarts;
+            robot.check_limits(&sol.config)?;
+            if sol.position_error < 1e-6 && sol.orientation_error < 1e-5 {
+                ok += 1;
+            } else {
+                failures.push((i, sol.status, sol.position_error, sol.orientation_error));
+            }
+        }
+        times.sort_by(f64::total_cmp);
+        println!(
+            "| {name} | {space:?} | {:.1} % | {:.1} | {:.1} | {:.1} | {:.1} | {} |",
+            100.0 * ok as f64 / times.len() as f64,
+            percentile(&times, 0.5),
+            percentile(&times, 0.9),
+            times[times.len() - 1],
+            iters as f64 / count as f64,
+            restarts
+        );
+        for f in failures.iter().take(5) {
+            eprintln!(
+                "  {name} {space:?} failure: target {} {:?} {:.2e} m {:.2e} rad",
+                f.0, f.1, f.2, f.3
+            );
+        }
+    }
+    Ok(())
+}
