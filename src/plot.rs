@@ -40,13 +40,16 @@ fn draw_err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError::Draw(format!("{e:?}"))
 }
 
-const COLOURS: [RGBColor; 6] = [
+const COLOURS: [RGBColor; 9] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(148, 103, 189),
     RGBColor(255, 127, 14),
     RGBColor(23, 190, 207),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
 ];
 
 /// Writes an SVG (`width` × `height` pixels) with the front, side and top views of the
@@ -131,6 +134,80 @@ pub fn backbone_views(
                     e.iter()
                         .map(|p| Circle::new((p[a], p[b]), 3, colour.filled())),
                 )
+                .map_err(draw_err)?;
+        }
+    }
+    root.present().map_err(draw_err)?;
+    Ok(())
+}
+
+/// One panel of [`line_panels`]: a title, axis labels and named `(x, y)` series.
+#[derive(Clone, Debug, Default)]
+pub struct Panel {
+    /// Caption above the panel.
+    pub title: String,
+    /// X-axis label (with unit).
+    pub x_label: String,
+    /// Y-axis label (with unit).
+    pub y_label: String,
+    /// Named series of points.
+    pub series: Vec<(String, Vec<(Real, Real)>)>,
+}
+
+/// Writes an SVG with `panels` laid out in a grid of `columns` columns, each a line chart
+/// with its own axes. Series colours cycle through a fixed palette and are listed in a
+/// legend when there are at most nine of them.
+pub fn line_panels(path: &Path, size: (u32, u32), columns: usize, panels: &[Panel]) -> Result<(), PlotError> {
+    let root = SVGBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(draw_err)?;
+    let columns = columns.max(1);
+    let rows = panels.len().div_ceil(columns).max(1);
+    let areas = root.split_evenly((rows, columns));
+    for (area, panel) in areas.iter().zip(panels) {
+        let pts = panel.series.iter().flat_map(|s| s.1.iter());
+        let (mut x0, mut x1, mut y0, mut y1) = (Real::INFINITY, Real::NEG_INFINITY, Real::INFINITY, Real::NEG_INFINITY);
+        for &(x, y) in pts {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        if !x0.is_finite() {
+            continue;
+        }
+        let pad = ((y1 - y0) * 0.05).max(1e-9);
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.title, ("sans-serif", 15))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(55)
+            .build_cartesian_2d(x0..x1.max(x0 + 1e-9), (y0 - pad)..(y1 + pad))
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .x_desc(panel.x_label.as_str())
+            .y_desc(panel.y_label.as_str())
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(draw_err)?;
+        for (i, (name, s)) in panel.series.iter().enumerate() {
+            let colour = COLOURS[i % COLOURS.len()];
+            let drawn = chart
+                .draw_series(LineSeries::new(s.iter().copied(), colour.stroke_width(2)))
+                .map_err(draw_err)?;
+            if panel.series.len() <= 9 {
+                drawn.label(name.as_str()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 14, y)], colour.stroke_width(2))
+                });
+            }
+        }
+        if panel.series.len() <= 9 {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK.mix(0.3))
+                .label_font(("sans-serif", 10))
+                .draw()
                 .map_err(draw_err)?;
         }
     }

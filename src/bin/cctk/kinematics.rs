@@ -175,6 +175,22 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
                 pretty,
             )
         }
+        Command::Ik {
+            method,
+            space,
+            trajectory,
+        } => {
+            let mut text = String::new();
+            std::io::stdin().read_to_string(&mut text).context("reading stdin")?;
+            let out = crate::ik::run(&robot, *method, *space, *trajectory, &text)?;
+            if pretty {
+                let v: serde_json::Value = serde_json::from_str(&out)?;
+                println!("{}", serde_json::to_string_pretty(&v)?);
+            } else {
+                println!("{out}");
+            }
+            Ok(())
+        }
         Command::UrdfJoints { links_per_section } => {
             if *links_per_section == 0 {
                 bail!("--links-per-section must be at least 1");

@@ -1,5 +1,6 @@
 //! `cctk`: the cc-toolkit command line. JSON on stdin and stdout, errors on stderr.
 
+mod ik;
 mod kinematics;
 
 use clap::{Parser, Subcommand};
@@ -22,6 +23,12 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                rows vx,vy,vz,wx,wy,wz of the tip in world axes
   export-urdf  writes the K-links-per-section URDF (-o FILE, or stdout), prints a summary
   urdf-joints  [CONFIG,..]  -> [{joint_name: value},..]  (rad or m; mimic joints included)
+  ik           {\"targets\":[POSE,..],\"initial\":CONFIG (optional),\"position_only\":false}
+               -> [{\"status\":\"converged\"|\"iteration_limit\"|\"infeasible\",\"config\":CONFIG,
+                    \"tendon_lengths\":[TENDONS,..],\"position_error\":m,\"orientation_error\":rad,
+                    \"iterations\":n,\"restarts\":n,\"solve_time_us\":t},..]
+               --method dls|pose-error|min-curvature|min-step, --space tendon|arc, --trajectory.
+               Unreachable targets come back non-converged with the closest pose found.
 
   A NaN, a missing field or an out-of-limits value is refused with a message naming it,
   on stderr, with exit status 1 (2 for command-line usage errors).";
@@ -73,6 +80,19 @@ enum Command {
         /// Chord links per section, as for export-urdf.
         #[arg(long, default_value_t = 4)]
         links_per_section: usize,
+    },
+    /// Inverse kinematics of targets read from stdin.
+    Ik {
+        /// Solver.
+        #[arg(long, value_enum, default_value = "dls")]
+        method: ik::IkMethod,
+        /// Iteration space.
+        #[arg(long, value_enum, default_value = "tendon")]
+        space: ik::IkSpace,
+        /// Solve the targets as a trajectory, each warm-started from the previous solution
+        /// (otherwise each from `initial`, by default every section straight at mid length).
+        #[arg(long)]
+        trajectory: bool,
     },
 }
 
