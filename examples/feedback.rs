@@ -45,15 +45,23 @@ fn main() -> anyhow::Result<()> {
     for (s, f) in truth.sections.iter_mut().zip([1.08, 0.95, 1.04]) {
         s.tendon_radius *= f;
     }
-    let plant = SimulatedPlant { robot: Robot::new(truth)?, tendon_offset: 0.003 };
-    let out_dir = PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into())).join("feedback");
+    let plant = SimulatedPlant {
+        robot: Robot::new(truth)?,
+        tendon_offset: 0.003,
+    };
+    let out_dir =
+        PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into()))
+            .join("feedback");
     std::fs::create_dir_all(&out_dir)?;
 
     // Straight line, tip plate level (identity orientation).
     let targets: Vec<IkTarget> = (0..WAYPOINTS)
         .map(|k| {
             let t = k as f64 / (WAYPOINTS - 1) as f64;
-            IkTarget::pose(Pose::from_parts(Translation3::new(-0.06 + 0.14 * t, 0.04, 0.38), Rotation3::identity()))
+            IkTarget::pose(Pose::from_parts(
+                Translation3::new(-0.06 + 0.14 * t, 0.04, 0.38),
+                Rotation3::identity(),
+            ))
         })
         .collect();
     // Feed-forward: the model's IK along the line, warm-started.
@@ -74,7 +82,11 @@ fn main() -> anyhow::Result<()> {
         let mut measured = plant.measure(&ff[0].1)?;
         for (k, (t, (qk, lk))) in targets.iter().zip(&ff).enumerate() {
             for tick in 0..TICKS_PER_WAYPOINT {
-                let cmd = if closed { fb.command(&model, qk, &measured, t)? } else { lk.clone() };
+                let cmd = if closed {
+                    fb.command(&model, qk, &measured, t)?
+                } else {
+                    lk.clone()
+                };
                 let actual = plant.measure(&cmd)?;
                 let (ep, er) = pose_distance(&actual, &t.pose);
                 pos.push(((k * TICKS_PER_WAYPOINT + tick) as f64, ep * 1e3));
@@ -90,12 +102,16 @@ fn main() -> anyhow::Result<()> {
         }
         results.push((closed, pos, rot));
     }
-    let rms = |v: &[(f64, f64)], skip: usize| (v[skip..].iter().map(|p| p.1 * p.1).sum::<f64>() / (v.len() - skip) as f64).sqrt();
+    let rms = |v: &[(f64, f64)], skip: usize| {
+        (v[skip..].iter().map(|p| p.1 * p.1).sum::<f64>() / (v.len() - skip) as f64).sqrt()
+    };
     // Steady state: after the first waypoint's settling ticks.
     let skip = TICKS_PER_WAYPOINT;
     let (op, or) = (rms(&results[0].1, skip), rms(&results[0].2, skip));
     let (cp, cr) = (rms(&results[1].1, skip), rms(&results[1].2, skip));
-    println!("straight line, level tip, {WAYPOINTS} waypoints × {TICKS_PER_WAYPOINT} control ticks; plant: r +8/−5/+4 %, tendons +3 mm");
+    println!(
+        "straight line, level tip, {WAYPOINTS} waypoints × {TICKS_PER_WAYPOINT} control ticks; plant: r +8/−5/+4 %, tendons +3 mm"
+    );
     println!("| loop | RMS position error [mm] | RMS orientation error [deg] |");
     println!("| --- | --- | --- |");
     println!("| open (feed-forward only) | {op:.3} | {or:.3} |");
@@ -110,11 +126,24 @@ fn main() -> anyhow::Result<()> {
         y_label: unit.into(),
         series: results
             .iter()
-            .map(|r| (if r.0 { "closed loop" } else { "open loop" }.to_string(), if idx == 0 { r.1.clone() } else { r.2.clone() }))
+            .map(|r| {
+                (
+                    if r.0 { "closed loop" } else { "open loop" }.to_string(),
+                    if idx == 0 { r.1.clone() } else { r.2.clone() },
+                )
+            })
             .collect(),
     };
     let svg = out_dir.join("errors.svg");
-    line_panels(&svg, (1200, 420), 2, &[panel("tip position error", "error [mm]", 0), panel("tip orientation error", "error [deg]", 1)])?;
+    line_panels(
+        &svg,
+        (1200, 420),
+        2,
+        &[
+            panel("tip position error", "error [mm]", 0),
+            panel("tip orientation error", "error [deg]", 1),
+        ],
+    )?;
     println!("\n{}", svg.display());
     Ok(())
 }

@@ -9,6 +9,10 @@ use cc_ik::{Cost, DlsSettings, IkTarget, Method, Space, SqpSettings};
 use cc_toolkit::prelude::*;
 use std::time::Instant;
 
+#[path = "../benches/cc/kcompare.rs"]
+mod kcompare;
+use k::InverseKinematicsSolver;
+
 /// SplitMix64: a tiny deterministic generator, so that the study is reproducible.
 struct Rng(u64);
 impl Rng {
@@ -114,5 +118,48 @@ fn main() -> anyhow::Result<()> {
             );
         }
     }
+    // The generic peer: k's Jacobian IK on the 33-joint rigid model, same accuracy, with up to
+    // `K_RESTARTS` restarts from random postures after the straight one.
+    const K_RESTARTS: usize = 20;
+    let chain = kcompare::k_chain(&robot);
+    let arm = k::SerialChain::from_end(chain.find("s2_connector").expect("tool joint"));
+    let straight = kcompare::straight_posture(&arm);
+    let solver = k::JacobianIkSolver::new(1e-6, 1e-5, 0.5, 200);
+    let limits: Vec<(f64, f64)> = arm
+        .iter_joints()
+        .map(|j| j.limits.map_or((-1.0, 1.0), |l| (l.min, l.max)))
+        .collect();
+    let mut rng = Rng(seed ^ 0xABCD);
+    let (mut ok, mut times) = (0, Vec::new());
+    for t in &targets {
+        let t0 = Instant::now();
+        let goal = kcompare::to_k(&t.pose);
+        let mut solved = false;
+        for attempt in 0..=K_RESTARTS {
+            let init: Vec<f64> = if attempt == 0 {
+                straight.clone()
+            } else {
+                limits
+                    .iter()
+                    .map(|(lo, hi)| lo + rng.next() * (hi - lo))
+                    .collect()
+            };
+            arm.set_joint_positions_clamped(&init);
+            if solver.solve(&arm, &goal).is_ok() {
+                solved = true;
+                break;
+            }
+        }
+        times.push(t0.elapsed().as_secs_f64() * 1e6);
+        ok += usize::from(solved);
+    }
+    times.sort_by(f64::total_cmp);
+    println!(
+        "| k 0.32 JacobianIkSolver, 33-joint URDF, ≤ {K_RESTARTS} restarts | joints | {:.1} % | {:.1} | {:.1} | {:.1} | - | - |",
+        100.0 * ok as f64 / times.len() as f64,
+        percentile(&times, 0.5),
+        percentile(&times, 0.9),
+        times[times.len() - 1]
+    );
     Ok(())
 }

@@ -48,26 +48,58 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn main() -> anyhow::Result<()> {
     let robot = Robot::origami_arm();
     let targets = targets();
-    let out_dir = PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into()))
-        .join("pick_and_place");
+    let out_dir =
+        PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into()))
+            .join("pick_and_place");
     std::fs::create_dir_all(&out_dir)?;
     // "Bad damping": a singular region and damping so large that every step is heavily
     // damped, the dissertation's unstable/slow gradient-descent case.
-    let bad = DlsSettings { singular_region: 5.0, damping_max: 2.0, max_iterations: 400, ..DlsSettings::default() };
+    let bad = DlsSettings {
+        singular_region: 5.0,
+        damping_max: 2.0,
+        max_iterations: 400,
+        ..DlsSettings::default()
+    };
     let methods = [
-        ("DLS, good damping (eq. 3.5 defaults)", Method::Dls(DlsSettings::default()), "0.042"),
+        (
+            "DLS, good damping (eq. 3.5 defaults)",
+            Method::Dls(DlsSettings::default()),
+            "0.042",
+        ),
         ("DLS, bad damping", Method::Dls(bad), "0.565"),
-        ("Cost 1: pose error", Method::Constrained(SqpSettings::with_cost(Cost::PoseError)), "-"),
-        ("Cost 2: min curvature", Method::Constrained(SqpSettings::with_cost(Cost::MinCurvature)), "0.052"),
-        ("Cost 3: min step", Method::Constrained(SqpSettings::with_cost(Cost::MinStep)), "~0.052"),
+        (
+            "Cost 1: pose error",
+            Method::Constrained(SqpSettings::with_cost(Cost::PoseError)),
+            "-",
+        ),
+        (
+            "Cost 2: min curvature",
+            Method::Constrained(SqpSettings::with_cost(Cost::MinCurvature)),
+            "0.052",
+        ),
+        (
+            "Cost 3: min step",
+            Method::Constrained(SqpSettings::with_cost(Cost::MinStep)),
+            "~0.052",
+        ),
     ];
     // Every method starts at the same solution of the first waypoint, so that jerkiness
     // measures the trajectory, not the move from the straight start to it.
-    let first = cc_ik::solve_dls(&robot, &targets[0], &robot.mid_straight(), &DlsSettings::default())?;
+    let first = cc_ik::solve_dls(
+        &robot,
+        &targets[0],
+        &robot.mid_straight(),
+        &DlsSettings::default(),
+    )?;
     ensure!(first.converged(), "first waypoint unreachable");
     let start: Vec<ExpCoords> = first.config.iter().map(|a| a.to_exp()).collect();
-    println!("pick-and-place, default arm, {} steps, level tip; warm-started trajectory", targets.len());
-    println!("| method | converged steps | jerkiness [m] | median µs/step | mean µs/step | max position error [m] | dissertation s/step (MATLAB) |");
+    println!(
+        "pick-and-place, default arm, {} steps, level tip; warm-started trajectory",
+        targets.len()
+    );
+    println!(
+        "| method | converged steps | jerkiness [m] | median µs/step | mean µs/step | max position error [m] | dissertation s/step (MATLAB) |"
+    );
     println!("| --- | --- | --- | --- | --- | --- | --- |");
     let mut panels = Vec::new();
     for (name, method, diss) in &methods {
@@ -87,7 +119,11 @@ fn main() -> anyhow::Result<()> {
         }
         let traj = best.expect("three runs");
         let converged = traj.steps.iter().filter(|s| s.converged()).count();
-        let max_err = traj.steps.iter().map(|s| s.position_error).fold(0.0, f64::max);
+        let max_err = traj
+            .steps
+            .iter()
+            .map(|s| s.position_error)
+            .fold(0.0, f64::max);
         let mean = traj.step_times_us.iter().sum::<f64>() / traj.step_times_us.len() as f64;
         println!(
             "| {name} | {converged}/{} | {:.4} | {:.1} | {:.1} | {:.1e} | {diss} |",
@@ -112,9 +148,17 @@ fn main() -> anyhow::Result<()> {
                 series.push((format!("module {} l{}", sec + 1, tendon + 1), pts));
             }
         }
-        panels.push(Panel { title: name.to_string(), x_label: "step".into(), y_label: "tendon length [mm]".into(), series });
+        panels.push(Panel {
+            title: name.to_string(),
+            x_label: "step".into(),
+            y_label: "tendon length [mm]".into(),
+            series,
+        });
         if !name.contains("bad") {
-            ensure!(converged == traj.steps.len(), "{name}: not every step converged");
+            ensure!(
+                converged == traj.steps.len(),
+                "{name}: not every step converged"
+            );
         }
     }
     let svg = out_dir.join("tendons.svg");

@@ -1,6 +1,6 @@
 //! A tour of cc-toolkit on the default robot (`origami-arm`: three second-generation
-//! origami modules): forward kinematics, tendon lengths, the tendon-space Jacobian, a URDF
-//! export checked against our own frames, and a picture of the backbone.
+//! origami modules): forward kinematics, tendon lengths, the tendon-space Jacobian, inverse
+//! kinematics back to the same pose, a URDF export, and a picture of the backbone.
 //!
 //! Run with `cargo run --release --example tour`. Files go to `target/tour/`.
 
@@ -74,6 +74,28 @@ fn main() -> anyhow::Result<()> {
         sv.iter().map(|s| format!("{s:.3}")).collect::<Vec<_>>()
     );
     ensure!(sv.min() > 1e-3, "Jacobian lost rank");
+
+    println!("\n== inverse kinematics (cold, from straight at mid length) ==");
+    let target = cc_ik::IkTarget::pose(tip);
+    for (name, method) in [
+        (
+            "damped least squares",
+            cc_ik::Method::Dls(cc_ik::DlsSettings::default()),
+        ),
+        (
+            "min step (Cost 3)",
+            cc_ik::Method::Constrained(cc_ik::SqpSettings::default()),
+        ),
+    ] {
+        let t0 = std::time::Instant::now();
+        let sol = method.solve(&robot, &target, &robot.mid_straight(), None)?;
+        let us = t0.elapsed().as_secs_f64() * 1e6;
+        println!(
+            "{name}: {:?} in {} iterations, {us:.0} µs; error {:.1e} m, {:.1e} rad",
+            sol.status, sol.iterations, sol.position_error, sol.orientation_error
+        );
+        ensure!(sol.converged(), "{name} did not converge");
+    }
 
     println!("\n== URDF export ==");
     let k = 4;

@@ -157,7 +157,12 @@ pub struct Panel {
 /// Writes an SVG with `panels` laid out in a grid of `columns` columns, each a line chart
 /// with its own axes. Series colours cycle through a fixed palette and are listed in a
 /// legend when there are at most nine of them.
-pub fn line_panels(path: &Path, size: (u32, u32), columns: usize, panels: &[Panel]) -> Result<(), PlotError> {
+pub fn line_panels(
+    path: &Path,
+    size: (u32, u32),
+    columns: usize,
+    panels: &[Panel],
+) -> Result<(), PlotError> {
     let root = SVGBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(draw_err)?;
     let columns = columns.max(1);
@@ -165,7 +170,12 @@ pub fn line_panels(path: &Path, size: (u32, u32), columns: usize, panels: &[Pane
     let areas = root.split_evenly((rows, columns));
     for (area, panel) in areas.iter().zip(panels) {
         let pts = panel.series.iter().flat_map(|s| s.1.iter());
-        let (mut x0, mut x1, mut y0, mut y1) = (Real::INFINITY, Real::NEG_INFINITY, Real::INFINITY, Real::NEG_INFINITY);
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            Real::INFINITY,
+            Real::NEG_INFINITY,
+            Real::INFINITY,
+            Real::NEG_INFINITY,
+        );
         for &(x, y) in pts {
             x0 = x0.min(x);
             x1 = x1.max(x);

@@ -2,6 +2,9 @@
 //!
 //! Run all with `cargo bench --bench cc`, a group with `cargo bench --bench cc -- fk/`.
 
+mod fixtures;
 mod fk;
+mod ik;
+mod kcompare;
 
-criterion::criterion_main!(fk::benches);
+criterion::criterion_main!(fk::benches, ik::benches);

@@ -29,7 +29,25 @@
 //! ```
 //!
 //! Units: metres, radians. Pose errors are world-frame: position difference and the
-//! axis-angle of `R_target R_currentᵀ`, as in the dissertation.
+//! axis-angle of `R_target R_currentᵀ`, as in the dissertation. Tendon-length limits are the
+//! ones the arc limits imply (each section's `length_min..length_max`, `bend_max`,
+//! `curvature_max`), enforced exactly.
+//!
+//! # Performance (default arm, full pose; measured on the 2-core development machine)
+//!
+//! | what | this crate | dissertation (MATLAB) |
+//! | --- | --- | --- |
+//! | warm trajectory step, damped least squares | 4.2 µs | 42 ms |
+//! | warm trajectory step, Cost 3 (min step) | 7.5 µs | ~52 ms |
+//! | cold solve from straight, DLS: median per solve / criterion mean | 13 µs / 54 µs | — |
+//! | cold solve, Cost 1 / Cost 3 / Cost 2 (median per solve) | 14 / 66 / 117 µs | — |
+//! | cold success on 1000 random reachable poses (1e-6 m, 1e-5 rad) | 99.9 % | — |
+//! | `k` 0.32 Jacobian IK on the 33-joint URDF, ≤ 20 restarts | 69 % at 26 ms median | — |
+//!
+//! Medians per solve come from `cargo run --release --example ik_cold`; criterion means
+//! (which average over a cycle of targets) from `cargo bench --bench cc -- ik/`. The one
+//! reachable target in 1000 that every method misses ends 0.23 m away in a local minimum at
+//! the limits; a wider seed set would likely find it.
 
 mod dls;
 mod error;

@@ -179,3 +179,61 @@ fn help_documents_the_contract() {
         assert!(out.contains(word), "--help lacks {word}");
     }
 }
+
+#[test]
+fn ik_contract_and_refusals() {
+    let robot = Robot::origami_arm();
+    let truth = [
+        ArcParams::new(0.12, 5.0, 0.3),
+        ArcParams::new(0.15, 3.0, 2.0),
+        ArcParams::new(0.10, 6.0, -1.0),
+    ];
+    let tip = robot.tip_pose(&truth).unwrap();
+    let pose =
+        serde_json::to_value(cc_toolkit::kinematics::pose_serde::PoseJson::from(&tip)).unwrap();
+    let far =
+        json!({"translation": [0.0, 0.0, 2.0], "rotation": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]});
+    let request = json!({"targets": [pose, far]}).to_string();
+    for method in ["dls", "pose-error", "min-curvature", "min-step"] {
+        let v = ok_json(&["ik", "--method", method], &request);
+        let ok = &v[0];
+        assert_eq!(ok["status"], "converged", "{method}");
+        for field in [
+            "config",
+            "tendon_lengths",
+            "position_error",
+            "orientation_error",
+            "iterations",
+            "solve_time_us",
+        ] {
+            assert!(!ok[field].is_null(), "{method}: no {field}");
+        }
+        // The reported configuration reproduces the target through forward kinematics.
+        let q: Vec<ArcParams> = serde_json::from_value(ok["config"].clone()).unwrap();
+        let (dp, dr) =
+            cc_toolkit::kinematics::math::pose_distance(&robot.tip_pose(&q).unwrap(), &tip);
+        assert!(dp < 1e-6 && dr < 1e-5, "{method}: {dp} {dr}");
+        // Unreachable: never a false "converged".
+        assert_ne!(v[1]["status"], "converged", "{method}");
+        assert!(v[1]["position_error"].as_f64().unwrap() > 1.0);
+    }
+    let traj = ok_json(&["ik", "--trajectory", "--space", "arc"], &request);
+    assert_eq!(traj.as_array().unwrap().len(), 2);
+    let e = refused(&["ik"], r#"{"targets":[{"translation":[0,0]}]}"#);
+    assert!(
+        e.contains("targets[0].translation") || e.contains("targets"),
+        "{e}"
+    );
+    let e = refused(
+        &["ik"],
+        r#"{"targets":[{"translation":[0,0,0.3],"rotation":[[1,0,0],[0,1,0],[0,0,2]]}]}"#,
+    );
+    assert!(e.contains("targets[0]") && e.contains("rotation"), "{e}");
+    let e = refused(&["ik"], r#"{"targets":[]}"#);
+    assert!(e.contains("empty"), "{e}");
+    let e = refused(
+        &["ik"],
+        r#"{"targets":[{"translation":[0,0,0.3]}],"position_only":true,"initial":[{"s":1,"kappa":0,"phi":0}]}"#,
+    );
+    assert!(e.contains("initial"), "{e}");
+}

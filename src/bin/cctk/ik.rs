@@ -96,10 +96,16 @@ pub(crate) fn run(
                 (None, true) => [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
                 (None, false) => bail!("targets[{i}]: missing `rotation` (or set position_only)"),
             };
-            let pose: Pose = PoseJson { translation: t.translation, rotation }
-                .to_pose()
-                .map_err(|e| anyhow::anyhow!("targets[{i}]: {e}"))?;
-            Ok(IkTarget { pose, position_only: req.position_only })
+            let pose: Pose = PoseJson {
+                translation: t.translation,
+                rotation,
+            }
+            .to_pose()
+            .map_err(|e| anyhow::anyhow!("targets[{i}]: {e}"))?;
+            Ok(IkTarget {
+                pose,
+                position_only: req.position_only,
+            })
         })
         .collect::<Result<Vec<_>>>()?;
     let initial: Vec<ExpCoords> = match &req.initial {
@@ -113,17 +119,36 @@ pub(crate) fn run(
         IkSpace::Tendon => Space::Tendon,
         IkSpace::Arc => Space::Arc,
     };
-    let dls = DlsSettings { space, ..DlsSettings::default() };
+    let dls = DlsSettings {
+        space,
+        ..DlsSettings::default()
+    };
     let method = match method {
         IkMethod::Dls => Method::Dls(dls),
-        IkMethod::PoseError => Method::Constrained(SqpSettings { cost: Cost::PoseError, dls, ..SqpSettings::default() }),
-        IkMethod::MinCurvature => Method::Constrained(SqpSettings { cost: Cost::MinCurvature, dls, ..SqpSettings::default() }),
-        IkMethod::MinStep => Method::Constrained(SqpSettings { cost: Cost::MinStep, dls, ..SqpSettings::default() }),
+        IkMethod::PoseError => Method::Constrained(SqpSettings {
+            cost: Cost::PoseError,
+            dls,
+            ..SqpSettings::default()
+        }),
+        IkMethod::MinCurvature => Method::Constrained(SqpSettings {
+            cost: Cost::MinCurvature,
+            dls,
+            ..SqpSettings::default()
+        }),
+        IkMethod::MinStep => Method::Constrained(SqpSettings {
+            cost: Cost::MinStep,
+            dls,
+            ..SqpSettings::default()
+        }),
     };
     let mut current = initial.clone();
     let mut out = Vec::with_capacity(targets.len());
     for t in &targets {
-        let start = if trajectory { current.clone() } else { initial.clone() };
+        let start = if trajectory {
+            current.clone()
+        } else {
+            initial.clone()
+        };
         let t0 = Instant::now();
         let sol = method.solve(robot, t, &start, Some(&start))?;
         let us = t0.elapsed().as_secs_f64() * 1e6;

@@ -181,7 +181,9 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
             trajectory,
         } => {
             let mut text = String::new();
-            std::io::stdin().read_to_string(&mut text).context("reading stdin")?;
+            std::io::stdin()
+                .read_to_string(&mut text)
+                .context("reading stdin")?;
             let out = crate::ik::run(&robot, *method, *space, *trajectory, &text)?;
             if pretty {
                 let v: serde_json::Value = serde_json::from_str(&out)?;
