@@ -1,0 +1,63 @@
+//! Errors for input the caller must fix, and refused plans.
+
+use cc_kinematics::KinematicsError;
+
+/// Invalid planning input, or a plan that cannot be executed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PlanError {
+    /// A path needs at least one segment.
+    #[error("the desired path has no segments")]
+    EmptyPath,
+    /// A path segment is invalid for this robot.
+    #[error("segments[{index}]: {reason}")]
+    Segment {
+        /// Segment index.
+        index: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The robot's final module lengths would leave their limits.
+    #[error("module {module}: final length {length} m is outside [{min}, {max}] m")]
+    FinalLength {
+        /// Module index.
+        module: usize,
+        /// Required final length, m.
+        length: f64,
+        /// Module minimum, m.
+        min: f64,
+        /// Module maximum, m.
+        max: f64,
+    },
+    /// The connectors must be pure translations along `z` for the robot to follow a path.
+    #[error("module {module}: grow-to-shape needs a connector that is a pure z translation")]
+    Connector {
+        /// Module index.
+        module: usize,
+    },
+    /// A setting is out of its domain.
+    #[error("{name} = {value} is invalid: {reason}")]
+    Setting {
+        /// Setting name.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        reason: &'static str,
+    },
+    /// A planned configuration collides with an obstacle.
+    #[error("step {step}: the robot (module {module}) collides with obstacle {obstacle} ({name})")]
+    Collision {
+        /// Growth step.
+        step: usize,
+        /// Module (capsule owner) that collides.
+        module: usize,
+        /// Obstacle index.
+        obstacle: usize,
+        /// Obstacle name.
+        name: String,
+    },
+    /// A kinematic map failed (a bug or an invalid robot).
+    #[error(transparent)]
+    Kinematics(#[from] KinematicsError),
+}
