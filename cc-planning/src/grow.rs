@@ -331,7 +331,7 @@ impl<'a> GrowthProblem<'a> {
                 let p = acc * e.sub_arc(e.length * j as Real / m as Real).transform();
                 out.push(p.translation.vector.into());
             }
-            acc = acc * e.transform();
+            acc *= e.transform();
             tip = acc.translation.vector.into();
             acc.translation.vector += acc.rotation.matrix().column(2) * *c;
         }
@@ -342,7 +342,7 @@ impl<'a> GrowthProblem<'a> {
     fn prefix(&self, q: &[ExpCoords], first: usize) -> cc_kinematics::Pose {
         let mut acc = cc_kinematics::Pose::identity();
         for (e, c) in q.iter().zip(&self.connectors).take(first) {
-            acc = acc * e.transform();
+            acc *= e.transform();
             acc.translation.vector += acc.rotation.matrix().column(2) * *c;
         }
         acc
