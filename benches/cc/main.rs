@@ -6,5 +6,6 @@ mod fixtures;
 mod fk;
 mod ik;
 mod kcompare;
+mod planning;
 
-criterion::criterion_main!(fk::benches, ik::benches);
+criterion::criterion_main!(fk::benches, ik::benches, planning::benches);

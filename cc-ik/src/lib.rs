@@ -49,12 +49,12 @@
 //! reachable target in 1000 that every method misses ends 0.23 m away in a local minimum at
 //! the limits; a wider seed set would likely find it.
 
-mod dls;
+pub mod dls;
 mod error;
-mod feedback;
+pub mod feedback;
 mod problem;
-mod sqp;
-mod trajectory;
+pub mod sqp;
+pub mod trajectory;
 
 pub use dls::{DlsSettings, seed, solve_dls};
 pub use error::IkError;

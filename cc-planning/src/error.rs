@@ -57,6 +57,20 @@ pub enum PlanError {
         /// Obstacle name.
         name: String,
     },
+    /// An obstacle is malformed (non-positive size, bad mesh, ...).
+    #[error("obstacle {name}: {reason}")]
+    Obstacle {
+        /// Obstacle name or index.
+        name: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A robot description derived for planning is invalid.
+    #[error("invalid robot: {reason}")]
+    InvalidRobot {
+        /// The validation message.
+        reason: String,
+    },
     /// A kinematic map failed (a bug or an invalid robot).
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),

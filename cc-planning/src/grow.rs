@@ -72,6 +72,13 @@ pub struct GrowSettings {
     pub path_weight: Real,
     /// Levenberg–Marquardt iterations per step (optimising planners).
     pub max_iterations: usize,
+    /// Base insertion along the path's first (straight) segment before growing, m: the
+    /// linear slide of section 3.6. 0 for none.
+    #[serde(default)]
+    pub insertion: Real,
+    /// Steps of the insertion stage (the compressed robot slides forward).
+    #[serde(default)]
+    pub insertion_steps: usize,
 }
 
 impl Default for GrowSettings {
@@ -82,6 +89,8 @@ impl Default for GrowSettings {
             points_per_module: 10,
             path_weight: 0.8,
             max_iterations: 200,
+            insertion: 0.0,
+            insertion_steps: 0,
         }
     }
 }
@@ -89,6 +98,8 @@ impl Default for GrowSettings {
 /// One step of a growth plan.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GrowStep {
+    /// Base insertion along the path at this step, m.
+    pub base_offset: Real,
     /// Arc parameters of every module (canonical: `κ ≥ 0`, `φ ∈ (−π, π]`).
     pub config: Vec<ArcParams>,
     /// Tendon lengths of every module, m.
@@ -166,15 +177,37 @@ impl<'a> GrowthProblem<'a> {
             }
             connectors.push(t.z);
         }
+        let d = settings.insertion;
+        if !(d.is_finite() && d >= 0.0) {
+            return Err(PlanError::Setting {
+                name: "insertion",
+                value: d,
+                reason: "must be finite and non-negative",
+            });
+        }
+        let first = path.segments()[0];
+        if d > 0.0 && (first.curvature != 0.0 || first.length < d - 1e-12) {
+            return Err(PlanError::Segment {
+                index: 0,
+                reason: format!(
+                    "an insertion of {d} m needs a straight first segment at least that long"
+                ),
+            });
+        }
+        // Segments left for the modules once the insertion has used the start of the path.
+        let mut left: Vec<Real> = path.segments().iter().map(|s| s.length).collect();
+        left[0] -= d;
+        if left[0] <= 1e-12 {
+            left.remove(0);
+        }
         let inner: Real = connectors[..n - 1].iter().sum();
-        let final_lengths: Vec<Real> = if path.segments().len() == n {
-            path.segments()
-                .iter()
+        let final_lengths: Vec<Real> = if left.len() == n {
+            left.iter()
                 .enumerate()
-                .map(|(m, s)| s.length - if m > 0 { connectors[m - 1] } else { 0.0 })
+                .map(|(m, s)| s - if m > 0 { connectors[m - 1] } else { 0.0 })
                 .collect()
         } else {
-            vec![(path.length() - inner) / n as Real; n]
+            vec![(path.length() - d - inner) / n as Real; n]
         };
         for (m, (sec, f)) in robot.sections().iter().zip(&final_lengths).enumerate() {
             if *f < sec.length_min - 1e-12 || *f > sec.length_max + 1e-12 {
@@ -216,15 +249,31 @@ impl<'a> GrowthProblem<'a> {
         })
     }
 
-    /// Module lengths at step `k` (base-first growth).
+    /// Number of configurations in the plan: insertion steps, then growth steps, plus one.
+    pub fn step_count(&self) -> usize {
+        self.settings.insertion_steps + self.settings.steps + 1
+    }
+
+    /// Base insertion along the path at step `k`, m.
+    pub fn offset(&self, k: usize) -> Real {
+        let ins = self.settings.insertion_steps;
+        if k >= ins || ins == 0 {
+            self.settings.insertion
+        } else {
+            self.settings.insertion * k as Real / ins as Real
+        }
+    }
+
+    /// Module lengths at step `k` (compressed during insertion, then base-first growth).
     pub fn lengths(&self, k: usize) -> Vec<Real> {
+        let g = k.saturating_sub(self.settings.insertion_steps);
         let total: Real = self
             .final_lengths
             .iter()
             .zip(&self.min_lengths)
             .map(|(f, l)| f - l)
             .sum();
-        let mut grown = total * k.min(self.settings.steps) as Real / self.settings.steps as Real;
+        let mut grown = total * g.min(self.settings.steps) as Real / self.settings.steps as Real;
         self.final_lengths
             .iter()
             .zip(&self.min_lengths)
@@ -236,9 +285,9 @@ impl<'a> GrowthProblem<'a> {
             .collect()
     }
 
-    /// Start of every module along the path, m.
-    fn starts(&self, lengths: &[Real]) -> Vec<Real> {
-        let mut a = 0.0;
+    /// Start of every module along the path, m, for base offset `d`.
+    fn starts(&self, d: Real, lengths: &[Real]) -> Vec<Real> {
+        let mut a = d;
         lengths
             .iter()
             .zip(&self.connectors)
@@ -292,7 +341,7 @@ impl<'a> GrowthProblem<'a> {
     /// The heuristic configuration at step `k`, and which modules are in transition.
     pub fn heuristic(&self, k: usize) -> (Vec<ExpCoords>, Vec<bool>) {
         let lengths = self.lengths(k);
-        let starts = self.starts(&lengths);
+        let starts = self.starts(self.offset(k), &lengths);
         let mut q = Vec::with_capacity(lengths.len());
         let mut moving = Vec::with_capacity(lengths.len());
         for (m, (&a, &s)) in starts.iter().zip(&lengths).enumerate() {
@@ -308,8 +357,8 @@ impl<'a> GrowthProblem<'a> {
 
     /// Robot backbone points (base frame) at `M` (or `M + 1` with the base) samples per module,
     /// and the tip-plate position. `with_base` adds each module's base point.
-    fn points(&self, q: &[ExpCoords], with_base: bool) -> (Vec<Point>, Point) {
-        self.points_from(q, with_base, 0, &cc_kinematics::Pose::identity())
+    fn points(&self, q: &[ExpCoords], with_base: bool, d: Real) -> (Vec<Point>, Point) {
+        self.points_from(q, with_base, 0, &cc_kinematics::math::z_offset(d))
     }
 
     /// As [`Self::points`], for modules `first..` only, from the base frame `prefix` of module
@@ -339,8 +388,8 @@ impl<'a> GrowthProblem<'a> {
     }
 
     /// Base frame of module `first` for a configuration.
-    fn prefix(&self, q: &[ExpCoords], first: usize) -> cc_kinematics::Pose {
-        let mut acc = cc_kinematics::Pose::identity();
+    fn prefix(&self, q: &[ExpCoords], first: usize, d: Real) -> cc_kinematics::Pose {
+        let mut acc = cc_kinematics::math::z_offset(d);
         for (e, c) in q.iter().zip(&self.connectors).take(first) {
             acc *= e.transform();
             acc.translation.vector += acc.rotation.matrix().column(2) * *c;
@@ -350,9 +399,9 @@ impl<'a> GrowthProblem<'a> {
 
     /// Path points matching [`Self::points_from`] (without bases) for modules `first..`, and
     /// the path point at the tip.
-    fn path_points(&self, lengths: &[Real], first: usize) -> (Vec<Point>, Point) {
+    fn path_points(&self, d: Real, lengths: &[Real], first: usize) -> (Vec<Point>, Point) {
         let m = self.settings.points_per_module;
-        let starts = self.starts(lengths);
+        let starts = self.starts(d, lengths);
         let mut out = Vec::with_capacity(lengths.len() * m);
         for (&a, &s) in starts.iter().zip(lengths).skip(first) {
             for j in 1..=m {
@@ -391,17 +440,23 @@ impl<'a> GrowthProblem<'a> {
     /// Levenberg–Marquardt on the smooth path term with the tip norm majorised by
     /// `|r|² / 2|r_k| + |r_k| / 2` at the current iterate (iteratively reweighted least
     /// squares), accepting only steps that lower the true objective.
-    fn optimise(&self, mut q: Vec<ExpCoords>, free: &[usize], lengths: &[Real]) -> Vec<ExpCoords> {
+    fn optimise(
+        &self,
+        mut q: Vec<ExpCoords>,
+        free: &[usize],
+        d: Real,
+        lengths: &[Real],
+    ) -> Vec<ExpCoords> {
         if free.is_empty() {
             return q;
         }
         let first = free.iter().copied().min().unwrap_or(0);
-        let (points, tip) = self.path_points(lengths, first);
+        let (points, tip) = self.path_points(d, lengths, first);
         let target = Target {
             points,
             tip,
             first,
-            prefix: self.prefix(&q, first),
+            prefix: self.prefix(&q, first, d),
         };
         let nv = 2 * free.len();
         let lt = 1.0 - self.settings.path_weight;
@@ -490,18 +545,18 @@ impl<'a> GrowthProblem<'a> {
             Planner::Heuristic => q,
             Planner::Full => {
                 let free: Vec<usize> = (0..q.len()).collect();
-                self.optimise(q, &free, &self.lengths(k))
+                self.optimise(q, &free, self.offset(k), &self.lengths(k))
             }
             Planner::Selective => {
                 let free: Vec<usize> = (0..q.len()).filter(|&m| moving[m]).collect();
-                self.optimise(q, &free, &self.lengths(k))
+                self.optimise(q, &free, self.offset(k), &self.lengths(k))
             }
         }
     }
 
     /// Path error (max, RMS) and tip error of a configuration, m.
-    pub fn errors(&self, q: &[ExpCoords]) -> (Real, Real, Real) {
-        let (pts, tip) = self.points(q, true);
+    pub fn errors(&self, q: &[ExpCoords], d: Real) -> (Real, Real, Real) {
+        let (pts, tip) = self.points(q, true, d);
         let d: Vec<Real> = pts.iter().map(|p| self.path.distance(p)).collect();
         let max = d.iter().copied().fold(0.0, Real::max);
         let rms = (d.iter().map(|v| v * v).sum::<Real>() / d.len() as Real).sqrt();
@@ -533,14 +588,15 @@ pub fn plan_growth(
     settings: &GrowSettings,
 ) -> Result<GrowPlan, PlanError> {
     let problem = GrowthProblem::new(robot, path, *settings)?;
-    let mut steps = Vec::with_capacity(settings.steps + 1);
-    for k in 0..=settings.steps {
+    let mut steps = Vec::with_capacity(problem.step_count());
+    for k in 0..problem.step_count() {
         let t0 = Instant::now();
         let q = problem.plan_step(k, settings.planner);
         let us = t0.elapsed().as_secs_f64() * 1e6;
         robot.check_limits(&q)?;
-        let (path_error, path_error_rms, tip_error) = problem.errors(&q);
+        let (path_error, path_error_rms, tip_error) = problem.errors(&q, problem.offset(k));
         steps.push(GrowStep {
+            base_offset: problem.offset(k),
             config: q.iter().map(SectionShape::arc_params).collect(),
             tendon_lengths: robot.tendon_lengths(&q)?,
             path_error,

@@ -237,3 +237,48 @@ fn ik_contract_and_refusals() {
     );
     assert!(e.contains("initial"), "{e}");
 }
+
+#[test]
+fn grow_and_gait_contracts() {
+    let request = r#"{"segments":[{"length":0.16,"curvature":4.9087,"direction":0},{"length":0.16,"curvature":4.9087,"direction":3.141592653589793},{"length":0.16,"curvature":4.9087,"direction":3.141592653589793}],"steps":20}"#;
+    for method in ["full", "heuristic", "selective"] {
+        let v = ok_json(&["grow", "--method", method], request);
+        let steps = v["steps"].as_array().unwrap();
+        assert_eq!(steps.len(), 21, "{method}");
+        for field in ["config", "tendon_lengths", "path_error", "tip_error"] {
+            assert!(!steps[5][field].is_null(), "{method}: {field}");
+        }
+        for field in ["max_path_error", "max_tip_error", "solve_time_us_per_step"] {
+            assert!(v[field].as_f64().is_some(), "{method}: {field}");
+        }
+        // The maximum is over the steps.
+        let max = steps
+            .iter()
+            .map(|s| s["tip_error"].as_f64().unwrap())
+            .fold(0.0, f64::max);
+        assert_eq!(v["max_tip_error"].as_f64().unwrap(), max);
+    }
+    // A wall in the way is refused, naming the step and the obstacle.
+    let blocked = r#"{"segments":[{"length":0.45,"curvature":0,"direction":0}],"steps":10,
+        "obstacles":[{"name":"plate","pose":{"translation":[0,0,0.35],"rotation":[[1,0,0],[0,1,0],[0,0,1]]},"shape":{"kind":"box","half_extents":[0.2,0.2,0.005]}}]}"#;
+    let e = refused(&["grow", "--method", "heuristic"], blocked);
+    assert!(e.contains("step") && e.contains("plate"), "{e}");
+    let e = refused(&["grow"], r#"{"segments":[{"length":0.1,"curvature":1}]}"#);
+    assert!(e.contains("direction"), "{e}");
+    let g = ok_json(
+        &[
+            "gait",
+            "--kind",
+            "serpentine",
+            "--modules",
+            "3",
+            "--duration",
+            "1",
+            "--rate",
+            "5",
+        ],
+        "",
+    );
+    assert_eq!(g.as_array().unwrap().len(), 6);
+    assert_eq!(g[0]["config"].as_array().unwrap().len(), 3);
+}

@@ -64,6 +64,17 @@ fn write<T: Serialize>(value: &T, pretty: bool) -> Result<()> {
     Ok(())
 }
 
+/// Prints JSON text produced by a subcommand, re-indented with `--pretty`.
+fn print_json(text: &str, pretty: bool) -> Result<()> {
+    if pretty {
+        let v: serde_json::Value = serde_json::from_str(text)?;
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!("{text}");
+    }
+    Ok(())
+}
+
 fn configs(robot: &Robot) -> Result<Vec<Vec<ArcParams>>> {
     let qs: Vec<Vec<ArcParams>> =
         read_stdin("a JSON array of configurations [[{\"s\",\"kappa\",\"phi\"},..],..]")?;
@@ -184,15 +195,27 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
             std::io::stdin()
                 .read_to_string(&mut text)
                 .context("reading stdin")?;
-            let out = crate::ik::run(&robot, *method, *space, *trajectory, &text)?;
-            if pretty {
-                let v: serde_json::Value = serde_json::from_str(&out)?;
-                println!("{}", serde_json::to_string_pretty(&v)?);
-            } else {
-                println!("{out}");
-            }
-            Ok(())
+            print_json(
+                &crate::ik::run(&robot, *method, *space, *trajectory, &text)?,
+                pretty,
+            )
         }
+        Command::Grow { method } => {
+            let mut text = String::new();
+            std::io::stdin()
+                .read_to_string(&mut text)
+                .context("reading stdin")?;
+            print_json(&crate::planning::grow(&robot, *method, &text)?, pretty)
+        }
+        Command::Gait {
+            kind,
+            modules,
+            duration,
+            rate,
+        } => print_json(
+            &crate::planning::gait(&robot, *kind, *modules, *duration, *rate)?,
+            pretty,
+        ),
         Command::UrdfJoints { links_per_section } => {
             if *links_per_section == 0 {
                 bail!("--links-per-section must be at least 1");

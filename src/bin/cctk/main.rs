@@ -2,6 +2,7 @@
 
 mod ik;
 mod kinematics;
+mod planning;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -29,6 +30,17 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                     \"iterations\":n,\"restarts\":n,\"solve_time_us\":t},..]
                --method dls|pose-error|min-curvature|min-step, --space tendon|arc, --trajectory.
                Unreachable targets come back non-converged with the closest pose found.
+
+  grow         {\"segments\":[{\"length\":m,\"curvature\":1/m,\"direction\":rad},..],\"steps\":N,
+                \"obstacles\":[OBSTACLE,..] (optional),\"insertion\":m (optional),\"insertion_steps\":n}
+               -> {\"steps\":[{\"config\":CONFIG,\"tendon_lengths\":[..],\"path_error\":m,\"tip_error\":m,..}],
+                   \"max_path_error\":m,\"max_tip_error\":m,\"solve_time_us_per_step\":t,\"min_clearance\":m}
+               --method full|heuristic|selective. OBSTACLE = {\"name\":..,\"pose\":POSE,\"shape\":
+               {\"kind\":\"box\",\"half_extents\":[..]}|{\"kind\":\"cylinder\",\"radius\":..,\"half_height\":..}|
+               {\"kind\":\"compound\",\"parts\":[{\"pose\":POSE,\"shape\":..}]}|{\"kind\":\"mesh\",..}}.
+               A colliding plan is refused with the step and obstacle named.
+  gait         --kind serpentine|sidewinding --modules N --duration T --rate HZ
+               -> [{\"t\":s,\"config\":CONFIG,\"tendon_lengths\":[..]},..]
 
   A NaN, a missing field or an out-of-limits value is refused with a message naming it,
   on stderr, with exit status 1 (2 for command-line usage errors).";
@@ -80,6 +92,27 @@ enum Command {
         /// Chord links per section, as for export-urdf.
         #[arg(long, default_value_t = 4)]
         links_per_section: usize,
+    },
+    /// Grow-to-shape plan for a path read from stdin.
+    Grow {
+        /// Planner.
+        #[arg(long, value_enum, default_value = "full")]
+        method: planning::GrowMethod,
+    },
+    /// Snake-gait schedule.
+    Gait {
+        /// Gait.
+        #[arg(long, value_enum)]
+        kind: planning::Gait,
+        /// Number of modules.
+        #[arg(long, default_value_t = 4)]
+        modules: usize,
+        /// Duration, s.
+        #[arg(long, default_value_t = 4.0)]
+        duration: f64,
+        /// Samples per second.
+        #[arg(long, default_value_t = 20.0)]
+        rate: f64,
     },
     /// Inverse kinematics of targets read from stdin.
     Ik {

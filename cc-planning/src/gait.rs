@@ -1,0 +1,161 @@
+//! Snake gaits of section 5.1: lateral undulation (eq. 5.1) and sidewinding (eq. 5.2).
+//!
+//! * Lateral undulation: `κ_i(t) = (β / s) sin(γ t + i α)`, in a fixed bending plane
+//!   (`φ_i = 0`, the ground plane's lateral direction).
+//! * Sidewinding: `κ_i(t) = β / s` and `φ_i(t) = ω t + i α`, with `α = π/2`. The printed eq. 5.2
+//!   labels its second line `θ_i(t)` while the text defines `φ_i(t)`: it is the bending
+//!   direction that rotates.
+//!
+//! Defaults are the dissertation's best parameters: `β = 45°`, `α = 50°` for undulation,
+//! `β = 45°`, `ω = 276°/s` for sidewinding. The undulation rate `γ` is not reported; 180°/s
+//! (a 2 s period) is assumed. Modules are at length `s` (default: the midpoint of the
+//! module's range); schedules are converted to tendon lengths with each module's map.
+
+use crate::error::PlanError;
+use cc_kinematics::{ArcParams, Real, Robot};
+use serde::{Deserialize, Serialize};
+
+/// Which gait.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GaitKind {
+    /// Lateral undulation (serpentine), eq. 5.1.
+    Serpentine,
+    /// Sidewinding, eq. 5.2.
+    Sidewinding,
+}
+
+/// Gait parameters (radians, rad/s).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GaitParams {
+    /// Which gait.
+    pub kind: GaitKind,
+    /// `β`: maximum bending angle of a module, rad.
+    pub bend: Real,
+    /// `α`: phase offset between neighbouring modules, rad.
+    pub offset: Real,
+    /// `γ` (undulation) or `ω` (sidewinding), rad/s.
+    pub rate: Real,
+}
+
+impl GaitParams {
+    /// The dissertation's best serpentine parameters (`β = 45°`, `α = 50°`, `γ = 180°/s` assumed).
+    pub fn serpentine() -> Self {
+        Self {
+            kind: GaitKind::Serpentine,
+            bend: 45f64.to_radians(),
+            offset: 50f64.to_radians(),
+            rate: 180f64.to_radians(),
+        }
+    }
+
+    /// The dissertation's best sidewinding parameters (`β = 45°`, `ω = 276°/s`, `α = π/2`).
+    pub fn sidewinding() -> Self {
+        Self {
+            kind: GaitKind::Sidewinding,
+            bend: 45f64.to_radians(),
+            offset: std::f64::consts::FRAC_PI_2,
+            rate: 276f64.to_radians(),
+        }
+    }
+
+    /// Default parameters of a kind.
+    pub fn of(kind: GaitKind) -> Self {
+        match kind {
+            GaitKind::Serpentine => Self::serpentine(),
+            GaitKind::Sidewinding => Self::sidewinding(),
+        }
+    }
+
+    /// Arc parameters of module `i` at time `t` (s), for module length `s` (m).
+    pub fn module_at(&self, i: usize, t: Real, s: Real) -> ArcParams {
+        let i = i as Real;
+        match self.kind {
+            GaitKind::Serpentine => ArcParams::new(
+                s,
+                self.bend / s * (self.rate * t + i * self.offset).sin(),
+                0.0,
+            ),
+            GaitKind::Sidewinding => {
+                ArcParams::new(s, self.bend / s, self.rate * t + i * self.offset)
+            }
+        }
+    }
+}
+
+/// One sample of a gait schedule.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GaitSample {
+    /// Time, s.
+    pub t: Real,
+    /// Arc parameters per module.
+    pub config: Vec<ArcParams>,
+    /// Tendon lengths per module, m.
+    pub tendon_lengths: Vec<[Real; 3]>,
+}
+
+/// The schedule of `modules` modules of `robot` (the first `modules` sections, or the first
+/// section repeated when the robot has fewer) over `duration` seconds at `rate_hz` samples per
+/// second. Every sample is checked against the module limits.
+pub fn gait_schedule(
+    robot: &Robot,
+    params: &GaitParams,
+    modules: usize,
+    duration: Real,
+    rate_hz: Real,
+) -> Result<Vec<GaitSample>, PlanError> {
+    for (name, v) in [
+        ("duration", duration),
+        ("rate", rate_hz),
+        ("bend", params.bend),
+        ("offset", params.offset),
+        ("gait rate", params.rate),
+    ] {
+        if !v.is_finite() || (v <= 0.0 && name != "offset") {
+            return Err(PlanError::Setting {
+                name: "gait parameter",
+                value: v,
+                reason: "must be finite (and positive, except the offset)",
+            });
+        }
+    }
+    if modules == 0 {
+        return Err(PlanError::Setting {
+            name: "modules",
+            value: 0.0,
+            reason: "must be at least 1",
+        });
+    }
+    let mut d = robot.description().clone();
+    let proto = d.sections[0].clone();
+    d.sections = (0..modules)
+        .map(|i| {
+            robot
+                .sections()
+                .get(i)
+                .cloned()
+                .unwrap_or_else(|| proto.clone())
+        })
+        .collect();
+    let snake = Robot::new(d).map_err(|e| PlanError::InvalidRobot {
+        reason: e.to_string(),
+    })?;
+    let n = (duration * rate_hz).floor() as usize;
+    let mut out = Vec::with_capacity(n + 1);
+    for k in 0..=n {
+        let t = k as Real / rate_hz;
+        let config: Vec<ArcParams> = snake
+            .sections()
+            .iter()
+            .enumerate()
+            .map(|(i, s)| params.module_at(i, t, 0.5 * (s.length_min + s.length_max)))
+            .collect();
+        snake.check_limits(&config)?;
+        out.push(GaitSample {
+            t,
+            tendon_lengths: snake.tendon_lengths(&config)?,
+            config,
+        });
+    }
+    Ok(out)
+}

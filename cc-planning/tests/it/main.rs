@@ -1,0 +1,5 @@
+//! Integration tests of cc-planning.
+
+mod collision;
+mod gait;
+mod grow;
