@@ -15,20 +15,15 @@ use cc_toolkit::kinematics::math::pose_distance;
 use cc_toolkit::kinematics::nalgebra::{Rotation3, Translation3, Vector3};
 use cc_toolkit::plot::{Panel, line_panels};
 use cc_toolkit::prelude::*;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
 use std::path::PathBuf;
 
-/// SplitMix64 with a sum of uniforms as a cheap, deterministic, roughly normal sample.
-struct Noise(u64);
+/// Seeded, roughly normal noise: the sum of twelve uniforms minus six (unit variance).
+struct Noise(StdRng);
 impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
     fn normal(&mut self) -> f64 {
-        (0..12).map(|_| self.uniform()).sum::<f64>() - 6.0
+        (0..12).map(|_| self.0.random::<f64>()).sum::<f64>() - 6.0
     }
     fn vector(&mut self, sigma: f64) -> Vector3<f64> {
         Vector3::new(self.normal(), self.normal(), self.normal()) * sigma
@@ -76,7 +71,7 @@ fn main() -> anyhow::Result<()> {
 
     let mut results = Vec::new();
     for closed in [false, true] {
-        let mut noise = Noise(42);
+        let mut noise = Noise(StdRng::seed_from_u64(42));
         let mut fb = TaskSpaceFeedback::new(0.5);
         let (mut pos, mut rot) = (Vec::new(), Vec::new());
         let mut measured = plant.measure(&ff[0].1)?;

@@ -7,36 +7,13 @@
 
 use cc_ik::{Cost, DlsSettings, IkTarget, Method, Space, SqpSettings};
 use cc_toolkit::prelude::*;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
 use std::time::Instant;
 
 #[path = "../benches/cc/kcompare.rs"]
 mod kcompare;
 use k::InverseKinematicsSolver;
-
-/// SplitMix64: a tiny deterministic generator, so that the study is reproducible.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// Random in-limit configuration: uniform length, uniform bend in [0, limit], uniform φ.
-fn random_config(robot: &Robot, rng: &mut Rng) -> Vec<ArcParams> {
-    robot
-        .sections()
-        .iter()
-        .map(|s| {
-            let len = s.length_min + rng.next() * (s.length_max - s.length_min);
-            let theta = rng.next() * s.bend_limit_at(len);
-            ArcParams::from_bend_angle(len, theta, (2.0 * rng.next() - 1.0) * std::f64::consts::PI)
-        })
-        .collect()
-}
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
@@ -47,11 +24,12 @@ fn main() -> anyhow::Result<()> {
     let count: usize = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(1000);
     let seed: u64 = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(1);
     let robot = Robot::origami_arm();
-    let mut rng = Rng(seed);
+    let mut rng = StdRng::seed_from_u64(seed);
     let targets: Vec<IkTarget> = (0..count)
         .map(|_| {
+            let unit: Vec<[f64; 3]> = (0..robot.section_count()).map(|_| rng.random()).collect();
             Ok(IkTarget::pose(
-                robot.tip_pose(&random_config(&robot, &mut rng))?,
+                robot.tip_pose(&robot.configuration_from_unit(&unit)?)?,
             ))
         })
         .collect::<anyhow::Result<_>>()?;
@@ -129,7 +107,7 @@ fn main() -> anyhow::Result<()> {
         .iter_joints()
         .map(|j| j.limits.map_or((-1.0, 1.0), |l| (l.min, l.max)))
         .collect();
-    let mut rng = Rng(seed ^ 0xABCD);
+    let mut rng = StdRng::seed_from_u64(seed ^ 0xABCD);
     let (mut ok, mut times) = (0, Vec::new());
     for t in &targets {
         let t0 = Instant::now();
@@ -141,7 +119,7 @@ fn main() -> anyhow::Result<()> {
             } else {
                 limits
                     .iter()
-                    .map(|(lo, hi)| lo + rng.next() * (hi - lo))
+                    .map(|(lo, hi)| lo + rng.random::<f64>() * (hi - lo))
                     .collect()
             };
             arm.set_joint_positions_clamped(&init);

@@ -3,33 +3,17 @@
 use cc_ik::IkTarget;
 use cc_toolkit::kinematics::Pose;
 use cc_toolkit::prelude::*;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
 
-/// SplitMix64.
-pub(crate) struct Rng(pub(crate) u64);
-impl Rng {
-    pub(crate) fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
-/// `n` full-pose targets: forward kinematics of random in-limit configurations.
+/// `n` full-pose targets: forward kinematics of random in-limit configurations (uniform in
+/// `s`, `θ`, `φ` per section, seeded).
 pub(crate) fn random_targets(robot: &Robot, n: usize, seed: u64) -> Vec<IkTarget> {
-    let mut rng = Rng(seed);
+    let mut rng = StdRng::seed_from_u64(seed);
     (0..n)
         .map(|_| {
-            let q: Vec<ArcParams> = robot
-                .sections()
-                .iter()
-                .map(|s| {
-                    let len = s.length_min + rng.next() * (s.length_max - s.length_min);
-                    let theta = rng.next() * s.bend_limit_at(len);
-                    ArcParams::from_bend_angle(len, theta, std::f64::consts::TAU * rng.next())
-                })
-                .collect();
+            let unit: Vec<[f64; 3]> = (0..robot.section_count()).map(|_| rng.random()).collect();
+            let q = robot.configuration_from_unit(&unit).expect("unit samples");
             IkTarget::pose(robot.tip_pose(&q).expect("in-limit configuration"))
         })
         .collect()

@@ -25,8 +25,8 @@
 
 use crate::error::IkError;
 use crate::problem::{
-    IkSolution, IkStatus, IkTarget, Space, Tolerances, Weights, check_initial, pose_error,
-    project_to_limits, solution,
+    IkSolution, IkStatus, IkTarget, Space, Tolerances, Weights, cap_step, check_initial,
+    pose_error, project_to_limits, solution, step_config,
 };
 use cc_kinematics::nalgebra::{
     DVector, Matrix3, Matrix6, Matrix6xX, SMatrix, SVector, Vector3, Vector6,
@@ -64,7 +64,7 @@ impl Default for DlsSettings {
             singular_region: 0.01,
             damping_max: 0.05,
             max_iterations: 60,
-            restarts: 6,
+            restarts: 16,
             tolerances: Tolerances::default(),
             weights: Weights::default(),
             max_length_step: 0.02,
@@ -346,22 +346,11 @@ fn attempt(
             }
         }
         // Step limiting: scale uniformly so that no variable exceeds its cap.
-        let mut scale: Real = 1.0;
-        for (k, d) in dq.iter().enumerate() {
-            let cap = if k % 3 != 0 {
-                settings.max_angle_step
-            } else {
-                settings.max_length_step
-            };
-            if d.abs() > cap {
-                scale = scale.min(cap / d.abs());
-            }
-        }
-        dq *= scale;
+        cap_step(&mut dq, settings.max_length_step, settings.max_angle_step);
         // Backtracking: accept the first step that lowers the weighted error.
         let mut accepted = false;
         for _ in 0..6 {
-            let cand = apply(robot, &q, &dq);
+            let cand = step_config(robot, &q, &dq);
             let (e2, done2, cost2) = evaluate(robot, target, &cand, w, tol)?;
             if cost2 < cost || done2 {
                 (q, e, done, cost) = (cand, e2, done2, cost2);
@@ -384,23 +373,6 @@ fn attempt(
         return Ok((q, cost, true, settings.max_iterations));
     }
     Ok((best.0, best.1, false, settings.max_iterations))
-}
-
-/// `q + Δ`, projected onto the limits.
-fn apply(robot: &Robot, q: &[ExpCoords], dq: &DVector<Real>) -> Vec<ExpCoords> {
-    let mut out: Vec<ExpCoords> = q
-        .iter()
-        .enumerate()
-        .map(|(i, e)| {
-            ExpCoords::new(
-                e.length + dq[3 * i],
-                e.u + dq[3 * i + 1],
-                e.v + dq[3 * i + 2],
-            )
-        })
-        .collect();
-    project_to_limits(robot, &mut out);
-    out
 }
 
 /// Solves one target by damped least squares from `initial` (exponential coordinates; use

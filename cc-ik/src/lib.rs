@@ -39,15 +39,15 @@
 //! | --- | --- | --- |
 //! | warm trajectory step, damped least squares | 4.2 µs | 42 ms |
 //! | warm trajectory step, Cost 3 (min step) | 7.5 µs | ~52 ms |
-//! | cold solve from straight, DLS: median per solve / criterion mean | 13 µs / 54 µs | — |
-//! | cold solve, Cost 1 / Cost 3 / Cost 2 (median per solve) | 14 / 66 / 117 µs | — |
-//! | cold success on 1000 random reachable poses (1e-6 m, 1e-5 rad) | 99.9 % | — |
-//! | `k` 0.32 Jacobian IK on the 33-joint URDF, ≤ 20 restarts | 69 % at 26 ms median | — |
+//! | cold solve from straight, DLS: median per solve / criterion mean | 14 µs / 54 µs | — |
+//! | cold solve, Cost 1 / Cost 3 / Cost 2 (median per solve) | 15 / 71 / 122 µs | — |
+//! | cold success on 1000 random reachable poses (1e-6 m, 1e-5 rad), tendon / arc space | 99.9 % / 99.8 % | — |
+//! | `k` 0.32 Jacobian IK on the 33-joint URDF, ≤ 20 restarts | 69 % at 39 ms median | — |
 //!
 //! Medians per solve come from `cargo run --release --example ik_cold`; criterion means
-//! (which average over a cycle of targets) from `cargo bench --bench cc -- ik/`. The one
-//! reachable target in 1000 that every method misses ends 0.23 m away in a local minimum at
-//! the limits; a wider seed set would likely find it.
+//! (which average over a cycle of targets) from `cargo bench --bench cc -- ik/`. The misses
+//! (1 in 1000 in tendon space, 2 in arc space) end 0.19–0.20 m away in local minima pressed
+//! against the bend limits, after all 16 restarts; every method misses the same targets.
 
 pub mod dls;
 mod error;

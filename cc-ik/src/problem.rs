@@ -2,7 +2,7 @@
 
 use crate::error::IkError;
 use cc_kinematics::math::rotation_log;
-use cc_kinematics::nalgebra::{Rotation3, Vector6};
+use cc_kinematics::nalgebra::{DVector, Rotation3, Vector6};
 use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Robot};
 use serde::{Deserialize, Serialize};
 
@@ -157,6 +157,30 @@ pub fn project_to_limits(robot: &Robot, q: &mut [ExpCoords]) {
             e.v *= f;
         }
     }
+}
+
+/// `q + d` for a flat step `d = (Δs, Δu, Δv, …)`, projected onto the limits.
+pub(crate) fn step_config(robot: &Robot, q: &[ExpCoords], d: &DVector<Real>) -> Vec<ExpCoords> {
+    let mut out: Vec<ExpCoords> = q
+        .iter()
+        .enumerate()
+        .map(|(i, e)| ExpCoords::new(e.length + d[3 * i], e.u + d[3 * i + 1], e.v + d[3 * i + 2]))
+        .collect();
+    project_to_limits(robot, &mut out);
+    out
+}
+
+/// Scales a flat step uniformly (keeping its direction) so that no length entry exceeds
+/// `length_cap` (m) and no `u`/`v` entry exceeds `angle_cap` (rad).
+pub(crate) fn cap_step(d: &mut DVector<Real>, length_cap: Real, angle_cap: Real) {
+    let mut scale: Real = 1.0;
+    for (k, v) in d.iter().enumerate() {
+        let cap = if k % 3 == 0 { length_cap } else { angle_cap };
+        if v.abs() > cap {
+            scale = scale.min(cap / v.abs());
+        }
+    }
+    *d *= scale;
 }
 
 /// Checks an initial configuration: right size, finite.

@@ -35,8 +35,8 @@
 use crate::dls::{DlsSettings, solve_dls};
 use crate::error::IkError;
 use crate::problem::{
-    IkSolution, IkStatus, IkTarget, Tolerances, Weights, check_initial, pose_error,
-    project_to_limits, solution,
+    IkSolution, IkStatus, IkTarget, Tolerances, Weights, cap_step, check_initial, pose_error,
+    project_to_limits, solution, step_config,
 };
 use cc_kinematics::nalgebra::{DMatrix, DVector, Matrix6xX};
 use cc_kinematics::{Coordinates, ExpCoords, Expansion, Real, Robot};
@@ -364,13 +364,6 @@ fn linearise(
     Ok((e, ep, eo))
 }
 
-fn add(q: &[ExpCoords], d: &DVector<Real>) -> Vec<ExpCoords> {
-    q.iter()
-        .enumerate()
-        .map(|(i, e)| ExpCoords::new(e.length + d[3 * i], e.u + d[3 * i + 1], e.v + d[3 * i + 2]))
-        .collect()
-}
-
 /// Cost 1: trust-region Levenberg–Marquardt with exact limit cones.
 fn pose_error_sqp(
     robot: &Robot,
@@ -408,8 +401,7 @@ fn pose_error_sqp(
                 trust: Some((settings.trust_length, settings.trust_angle)),
             };
             if let Some(d) = qp.solve() {
-                let mut cand = add(&q, &d);
-                project_to_limits(robot, &mut cand);
+                let cand = step_config(robot, &q, &d);
                 let (e2, ..) = linearise(robot, target, &cand, &settings.weights, &mut jac)?;
                 if e2.norm_squared() < cost {
                     q = cand;
@@ -499,8 +491,7 @@ fn restore(
             return Ok(false);
         };
         let corr = j2.transpose() * chol.solve(&e2);
-        *cand = add(cand, &corr);
-        project_to_limits(robot, cand);
+        *cand = step_config(robot, cand, &corr);
     }
     let (_, ep, eo) = linearise(robot, target, cand, &settings.weights, jac)?;
     Ok(ep < 0.1 * tol.position && eo < 0.1 * tol.orientation)
@@ -540,24 +531,12 @@ fn manifold_sqp(
         };
         let Some(mut d) = qp.solve() else { break };
         // Trust region by uniform scaling, which keeps the direction (and J d = e for e ≈ 0).
-        let mut scale: Real = 1.0;
-        for (k, v) in d.iter().enumerate() {
-            let cap = if k % 3 == 0 {
-                settings.trust_length
-            } else {
-                settings.trust_angle
-            };
-            if v.abs() > cap {
-                scale = scale.min(cap / v.abs());
-            }
-        }
-        d *= scale;
+        cap_step(&mut d, settings.trust_length, settings.trust_angle);
         // Backtrack until the Gauss–Newton restoration brings the pose back within tolerance.
         let mut accepted = None;
         let mut alpha = 1.0;
         for _ in 0..4 {
-            let mut cand = add(&q, &(&d * alpha));
-            project_to_limits(robot, &mut cand);
+            let mut cand = step_config(robot, &q, &(&d * alpha));
             if restore(robot, target, &mut cand, settings, &mut jac)? {
                 accepted = Some(cand);
                 break;

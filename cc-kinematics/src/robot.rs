@@ -1,6 +1,6 @@
 //! A validated multi-section robot and its forward kinematics.
 
-use crate::arc::{ExpCoords, SectionShape};
+use crate::arc::{ArcParams, ExpCoords, SectionShape};
 use crate::description::RobotDescription;
 use crate::error::{DescriptionError, KinematicsError};
 use crate::math::{Point, Pose, Real};
@@ -358,6 +358,46 @@ impl Robot {
         let q = self.config_from_tendons(lengths)?;
         self.check_limits(&q)?;
         Ok(q)
+    }
+
+    /// An in-limit configuration from numbers in `[0, 1]`, three per section: the fraction of
+    /// the length range, of the bend limit at that length, and of a full turn of `φ`. Feed it
+    /// uniform random numbers to sample the reachable set (uniform in `s`, `θ` and `φ`).
+    pub fn configuration_from_unit(
+        &self,
+        unit: &[[Real; 3]],
+    ) -> Result<Vec<ArcParams>, KinematicsError> {
+        if unit.len() != self.section_count() {
+            return Err(KinematicsError::SectionCount {
+                expected: self.section_count(),
+                got: unit.len(),
+            });
+        }
+        self.sections()
+            .iter()
+            .zip(unit)
+            .enumerate()
+            .map(|(i, (sec, f))| {
+                if let Some(v) = f
+                    .iter()
+                    .find(|v| !(v.is_finite() && (0.0..=1.0).contains(*v)))
+                {
+                    return Err(KinematicsError::InvalidSetting {
+                        name: "unit sample",
+                        value: *v,
+                        reason: "must lie in [0, 1]",
+                    }
+                    .at_section(i));
+                }
+                let s = sec.length_min + f[0] * (sec.length_max - sec.length_min);
+                let theta = f[1] * sec.bend_limit_at(s);
+                Ok(ArcParams::from_bend_angle(
+                    s,
+                    theta,
+                    std::f64::consts::TAU * f[2],
+                ))
+            })
+            .collect()
     }
 
     /// The configuration with every section straight at mid length: the usual IK start.

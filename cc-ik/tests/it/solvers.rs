@@ -8,6 +8,8 @@ use cc_ik::{
 use cc_kinematics::proptest::configuration;
 use cc_kinematics::{ArcParams, ExpCoords, Pose, Robot};
 use proptest::prelude::*;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
 
 /// Tolerances of the success criterion (the solvers default to 10× tighter).
 const POS_TOL: f64 = 1e-6;
@@ -82,18 +84,6 @@ proptest! {
     }
 }
 
-/// SplitMix64, so that the success-rate sample is fixed and the test deterministic.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 #[test]
 fn cold_solve_success_rate() {
     // 200 random reachable full poses (uniform length, bend and direction per section), cold
@@ -101,21 +91,11 @@ fn cold_solve_success_rate() {
     // 99.9 %. Allowing one miss in 200 keeps this test deterministic and still fails on any
     // real regression (which shows up as several misses).
     let robot = Robot::origami_arm();
-    let mut rng = Rng(7);
+    let mut rng = StdRng::seed_from_u64(7);
     let mut misses = 0;
     for _ in 0..200 {
-        let q: Vec<ArcParams> = robot
-            .sections()
-            .iter()
-            .map(|s| {
-                let len = s.length_min + rng.next() * (s.length_max - s.length_min);
-                ArcParams::from_bend_angle(
-                    len,
-                    rng.next() * s.bend_limit_at(len),
-                    std::f64::consts::TAU * rng.next(),
-                )
-            })
-            .collect();
+        let unit: Vec<[f64; 3]> = (0..3).map(|_| rng.random()).collect();
+        let q = robot.configuration_from_unit(&unit).unwrap();
         let target = IkTarget::pose(robot.tip_pose(&q).unwrap());
         let sol = solve_dls(
             &robot,

@@ -223,3 +223,29 @@ fn frame_at_refuses_positions_off_the_arc() {
     assert!(robot.frame_at(&q, 0, f64::NAN).is_err());
     let _ = q[0].transform();
 }
+
+#[test]
+fn unit_samples_map_into_the_limits() {
+    for robot in [Robot::origami_arm(), Robot::wrap_arm()] {
+        let n = robot.section_count();
+        for f in [0.0, 0.3, 1.0] {
+            let q = robot.configuration_from_unit(&vec![[f, f, f]; n]).unwrap();
+            robot.check_limits(&q).unwrap();
+            let sec = &robot.sections()[0];
+            let len = sec.length_min + f * (sec.length_max - sec.length_min);
+            assert_eq!(q[0].length, len);
+            assert!((q[0].bend_angle() - f * sec.bend_limit_at(len)).abs() < 1e-15);
+        }
+        assert!(
+            robot
+                .configuration_from_unit(&vec![[0.5, 1.5, 0.0]; n])
+                .is_err()
+        );
+        assert!(
+            robot
+                .configuration_from_unit(&vec![[0.5, f64::NAN, 0.0]; n])
+                .is_err()
+        );
+        assert!(robot.configuration_from_unit(&[[0.5; 3]]).is_err());
+    }
+}
