@@ -1,6 +1,7 @@
 //! A tour of cc-toolkit on the default robot (`origami-arm`: three second-generation
 //! origami modules): forward kinematics, tendon lengths, the tendon-space Jacobian, inverse
-//! kinematics back to the same pose, a URDF export, and a picture of the backbone.
+//! kinematics back to the same pose, grow-to-shape along the inverted S, a snake gait, a
+//! URDF export, and a picture of the backbone.
 //!
 //! Run with `cargo run --release --example tour`. Files go to `target/tour/`.
 
@@ -95,6 +96,44 @@ fn main() -> anyhow::Result<()> {
             sol.status, sol.iterations, sol.position_error, sol.orientation_error
         );
         ensure!(sol.converged(), "{name} did not converge");
+    }
+
+    println!("\n== grow-to-shape: the inverted S, follow-the-leader ==");
+    let segments: Vec<cc_planning::PathSegment> = [0.0, std::f64::consts::PI, std::f64::consts::PI]
+        .iter()
+        .map(|&d| cc_planning::PathSegment {
+            length: 0.16,
+            curvature: 4.9087,
+            direction: d,
+        })
+        .collect();
+    let path = cc_planning::DesiredPath::new(segments, &robot)?;
+    for planner in [cc_planning::Planner::Heuristic, cc_planning::Planner::Full] {
+        let settings = cc_planning::GrowSettings {
+            planner,
+            steps: 50,
+            ..Default::default()
+        };
+        let plan = cc_planning::plan_growth(&robot, &path, &settings)?;
+        println!(
+            "{planner:?}: {} steps, max path error {:.2} mm, max tip error {:.2} mm, {:.1} µs/step (10 mm connectors included)",
+            plan.steps.len(),
+            plan.max_path_error * 1e3,
+            plan.max_tip_error * 1e3,
+            plan.solve_time_us_per_step
+        );
+    }
+
+    println!("\n== sidewinding gait, 4 modules, first 0.5 s ==");
+    let gait =
+        cc_planning::gait_schedule(&robot, &cc_planning::GaitParams::sidewinding(), 4, 0.5, 4.0)?;
+    for g in &gait {
+        let phis: Vec<String> = g
+            .config
+            .iter()
+            .map(|a| format!("{:+.2}", a.bend_direction))
+            .collect();
+        println!("t = {:.2} s: phi = [{}] rad", g.t, phis.join(", "));
     }
 
     println!("\n== URDF export ==");
