@@ -294,7 +294,8 @@ fn attempt(
     let mut q = start;
     project_to_limits(robot, &mut q);
     let (mut e, mut done, mut cost) = evaluate(robot, target, &q, w, tol)?;
-    let mut best = (q.clone(), cost);
+    // Accepted steps always lower the cost, so the current iterate is the best one seen.
+    let mut reference = cost;
     let mut last_improvement = 0;
     for it in 0..settings.max_iterations {
         if done {
@@ -360,19 +361,17 @@ fn attempt(
             dq *= 0.5;
         }
         if !accepted {
-            return Ok((best.0, best.1, false, it + 1));
+            return Ok((q, cost, false, it + 1));
         }
-        if cost < best.1 * (1.0 - 1e-6) {
-            best = (q.clone(), cost);
+        // Stall: less than 1e-6 relative progress over 15 iterations.
+        if cost < reference * (1.0 - 1e-6) {
+            reference = cost;
             last_improvement = it;
         } else if it - last_improvement > 15 {
-            return Ok((best.0, best.1, false, it + 1));
+            return Ok((q, cost, false, it + 1));
         }
     }
-    if done {
-        return Ok((q, cost, true, settings.max_iterations));
-    }
-    Ok((best.0, best.1, false, settings.max_iterations))
+    Ok((q, cost, done, settings.max_iterations))
 }
 
 /// Solves one target by damped least squares from `initial` (exponential coordinates; use

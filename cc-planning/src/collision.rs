@@ -8,7 +8,8 @@
 //! The backbone of each module is covered by `K` capsules along the chords between `K + 1`
 //! backbone samples; each capsule's radius is the module's body radius *plus* the chord's
 //! sagitta, so that the capsules contain the true swept tube of the arc: a reported
-//! clearance is a lower bound on the true one, never an overestimate.
+//! clearance is a lower bound on the true one, never an overestimate. Each rigid connector
+//! (including the last one, up to the tool frame) is one more capsule at the body radius.
 
 use crate::error::PlanError;
 use cc_kinematics::{ArcParams, Pose, Real, Robot, SectionShape};
@@ -195,12 +196,19 @@ pub fn robot_capsules<S: SectionShape>(
     base: &Pose,
 ) -> Result<Vec<RobotCapsule>, PlanError> {
     let samples = robot.backbone(q, CAPSULES_PER_MODULE)?;
-    let mut out = Vec::with_capacity(q.len() * CAPSULES_PER_MODULE);
+    let mut out = Vec::with_capacity(q.len() * (CAPSULES_PER_MODULE + 1));
     for w in samples.windows(2) {
-        if w[0].section != w[1].section {
+        let m = w[0].section;
+        if w[1].section != m {
+            // The rigid connector between two modules: straight, at the body radius.
+            out.push(RobotCapsule {
+                module: m,
+                a: base * w[0].point(),
+                b: base * w[1].point(),
+                radius: robot.sections()[m].body_radius(),
+            });
             continue;
         }
-        let m = w[0].section;
         let arc: ArcParams = q[m].arc_params();
         let sag = cc_kinematics::urdf::sagitta(arc.length, arc.bend_angle(), CAPSULES_PER_MODULE);
         out.push(RobotCapsule {
@@ -209,6 +217,18 @@ pub fn robot_capsules<S: SectionShape>(
             b: base * w[1].point(),
             radius: robot.sections()[m].body_radius() + sag,
         });
+    }
+    // The last connector, up to the tool frame.
+    if let Some(last) = samples.last() {
+        let tip: cc_kinematics::Point = robot.tip_pose(q)?.translation.vector.into();
+        if (tip - last.point()).norm() > 0.0 {
+            out.push(RobotCapsule {
+                module: last.section,
+                a: base * last.point(),
+                b: base * tip,
+                radius: robot.sections()[last.section].body_radius(),
+            });
+        }
     }
     Ok(out)
 }

@@ -38,7 +38,7 @@
 //!
 //! Through the scenes of section 3.6 (`cargo run --release --example walls`, default arm with
 //! 10 mm connectors, 0.12 m insertion): minimum clearance 24.3 mm (wall with a hole),
-//! 16.6 mm (two walls), 45.4 mm (maze) with full optimisation; a wall moved 6 cm sideways is
+//! 15.5 mm (two walls), 45.4 mm (maze) with full optimisation; a wall moved 6 cm sideways is
 //! refused with the step, module and obstacle named.
 
 pub mod collision;

@@ -20,7 +20,8 @@ fn straight_robot_clearance_matches_geometry() {
     let robot = Robot::origami_gen2();
     let q = [ArcParams::straight(0.15)];
     let caps = robot_capsules(&robot, &q, &Pose::identity()).unwrap();
-    assert_eq!(caps.len(), cc_planning::collision::CAPSULES_PER_MODULE);
+    // K chord capsules and one for the connector up to the tool frame.
+    assert_eq!(caps.len(), cc_planning::collision::CAPSULES_PER_MODULE + 1);
     let scene = Scene::new(vec![boxed("slab", 0.11, [0.01, 0.05, 0.02])]).unwrap();
     let c = scene.clearance(&caps).unwrap();
     assert!((c.distance - 0.06).abs() < 1e-12, "{}", c.distance);
