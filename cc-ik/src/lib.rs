@@ -39,7 +39,7 @@
 //! | --- | --- | --- |
 //! | warm trajectory step, damped least squares | 4.2 µs | 42 ms |
 //! | warm trajectory step, Cost 3 (min step) | 7.5 µs | ~52 ms |
-//! | cold solve from straight, DLS: median per solve / criterion mean | 14 µs / 54 µs | — |
+//! | cold solve from straight, DLS: median per solve / criterion mean | 14 µs / 74 µs | — |
 //! | cold solve, Cost 1 / Cost 3 / Cost 2 (median per solve) | 15 / 71 / 122 µs | — |
 //! | cold success on 1000 random reachable poses (1e-6 m, 1e-5 rad), tendon / arc space | 99.9 % / 99.8 % | — |
 //! | `k` 0.32 Jacobian IK on the 33-joint URDF, ≤ 20 restarts | 69 % at 39 ms median | — |
