@@ -182,15 +182,23 @@ impl Robot {
         &self.maps[i]
     }
 
+    /// Checks that `got` entries match the number of sections.
+    #[inline]
+    fn check_count(&self, got: usize) -> Result<(), KinematicsError> {
+        if got == self.section_count() {
+            Ok(())
+        } else {
+            Err(KinematicsError::SectionCount {
+                expected: self.section_count(),
+                got,
+            })
+        }
+    }
+
     /// Checks size, finiteness and sign of a configuration (not its limits).
     #[inline]
     pub(crate) fn check_input<S: SectionShape>(&self, q: &[S]) -> Result<(), KinematicsError> {
-        if q.len() != self.section_count() {
-            return Err(KinematicsError::SectionCount {
-                expected: self.section_count(),
-                got: q.len(),
-            });
-        }
+        self.check_count(q.len())?;
         for (i, s) in q.iter().enumerate() {
             check_finite(i, s)?;
         }
@@ -338,12 +346,7 @@ impl Robot {
         &self,
         lengths: &[[Real; 3]],
     ) -> Result<Vec<ExpCoords>, KinematicsError> {
-        if lengths.len() != self.section_count() {
-            return Err(KinematicsError::SectionCount {
-                expected: self.section_count(),
-                got: lengths.len(),
-            });
-        }
+        self.check_count(lengths.len())?;
         self.maps
             .iter()
             .zip(lengths)
@@ -367,12 +370,7 @@ impl Robot {
         &self,
         unit: &[[Real; 3]],
     ) -> Result<Vec<ArcParams>, KinematicsError> {
-        if unit.len() != self.section_count() {
-            return Err(KinematicsError::SectionCount {
-                expected: self.section_count(),
-                got: unit.len(),
-            });
-        }
+        self.check_count(unit.len())?;
         self.sections()
             .iter()
             .zip(unit)
