@@ -141,6 +141,8 @@ struct Work {
     jac: Matrix6xX<Real>,
     /// Per section: the metric-inverse block `P_i` (3 × 3) of the current step.
     blocks: Vec<Matrix3<Real>>,
+    /// `J P`, 6 × 3n.
+    jp: Matrix6xX<Real>,
 }
 
 /// Which limits are held fixed in the current step of one section.
@@ -330,12 +332,12 @@ fn attempt(
                     .push(metric_block(robot, i, e, settings.space, held[i]));
             }
             // J P (6 × 3n), block by block, then A = J P Jᵀ (6 × 6).
-            let mut jp = Matrix6xX::zeros(robot.dof());
+            let jp = &mut work.jp;
             for (i, b) in work.blocks.iter().enumerate() {
                 let block = jac.fixed_columns::<3>(3 * i) * b;
                 jp.fixed_columns_mut::<3>(3 * i).copy_from(&block);
             }
-            let mut a: Matrix6<Real> = &jp * jac.transpose();
+            let mut a: Matrix6<Real> = &*jp * jac.transpose();
             let lambda2 = damping(&a, rows, settings);
             for k in 0..6 {
                 a[(k, k)] += if k < rows { lambda2 } else { 1.0 };
@@ -388,6 +390,7 @@ pub fn solve_dls(
     let mut work = Work {
         jac: Matrix6xX::zeros(robot.dof()),
         blocks: Vec::with_capacity(robot.section_count()),
+        jp: Matrix6xX::zeros(robot.dof()),
     };
     let mut total = 0;
     let mut best: Option<(Vec<ExpCoords>, Real)> = None;
