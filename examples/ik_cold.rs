@@ -19,6 +19,18 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
 
+/// The table cells shared by every row: success rate, median, p90 and max time (µs).
+fn timing_cells(ok: usize, times: &mut [f64]) -> String {
+    times.sort_by(f64::total_cmp);
+    format!(
+        "{:.1} % | {:.1} | {:.1} | {:.1}",
+        100.0 * ok as f64 / times.len() as f64,
+        percentile(times, 0.5),
+        percentile(times, 0.9),
+        times[times.len() - 1]
+    )
+}
+
 fn main() -> anyhow::Result<()> {
     let args: Vec<String> = std::env::args().collect();
     let count: usize = args.get(1).map(|s| s.parse()).transpose()?.unwrap_or(1000);
@@ -79,13 +91,9 @@ fn main() -> anyhow::Result<()> {
                 failures.push((i, sol.status, sol.position_error, sol.orientation_error));
             }
         }
-        times.sort_by(f64::total_cmp);
         println!(
-            "| {name} | {space:?} | {:.1} % | {:.1} | {:.1} | {:.1} | {:.1} | {} |",
-            100.0 * ok as f64 / times.len() as f64,
-            percentile(&times, 0.5),
-            percentile(&times, 0.9),
-            times[times.len() - 1],
+            "| {name} | {space:?} | {} | {:.1} | {} |",
+            timing_cells(ok, &mut times),
             iters as f64 / count as f64,
             restarts
         );
@@ -131,13 +139,9 @@ fn main() -> anyhow::Result<()> {
         times.push(t0.elapsed().as_secs_f64() * 1e6);
         ok += usize::from(solved);
     }
-    times.sort_by(f64::total_cmp);
     println!(
-        "| k 0.32 JacobianIkSolver, 33-joint URDF, ≤ {K_RESTARTS} restarts | joints | {:.1} % | {:.1} | {:.1} | {:.1} | - | - |",
-        100.0 * ok as f64 / times.len() as f64,
-        percentile(&times, 0.5),
-        percentile(&times, 0.9),
-        times[times.len() - 1]
+        "| k 0.32 JacobianIkSolver, 33-joint URDF, ≤ {K_RESTARTS} restarts | joints | {} | - | - |",
+        timing_cells(ok, &mut times)
     );
     Ok(())
 }
