@@ -224,3 +224,163 @@ pub fn line_panels(
     root.present().map_err(draw_err)?;
     Ok(())
 }
+
+/// One panel of [`wrap_panels`]: an object's silhouette and arm backbones, projected on the
+/// base `z`–`x` plane (the plane of planar wraps; horizontal `z` along the straight arm).
+#[derive(Clone, Debug, Default)]
+pub struct WrapPanel {
+    /// Caption above the panel.
+    pub title: String,
+    /// Grid points inside the object's silhouette, `(z, x)`, m.
+    pub object: Vec<(Real, Real)>,
+    /// Grid spacing of `object`, m.
+    pub object_step: Real,
+    /// Backbones to draw: points `(z, x)` per section, and whether to draw them bold (the
+    /// final shapes) or light (intermediate steps and commands).
+    pub arms: Vec<(Vec<Vec<(Real, Real)>>, bool)>,
+}
+
+/// Builds the panel of a few wraps of one object: the silhouette sampled at 3 mm, every
+/// fifth intermediate actual shape light, the final actual shapes bold and the final
+/// commanded shapes light.
+pub fn wrap_panel(
+    problem: &cc_planning::WrapProblem,
+    wraps: &[cc_planning::Wrap],
+    title: &str,
+) -> Result<WrapPanel, PlotError> {
+    let robot = problem.robot();
+    let scene = cc_planning::collision::Scene::new(vec![problem.obstacle().clone()])
+        .map_err(|e| PlotError::Draw(e.to_string()))?;
+    let curve = |q: &[ArcParams]| -> Result<Vec<Vec<(Real, Real)>>, PlotError> {
+        let samples = robot.backbone(q, 16)?;
+        let mut out: Vec<Vec<(Real, Real)>> = vec![Vec::new(); q.len()];
+        for s in &samples {
+            let p = s.point();
+            out[s.section].push((p.z, p.x));
+        }
+        Ok(out)
+    };
+    let mut arms = Vec::new();
+    let (mut lo, mut hi) = ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]);
+    for w in wraps {
+        for (k, st) in w.steps.iter().enumerate() {
+            if k % 5 == 0 && k + 1 < w.steps.len() {
+                arms.push((curve(&st.actual)?, false));
+            }
+        }
+        arms.push((curve(&w.last().commanded)?, false));
+        arms.push((curve(&w.last().actual)?, true));
+    }
+    for (c, _) in &arms {
+        for &(z, x) in c.iter().flatten() {
+            lo = [lo[0].min(z), lo[1].min(x)];
+            hi = [hi[0].max(z), hi[1].max(x)];
+        }
+    }
+    let step = 0.003;
+    let mut object = Vec::new();
+    let (z0, z1, x0, x1) = (lo[0] - 0.3, hi[0] + 0.3, lo[1] - 0.3, hi[1] + 0.3);
+    let mut z = z0;
+    while z <= z1 {
+        let mut x = x0;
+        while x <= x1 {
+            let inside = (-40..=40).any(|k| {
+                let p = cc_kinematics::Point::new(x, k as Real * 0.005, z);
+                scene.contains(&p)
+            });
+            if inside {
+                object.push((z, x));
+            }
+            x += step;
+        }
+        z += step;
+    }
+    Ok(WrapPanel {
+        title: title.to_owned(),
+        object,
+        object_step: step,
+        arms,
+    })
+}
+
+/// Writes an SVG of wrap panels in a grid of `columns` columns, at equal scales: object
+/// silhouettes grey, sections alternately blue and green (Fig. 5.5 alternates white and
+/// green), final shapes bold.
+pub fn wrap_panels(
+    path: &Path,
+    size: (u32, u32),
+    columns: usize,
+    panels: &[WrapPanel],
+) -> Result<(), PlotError> {
+    let root = SVGBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(draw_err)?;
+    let columns = columns.max(1);
+    let rows = panels.len().div_ceil(columns).max(1);
+    let areas = root.split_evenly((rows, columns));
+    // One scale for all panels: the largest extent of any.
+    let extent = |p: &WrapPanel| {
+        let pts = p
+            .arms
+            .iter()
+            .flat_map(|a| a.0.iter().flatten())
+            .chain(&p.object);
+        let (mut lo, mut hi) = ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]);
+        for &(a, b) in pts {
+            lo = [lo[0].min(a), lo[1].min(b)];
+            hi = [hi[0].max(a), hi[1].max(b)];
+        }
+        (lo, hi)
+    };
+    let half = panels
+        .iter()
+        .map(|p| {
+            let (lo, hi) = extent(p);
+            (hi[0] - lo[0]).max(hi[1] - lo[1])
+        })
+        .filter(|v| v.is_finite())
+        .fold(0.05, Real::max)
+        * 0.55;
+    let section_colours = [RGBColor(31, 119, 180), RGBColor(44, 160, 44)];
+    for (area, panel) in areas.iter().zip(panels) {
+        let (lo, hi) = extent(panel);
+        if !lo[0].is_finite() {
+            continue;
+        }
+        let c = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.title, ("sans-serif", 15))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(45)
+            .build_cartesian_2d((c[0] - half)..(c[0] + half), (c[1] - half)..(c[1] + half))
+            .map_err(draw_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("z [m]")
+            .y_desc("x [m]")
+            .light_line_style(WHITE.mix(0.0))
+            .draw()
+            .map_err(draw_err)?;
+        let d = panel.object_step / 2.0;
+        chart
+            .draw_series(panel.object.iter().map(|&(a, b)| {
+                Rectangle::new([(a - d, b - d), (a + d, b + d)], RGBColor(200, 200, 200).filled())
+            }))
+            .map_err(draw_err)?;
+        for (sections, bold) in &panel.arms {
+            for (i, pts) in sections.iter().enumerate() {
+                let colour = section_colours[i % 2];
+                let style = if *bold {
+                    colour.stroke_width(3)
+                } else {
+                    colour.mix(0.25).stroke_width(1)
+                };
+                chart
+                    .draw_series(LineSeries::new(pts.iter().copied(), style))
+                    .map_err(draw_err)?;
+            }
+        }
+    }
+    root.present().map_err(draw_err)?;
+    Ok(())
+}

@@ -218,4 +218,22 @@ pub mod pose_serde {
             .to_pose()
             .map_err(D::Error::custom)
     }
+
+    /// The same for an optional pose (`null` or absent is `None`). Use with
+    /// `#[serde(default, with = "cc_kinematics::pose_serde::option")]`.
+    pub mod option {
+        use super::*;
+
+        /// Serialises an optional pose.
+        pub fn serialize<S: Serializer>(p: &Option<Pose>, s: S) -> Result<S::Ok, S::Error> {
+            p.as_ref().map(PoseJson::from).serialize(s)
+        }
+
+        /// Deserialises and validates an optional pose.
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Pose>, D::Error> {
+            Option::<PoseJson>::deserialize(d)?
+                .map(|p| p.to_pose().map_err(D::Error::custom))
+                .transpose()
+        }
+    }
 }

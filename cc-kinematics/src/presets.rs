@@ -30,7 +30,13 @@ use crate::robot::Robot;
 use crate::section::{DEFAULT_TENDON_ANGLES, Routing, Section};
 
 /// Names accepted by [`Robot::preset`] and by `cctk --robot`.
-pub const PRESET_NAMES: [&str; 4] = ["origami-gen1", "origami-gen2", "origami-arm", "wrap-arm"];
+pub const PRESET_NAMES: [&str; 5] = [
+    "origami-gen1",
+    "origami-gen2",
+    "origami-arm",
+    "wrap-arm",
+    "wrap-arm-4",
+];
 
 /// Assumed connector length between stacked modules, m (see the module docs).
 pub const MODULE_CONNECTOR_LENGTH: Real = 0.010;
@@ -116,6 +122,13 @@ impl Robot {
         build("wrap-arm", vec![Section::wrap_arm_section(); 3])
     }
 
+    /// The four-section spatial-wrap arm of section 5.2.6 (`wrap-arm-4`): the dissertation
+    /// gives no limits for its "more compact" modules, so this reuses the three-section
+    /// arm's sections; the first one lifts the others for spatial wraps.
+    pub fn wrap_arm_4() -> Self {
+        build("wrap-arm-4", vec![Section::wrap_arm_section(); 4])
+    }
+
     /// A preset by name (see [`PRESET_NAMES`]).
     pub fn preset(name: &str) -> Result<Self, DescriptionError> {
         match name {
@@ -123,6 +136,7 @@ impl Robot {
             "origami-gen2" => Ok(Self::origami_gen2()),
             "origami-arm" => Ok(Self::origami_arm()),
             "wrap-arm" => Ok(Self::wrap_arm()),
+            "wrap-arm-4" => Ok(Self::wrap_arm_4()),
             _ => Err(DescriptionError::UnknownPreset {
                 name: name.to_owned(),
                 known: PRESET_NAMES.join(", "),

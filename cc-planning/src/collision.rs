@@ -16,7 +16,7 @@ use cc_kinematics::{ArcParams, Pose, Real, Robot, SectionShape};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose as PPose, Vector as PVec};
 use parry3d_f64::query;
-use parry3d_f64::shape::{Capsule, Compound, Cuboid, Cylinder, Shape, SharedShape};
+use parry3d_f64::shape::{Capsule, Cuboid, Cylinder, Shape, SharedShape};
 use serde::{Deserialize, Serialize};
 
 /// Capsules per module (chords along the arc).
@@ -43,7 +43,21 @@ pub enum ObstacleShape {
         /// Parts and their poses.
         parts: Vec<Part>,
     },
-    /// A triangle mesh.
+    /// A capsule: the points within `radius` of the segment `a`–`b`.
+    Capsule {
+        /// One end of the axis, m.
+        a: [Real; 3],
+        /// The other end of the axis, m.
+        b: [Real; 3],
+        /// Radius, m.
+        radius: Real,
+    },
+    /// The convex hull of a point set (a solid: a capsule inside it intersects it).
+    Convex {
+        /// The points, m (at least four, not coplanar).
+        points: Vec<[Real; 3]>,
+    },
+    /// A triangle mesh (a surface: only capsules crossing a triangle intersect it).
     Mesh {
         /// Vertex positions, m.
         vertices: Vec<[Real; 3]>,
@@ -95,8 +109,15 @@ fn from_vec(v: PVec) -> cc_kinematics::Point {
     cc_kinematics::Point::new(v.x, v.y, v.z)
 }
 
-/// Builds the parry shape, checking every number.
-fn build(shape: &ObstacleShape, what: &str) -> Result<SharedShape, PlanError> {
+/// Builds the parry shapes of an obstacle as leaves (no nesting: parry 0.31 refuses
+/// composite shapes inside a compound), each with its pose in the obstacle's frame, checking
+/// every number.
+fn build(
+    shape: &ObstacleShape,
+    at: PPose,
+    what: &str,
+    out: &mut Vec<(PPose, SharedShape)>,
+) -> Result<(), PlanError> {
     let bad = |reason: String| PlanError::Obstacle {
         name: what.to_owned(),
         reason,
@@ -108,7 +129,7 @@ fn build(shape: &ObstacleShape, what: &str) -> Result<SharedShape, PlanError> {
             Err(bad(format!("{name} must be positive and finite, got {v}")))
         }
     };
-    Ok(match shape {
+    let leaf = match shape {
         ObstacleShape::Box { half_extents } => {
             for (i, h) in half_extents.iter().enumerate() {
                 positive(*h, &format!("half_extents[{i}]"))?;
@@ -130,23 +151,41 @@ fn build(shape: &ObstacleShape, what: &str) -> Result<SharedShape, PlanError> {
                 PVec::ZERO,
                 parry3d_f64::glamx::DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2),
             );
-            SharedShape::new(Compound::new(vec![(
-                turn,
-                SharedShape::new(Cylinder::new(*half_height, *radius)),
-            )]))
+            out.push((at * turn, SharedShape::new(Cylinder::new(*half_height, *radius))));
+            return Ok(());
         }
         ObstacleShape::Compound { parts } => {
             if parts.is_empty() {
                 return Err(bad("a compound needs at least one part".into()));
             }
-            let mut out = Vec::with_capacity(parts.len());
             for (i, p) in parts.iter().enumerate() {
-                out.push((
-                    to_parry(&p.pose),
-                    build(&p.shape, &format!("{what}.parts[{i}]"))?,
-                ));
+                build(
+                    &p.shape,
+                    at * to_parry(&p.pose),
+                    &format!("{what}.parts[{i}]"),
+                    out,
+                )?;
             }
-            SharedShape::new(Compound::new(out))
+            return Ok(());
+        }
+        ObstacleShape::Capsule { a, b, radius } => {
+            positive(*radius, "radius")?;
+            if a.iter().chain(b).any(|v| !v.is_finite()) {
+                return Err(bad("a capsule end is not finite".into()));
+            }
+            SharedShape::new(Capsule::new(
+                PVec::new(a[0], a[1], a[2]),
+                PVec::new(b[0], b[1], b[2]),
+                *radius,
+            ))
+        }
+        ObstacleShape::Convex { points } => {
+            if points.iter().flatten().any(|v| !v.is_finite()) {
+                return Err(bad("a point is not finite".into()));
+            }
+            let v: Vec<PVec> = points.iter().map(|p| PVec::new(p[0], p[1], p[2])).collect();
+            SharedShape::convex_hull(&v)
+                .ok_or_else(|| bad("the points have no 3-D convex hull".into()))?
         }
         ObstacleShape::Mesh {
             vertices,
@@ -172,7 +211,9 @@ fn build(shape: &ObstacleShape, what: &str) -> Result<SharedShape, PlanError> {
             SharedShape::trimesh(v, triangles.clone())
                 .map_err(|e| bad(format!("invalid mesh: {e:?}")))?
         }
-    })
+    };
+    out.push((at, leaf));
+    Ok(())
 }
 
 /// One capsule of the robot: its module, end points (world, m) and radius (m).
@@ -195,8 +236,27 @@ pub fn robot_capsules<S: SectionShape>(
     q: &[S],
     base: &Pose,
 ) -> Result<Vec<RobotCapsule>, PlanError> {
-    let samples = robot.backbone(q, CAPSULES_PER_MODULE)?;
-    let mut out = Vec::with_capacity(q.len() * (CAPSULES_PER_MODULE + 1));
+    robot_capsules_with(robot, q, base, CAPSULES_PER_MODULE)
+}
+
+/// [`robot_capsules`] with `per_module` capsules per module (at least one): more capsules
+/// hug the arc closer (the sagitta inflation falls as `1/per_module²`) at a proportional
+/// cost per query.
+pub fn robot_capsules_with<S: SectionShape>(
+    robot: &Robot,
+    q: &[S],
+    base: &Pose,
+    per_module: usize,
+) -> Result<Vec<RobotCapsule>, PlanError> {
+    if per_module == 0 {
+        return Err(PlanError::Setting {
+            name: "per_module",
+            value: 0.0,
+            reason: "at least one capsule per module",
+        });
+    }
+    let samples = robot.backbone(q, per_module)?;
+    let mut out = Vec::with_capacity(q.len() * (per_module + 1));
     for w in samples.windows(2) {
         let m = w[0].section;
         if w[1].section != m {
@@ -210,7 +270,7 @@ pub fn robot_capsules<S: SectionShape>(
             continue;
         }
         let arc: ArcParams = q[m].arc_params();
-        let sag = cc_kinematics::urdf::sagitta(arc.length, arc.bend_angle(), CAPSULES_PER_MODULE);
+        let sag = cc_kinematics::urdf::sagitta(arc.length, arc.bend_angle(), per_module);
         out.push(RobotCapsule {
             module: m,
             a: base * w[0].point(),
@@ -251,7 +311,8 @@ pub struct Clearance {
 #[derive(Clone)]
 pub struct Scene {
     obstacles: Vec<Obstacle>,
-    shapes: Vec<(PPose, SharedShape, Aabb)>,
+    /// Leaf shapes of all obstacles: (obstacle index, world pose, shape, bounding box).
+    shapes: Vec<(usize, PPose, SharedShape, Aabb)>,
 }
 
 impl std::fmt::Debug for Scene {
@@ -266,16 +327,19 @@ impl Scene {
     /// Validates the obstacles and builds their shapes.
     pub fn new(obstacles: Vec<Obstacle>) -> Result<Self, PlanError> {
         let mut shapes = Vec::with_capacity(obstacles.len());
+        let mut leaves = Vec::new();
         for (i, o) in obstacles.iter().enumerate() {
             let name = if o.name.is_empty() {
                 format!("obstacles[{i}]")
             } else {
                 o.name.clone()
             };
-            let shape = build(&o.shape, &name)?;
-            let pose = to_parry(&o.pose);
-            let aabb = shape.compute_aabb(&pose);
-            shapes.push((pose, shape, aabb));
+            leaves.clear();
+            build(&o.shape, to_parry(&o.pose), &name, &mut leaves)?;
+            for (pose, shape) in leaves.drain(..) {
+                let aabb = shape.compute_aabb(&pose);
+                shapes.push((i, pose, shape, aabb));
+            }
         }
         Ok(Self { obstacles, shapes })
     }
@@ -290,17 +354,36 @@ impl Scene {
     pub fn first_collision(&self, capsules: &[RobotCapsule]) -> Option<(usize, usize)> {
         for c in capsules {
             let (shape, pose, aabb) = capsule_shape(c);
-            for (j, (opose, oshape, oaabb)) in self.shapes.iter().enumerate() {
+            for (j, opose, oshape, oaabb) in &self.shapes {
                 if !aabb.intersects(oaabb) {
                     continue;
                 }
                 let hit = query::intersection_test(&pose, &shape, opose, oshape.as_ref());
                 if hit.map(|h| h.intersecting).unwrap_or(true) {
-                    return Some((c.module, j));
+                    return Some((c.module, *j));
                 }
             }
         }
         None
+    }
+
+    /// Whether one capsule intersects (touches or penetrates) any obstacle.
+    pub fn intersects(&self, capsule: &RobotCapsule) -> bool {
+        let (shape, pose, aabb) = capsule_shape(capsule);
+        self.shapes.iter().any(|(_, opose, oshape, oaabb)| {
+            aabb.intersects(oaabb)
+                && query::intersection_test(&pose, &shape, opose, oshape.as_ref())
+                    .map(|h| h.intersecting)
+                    .unwrap_or(true)
+        })
+    }
+
+    /// Whether a point (world frame, m) is inside any obstacle (meshes count as surfaces).
+    pub fn contains(&self, p: &cc_kinematics::Point) -> bool {
+        let v = PVec::new(p.x, p.y, p.z);
+        self.shapes
+            .iter()
+            .any(|(_, pose, shape, _)| shape.as_ref().contains_point(pose, v))
     }
 
     /// The nearest approach of the robot to the scene (`None` for an empty scene): the
@@ -310,18 +393,19 @@ impl Scene {
         let mut best: Option<(Real, usize, &RobotCapsule)> = None;
         for c in capsules {
             let (shape, pose, _) = capsule_shape(c);
-            for (j, (opose, oshape, _)) in self.shapes.iter().enumerate() {
+            for (k, (_, opose, oshape, _)) in self.shapes.iter().enumerate() {
                 // Unsupported pairs (none among our shapes) count as touching.
                 let d = query::distance(&pose, &shape, opose, oshape.as_ref())
                     .map_or(0.0, |r| r.distance);
                 if best.is_none_or(|b| d < b.0) {
-                    best = Some((d, j, c));
+                    best = Some((d, k, c));
                 }
             }
         }
-        let (distance, obstacle, c) = best?;
+        let (distance, leaf, c) = best?;
         let (shape, pose, _) = capsule_shape(c);
-        let (opose, oshape, _) = &self.shapes[obstacle];
+        let (obstacle, opose, oshape, _) = &self.shapes[leaf];
+        let obstacle = *obstacle;
         let points = match query::contact(&pose, &shape, opose, oshape.as_ref(), distance + 1e-6) {
             Ok(Some(k)) => (from_vec(k.point1), from_vec(k.point2)),
             _ => (c.a, c.a),

@@ -65,6 +65,14 @@ pub enum PlanError {
         /// What is wrong.
         reason: String,
     },
+    /// The object overlaps the arm's start configuration of a wrap.
+    #[error(
+        "the {object} overlaps the arm's straight, contracted start configuration; move it away"
+    )]
+    StartCollision {
+        /// The object's class name.
+        object: String,
+    },
     /// A robot description derived for planning is invalid.
     #[error("invalid robot: {reason}")]
     InvalidRobot {

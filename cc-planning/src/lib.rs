@@ -41,16 +41,22 @@
 //! 15.5 mm (two walls), 45.4 mm (maze) with full optimisation; a wall moved 6 cm sideways is
 //! refused with the step, module and obstacle named.
 
+pub mod classify;
 pub mod collision;
+pub mod descriptor;
 mod error;
 pub mod gait;
 pub mod grow;
+pub mod objects;
 pub mod path;
 pub mod scenes;
+pub mod wrap;
 
 pub use error::PlanError;
 pub use gait::{GaitKind, GaitParams, GaitSample, gait_schedule};
 pub use grow::{GrowPlan, GrowSettings, GrowStep, GrowthProblem, Planner, plan_growth};
+pub use objects::{ObjectClass, ObjectSpec, WrapObject};
 pub use path::{DesiredPath, PathSegment};
+pub use wrap::{SensorPlacement, TouchSettings, Wrap, WrapMode, WrapProblem, WrapSettings, WrapStop};
 
 pub use cc_kinematics as kinematics;

@@ -37,7 +37,7 @@ impl Wrt {
 }
 
 /// Reads and parses stdin, naming the offending element on failure (`[0][1].kappa`).
-fn read_stdin<T: DeserializeOwned>(what: &str) -> Result<T> {
+pub(crate) fn read_stdin<T: DeserializeOwned>(what: &str) -> Result<T> {
     let mut text = String::new();
     std::io::stdin()
         .read_to_string(&mut text)
@@ -60,19 +60,27 @@ fn write<T: Serialize>(value: &T, pretty: bool) -> Result<()> {
     } else {
         serde_json::to_string(value)?
     };
-    println!("{text}");
-    Ok(())
+    emit(&text)
+}
+
+/// Writes one line to stdout; a closed pipe (`cctk ... | head`) is not an error.
+fn emit(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match writeln!(out, "{text}").and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => Ok(other.context("writing stdout")?),
+    }
 }
 
 /// Prints JSON text produced by a subcommand, re-indented with `--pretty`.
-fn print_json(text: &str, pretty: bool) -> Result<()> {
+pub(crate) fn print_json(text: &str, pretty: bool) -> Result<()> {
     if pretty {
         let v: serde_json::Value = serde_json::from_str(text)?;
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        emit(&serde_json::to_string_pretty(&v)?)
     } else {
-        println!("{text}");
+        emit(text)
     }
-    Ok(())
 }
 
 fn configs(robot: &Robot) -> Result<Vec<Vec<ArcParams>>> {
@@ -109,10 +117,18 @@ struct UrdfSummary {
     sagitta_bound_m: Vec<Real>,
 }
 
+/// Robot of the kinematics, IK and growth commands when `--robot` is not given.
+pub(crate) const DEFAULT_ROBOT: &str = "origami-arm";
+
 pub(crate) fn run(cli: &Cli) -> Result<()> {
-    let robot = Robot::from_preset_or_file(&cli.robot).context("--robot")?;
+    let robot = Robot::from_preset_or_file(cli.robot.as_deref().unwrap_or(DEFAULT_ROBOT))
+        .context("--robot")?;
     let pretty = cli.pretty;
     match &cli.command {
+        // These pick their own default robot; `main` dispatches them before this.
+        Command::Wrap { .. } | Command::Classify { .. } => {
+            unreachable!("wrap and classify are dispatched in main")
+        }
         Command::Robot => write(robot.description(), pretty),
         Command::Fk => {
             let out = configs(&robot)?

@@ -3,6 +3,8 @@
 mod ik;
 mod kinematics;
 mod planning;
+mod progress;
+mod wrap;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -42,6 +44,19 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
   gait         --kind serpentine|sidewinding --modules N --duration T --rate HZ
                -> [{\"t\":s,\"config\":CONFIG,\"tendon_lengths\":[..]},..]
 
+  wrap         {\"object\":OBJECT,\"mode\":\"planar\"|\"spatial\",\"wraps\":N}   (--robot default wrap-arm)
+               OBJECT = {\"kind\":\"bottle\",\"diameter\":m,\"height\":m,\"neck\":{\"diameter\":m,\"length\":m}(optional)}
+                      | {\"kind\":\"box\",\"size\":[x,y,z]} | {\"kind\":\"teapot\",\"size\":[x,y,z]},
+                        each with an optional \"pose\":POSE (base <- object bottom centre, z up)
+               -> {\"wraps\":[{\"lift\":rad(spatial),\"stop\":\"wrapped\"|\"no_feasible_motion\"|\"step_limit\",
+                    \"configurations\":n,\"final_commanded\":CONFIG,\"final_actual\":CONFIG,\"contacts\":[bool,..],
+                    \"steps\":[{\"commanded\":CONFIG,\"actual\":CONFIG,\"contacts\":[..],\"sensed\":[..]},..]}],
+                   \"plan_time_us\":t}
+  classify train --out MODEL [--mode planar|spatial --bottles N --boxes N --teapots N --seed S]
+               writes the model (JSON), prints {\"model\":path,\"examples\":[..],..}
+  classify predict --model MODEL   reads the wrap request, wraps in simulation, then
+               -> {\"class\":\"bottle\"|\"box\"|\"teapot\",\"probabilities\":{\"bottle\":p,\"box\":p,\"teapot\":p},..}
+
   A NaN, a missing field or an out-of-limits value is refused with a message naming it,
   on stderr, with exit status 1 (2 for command-line usage errors).";
 
@@ -49,9 +64,10 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
 #[derive(Debug, Parser)]
 #[command(name = "cctk", version, about, after_long_help = CONTRACT)]
 struct Cli {
-    /// Robot: a preset (origami-gen1, origami-gen2, origami-arm, wrap-arm) or a TOML/JSON file.
-    #[arg(long, global = true, default_value = "origami-arm")]
-    robot: String,
+    /// Robot: a preset (origami-gen1, origami-gen2, origami-arm, wrap-arm, wrap-arm-4) or a
+    /// TOML/JSON file [default: origami-arm; wrap-arm for wrap and classify].
+    #[arg(long, global = true)]
+    robot: Option<String>,
 
     /// Pretty-print JSON output.
     #[arg(long, global = true)]
@@ -127,11 +143,67 @@ enum Command {
         #[arg(long)]
         trajectory: bool,
     },
+    /// Touch-based wraps of an object read from stdin (section 5.2).
+    Wrap {
+        #[command(flatten)]
+        options: wrap::WrapOptions,
+        /// Also write an SVG of the wraps (top view of the base x-z plane).
+        #[arg(long)]
+        plot: Option<std::path::PathBuf>,
+    },
+    /// Shape-based classification from wraps: train a model, or wrap and classify an object.
+    Classify {
+        #[command(subcommand)]
+        action: ClassifyAction,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum ClassifyAction {
+    /// Simulate wraps of random bottles, boxes and teapots and train a linear SVM on them.
+    Train(wrap::TrainOptions),
+    /// Wrap the object read from stdin in simulation and classify it.
+    Predict {
+        /// Model written by `classify train`.
+        #[arg(long)]
+        model: std::path::PathBuf,
+        #[command(flatten)]
+        options: wrap::WrapOptions,
+    },
+}
+
+fn dispatch(cli: &Cli) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let robot_or = |default: &str| {
+        cc_kinematics::Robot::from_preset_or_file(cli.robot.as_deref().unwrap_or(default))
+            .context("--robot")
+    };
+    match &cli.command {
+        Command::Wrap { options, plot } => wrap::wrap(
+            &robot_or(wrap::DEFAULT_ROBOT)?,
+            options,
+            plot.as_deref(),
+            cli.pretty,
+        ),
+        Command::Classify {
+            action: ClassifyAction::Train(o),
+        } => wrap::train(&robot_or(wrap::DEFAULT_ROBOT)?, o, cli.pretty),
+        Command::Classify {
+            action: ClassifyAction::Predict { model, options },
+        } => {
+            let robot = match &cli.robot {
+                Some(_) => Some(robot_or(wrap::DEFAULT_ROBOT)?),
+                None => None,
+            };
+            wrap::predict(robot.as_ref(), model, options, cli.pretty)
+        }
+        _ => kinematics::run(cli),
+    }
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match kinematics::run(&cli) {
+    match dispatch(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("cctk: error: {e:#}");

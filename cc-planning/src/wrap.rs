@@ -1,0 +1,718 @@
+//! Touch-based continuum wrapping of unknown objects (section 5.2.3).
+//!
+//! # The planner
+//! The arm starts straight and fully contracted next to the object (see
+//! [`objects`](crate::objects) for the default placement) and alternates two kinds of
+//! step, one section at a time from the base out (the *active* section), knowing only which
+//! sections' touch sensors fire:
+//!
+//! * **enclosing** — the active section senses nothing: bend it towards the object by
+//!   [`WrapSettings::bend_step`]; once at its bend limit, extend it by
+//!   [`WrapSettings::extend_step`] to reach further; at both limits it is done.
+//! * **advancing** — the active section senses the object: extrapolate its tip along the
+//!   tip tangent of its *commanded* frame by `extend_step` and refit the arc through the new
+//!   point (`θ' = 2 atan2(x', z')`, `s' = |p'| / sinc(θ'/2)` in the bending plane). The
+//!   section lengthens and curls, slides along the object, and the next enclosing step
+//!   presses it back on. At full length it is done.
+//!
+//! A contact sensed on a section beyond the active one makes that section the active one:
+//! the sections before it have done their part. Sections after the active one stay straight
+//! and contracted. The planner stops when every wrapping section is done
+//! ([`WrapStop::Wrapped`] when every one of them sensed the object at some step,
+//! [`WrapStop::NoFeasibleMotion`] otherwise) or after [`WrapSettings::max_steps`].
+//!
+//! This is our reading of the dissertation's relaxation of Mao & Xiao's planner ("we relaxed
+//! this requirement through extrapolating the robot section endpoints based on their local
+//! frames", section 5.2.3), which gives no further detail.
+//!
+//! # Contact
+//! Contact is geometric and quasi-static. After each command the arm is moved section by
+//! section from the base: a section's **length is always realised**, and its bend moves from
+//! the previous actual bend towards the commanded one and **stops at first contact**
+//! (bisection on the bend angle to [`WrapSettings::contact_resolution`], with the section and
+//! everything it carries checked against the object with the capsules of
+//! [`collision`](crate::collision), [`WrapSettings::capsules_per_module`] per module). A
+//! section that already penetrates at its previous bend (a proximal motion pushed it in) is
+//! unbent until it is free, as the compliant body would be pushed back. So the commanded and
+//! the actual shapes differ once contact blocks a command, as on the real robot; a missed
+//! contact makes the planner keep bending a section that cannot move (the box of Table 5.1).
+//! Self-collision of the arm is not modelled.
+//!
+//! # Spatial wraps (sections 5.2.6–5.2.7)
+//! In [`WrapMode::Spatial`] the first section is held at a *lift* configuration, bent by the
+//! lift angle towards base `+y` (or `−y` for a negative angle) at its minimum length, which
+//! tilts and raises the plane in which the other sections wrap; several wraps use lift
+//! angles spread evenly over `±`[`WrapSettings::lift_angle`].
+
+use crate::collision::{Obstacle, RobotCapsule, Scene, robot_capsules_with};
+use crate::error::PlanError;
+use crate::objects::WrapObject;
+use cc_kinematics::math::sinc;
+use cc_kinematics::{ArcParams, Pose, Real, Robot};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::FRAC_PI_2;
+
+/// Where each section's touch sensor sits along it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SensorPlacement {
+    /// Centred mid-section (the 3-section arm of Fig. 5.4a).
+    Middle,
+    /// Ending at the section's distal plate (the 4-section arm of Fig. 5.4b).
+    Distal,
+    /// Centred at this fraction of the section's length (0 base, 1 tip).
+    Fraction(Real),
+}
+
+/// Binary touch sensors, one per section.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct TouchSettings {
+    /// Where along each section.
+    pub placement: SensorPlacement,
+    /// Length of the sensitive patch along the backbone, m.
+    pub patch_length: Real,
+    /// How far beyond the body surface the patch detects the object, m (the bumper's travel).
+    pub margin: Real,
+    /// Probability that a reading misses a true contact (independent per reading).
+    pub miss_probability: Real,
+}
+
+impl Default for TouchSettings {
+    fn default() -> Self {
+        Self {
+            placement: SensorPlacement::Middle,
+            patch_length: 0.04,
+            margin: 0.002,
+            miss_probability: 0.0,
+        }
+    }
+}
+
+/// Planar or spatial wraps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WrapMode {
+    /// Every section wraps in the base `x`–`z` plane.
+    Planar,
+    /// The first section lifts; the others wrap (module docs).
+    Spatial,
+}
+
+/// Planner settings. Units: m, rad.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct WrapSettings {
+    /// Bend added per enclosing step, rad.
+    pub bend_step: Real,
+    /// Tip advance (or extension) per advancing step, m.
+    pub extend_step: Real,
+    /// Step limit per wrap.
+    pub max_steps: usize,
+    /// Capsules per module in the contact checks (the sagitta inflation is
+    /// `s/θ (1 − cos(θ/2K))`: 0.4 mm at `K = 8` for the wrap arm at full bend).
+    pub capsules_per_module: usize,
+    /// Bisection tolerance on the bend angle at first contact, rad.
+    pub contact_resolution: Real,
+    /// Largest lift angle of spatial wraps, rad.
+    pub lift_angle: Real,
+    /// Bending direction `φ` of the wrapping sections, rad (0: towards base `+x`).
+    pub wrap_direction: Real,
+    /// Touch sensors.
+    pub touch: TouchSettings,
+}
+
+impl Default for WrapSettings {
+    fn default() -> Self {
+        Self {
+            bend_step: 0.05,
+            extend_step: 0.005,
+            max_steps: 400,
+            capsules_per_module: 8,
+            contact_resolution: 1e-3,
+            lift_angle: 0.35,
+            wrap_direction: 0.0,
+            touch: TouchSettings::default(),
+        }
+    }
+}
+
+impl WrapSettings {
+    fn validate(&self) -> Result<(), PlanError> {
+        let check = |name: &'static str, v: Real, ok: bool, reason: &'static str| {
+            if v.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(PlanError::Setting {
+                    name,
+                    value: v,
+                    reason,
+                })
+            }
+        };
+        check("bend_step", self.bend_step, self.bend_step > 0.0, "must be positive")?;
+        check(
+            "extend_step",
+            self.extend_step,
+            self.extend_step > 0.0,
+            "must be positive",
+        )?;
+        check(
+            "max_steps",
+            self.max_steps as Real,
+            self.max_steps > 0,
+            "must be at least 1",
+        )?;
+        check(
+            "capsules_per_module",
+            self.capsules_per_module as Real,
+            self.capsules_per_module > 0,
+            "must be at least 1",
+        )?;
+        check(
+            "contact_resolution",
+            self.contact_resolution,
+            self.contact_resolution > 0.0,
+            "must be positive",
+        )?;
+        check(
+            "lift_angle",
+            self.lift_angle,
+            self.lift_angle >= 0.0,
+            "must be non-negative",
+        )?;
+        check(
+            "wrap_direction",
+            self.wrap_direction,
+            true,
+            "must be finite",
+        )?;
+        let t = &self.touch;
+        check(
+            "touch.patch_length",
+            t.patch_length,
+            t.patch_length > 0.0,
+            "must be positive",
+        )?;
+        check("touch.margin", t.margin, t.margin >= 0.0, "must be non-negative")?;
+        check(
+            "touch.miss_probability",
+            t.miss_probability,
+            (0.0..=1.0).contains(&t.miss_probability),
+            "must be in [0, 1]",
+        )?;
+        if let SensorPlacement::Fraction(f) = t.placement {
+            check(
+                "touch.placement",
+                f,
+                (0.0..=1.0).contains(&f),
+                "the fraction must be in [0, 1]",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// One step of a wrap: the commanded and the actual shapes after the step, and the sensors.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WrapStep {
+    /// Configuration sent to the arm.
+    pub commanded: Vec<ArcParams>,
+    /// Configuration reached (stopped at first contact).
+    pub actual: Vec<ArcParams>,
+    /// True contact of each section's sensor patch with the object.
+    pub contacts: Vec<bool>,
+    /// What the sensors reported (a true contact may be missed).
+    pub sensed: Vec<bool>,
+}
+
+/// Why a wrap ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WrapStop {
+    /// Every wrapping section sensed the object and all reached their limits.
+    Wrapped,
+    /// Every wrapping section reached its limits, but some never sensed the object.
+    NoFeasibleMotion,
+    /// [`WrapSettings::max_steps`] ran out.
+    StepLimit,
+}
+
+impl WrapStop {
+    /// The JSON name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Wrapped => "wrapped",
+            Self::NoFeasibleMotion => "no_feasible_motion",
+            Self::StepLimit => "step_limit",
+        }
+    }
+}
+
+/// A finished wrap.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Wrap {
+    /// Lift angle of the first section (spatial wraps), rad.
+    pub lift: Option<Real>,
+    /// Every step, the start configuration first.
+    pub steps: Vec<WrapStep>,
+    /// Why it ended.
+    pub stop: WrapStop,
+}
+
+impl Wrap {
+    /// The last step (every wrap has at least the start).
+    pub fn last(&self) -> &WrapStep {
+        self.steps
+            .last()
+            .unwrap_or_else(|| unreachable!("a wrap always records its start"))
+    }
+}
+
+/// A robot, an object and the settings: everything a wrap needs, validated once.
+#[derive(Clone, Debug)]
+pub struct WrapProblem {
+    robot: Robot,
+    scene: Scene,
+    obstacle: Obstacle,
+    mode: WrapMode,
+    settings: WrapSettings,
+}
+
+/// A signed bend `θ` in the plane of direction `φ`, as arc parameters with `κ ≥ 0`.
+fn planar_arc(s: Real, theta: Real, phi: Real) -> ArcParams {
+    if theta >= 0.0 {
+        ArcParams::from_bend_angle(s, theta, phi)
+    } else {
+        ArcParams::from_bend_angle(s, -theta, phi + std::f64::consts::PI)
+    }
+}
+
+/// Section state as the planner sees it: length and signed bend in its wrap plane.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Planar {
+    s: Real,
+    theta: Real,
+}
+
+impl WrapProblem {
+    /// Sets up a wrap of `object` by `robot`. The object's pose is relative to the robot's
+    /// base; without one it gets the default placement next to the first wrapping section.
+    pub fn new(
+        robot: Robot,
+        object: &WrapObject,
+        mode: WrapMode,
+        settings: WrapSettings,
+    ) -> Result<Self, PlanError> {
+        settings.validate()?;
+        let n = robot.sections().len();
+        let need = if mode == WrapMode::Spatial { 2 } else { 1 };
+        if n < need {
+            return Err(PlanError::InvalidRobot {
+                reason: format!("{mode:?} wraps need at least {need} sections, the robot has {n}"),
+            });
+        }
+        let base = robot.description().base;
+        let mut obstacle = object.obstacle_at(match object.pose {
+            Some(p) => p,
+            None => Self::default_placement(&robot, &object.spec, mode)?,
+        })?;
+        obstacle.pose = base * obstacle.pose;
+        let scene = Scene::new(vec![obstacle.clone()])?;
+        let problem = Self {
+            robot,
+            scene,
+            obstacle,
+            mode,
+            settings,
+        };
+        // The start must be free: the planner assumes it begins out of contact.
+        for lift in problem.lifts(3) {
+            let q = problem.start(lift);
+            if problem.collides(&q)? {
+return Err(PlanError::StartCollision {
+                    object: object.spec.class().name().to_owned(),
+                });
+            }
+        }
+        Ok(problem)
+    }
+
+    /// The default base ← object pose of `spec` for `robot` in `mode`: next to the first
+    /// wrapping section in its straight, contracted start (see
+    /// [`WrapObject::placement`]).
+    pub fn default_placement(
+        robot: &Robot,
+        spec: &crate::objects::ObjectSpec,
+        mode: WrapMode,
+    ) -> Result<Pose, PlanError> {
+        let first = usize::from(mode == WrapMode::Spatial);
+        let straight: Vec<ArcParams> = robot
+            .sections()
+            .iter()
+            .map(|s| ArcParams::straight(s.length_min))
+            .collect();
+        let fwd = robot.forward(&straight)?;
+        let base = robot.description().base;
+        let z_start = (base.inverse() * fwd.section_bases[first]).translation.z;
+        Ok(WrapObject::placement(
+            spec,
+            z_start,
+            robot.sections()[first].body_radius(),
+        ))
+    }
+
+    /// The robot.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The object as placed, world frame.
+    pub fn obstacle(&self) -> &Obstacle {
+        &self.obstacle
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &WrapSettings {
+        &self.settings
+    }
+
+    /// The mode.
+    pub fn mode(&self) -> WrapMode {
+        self.mode
+    }
+
+    /// Lift angles of `n` wraps: evenly spread over `±lift_angle` (spatial; 0 for one wrap),
+    /// `None` for planar wraps.
+    pub fn lifts(&self, n: usize) -> Vec<Option<Real>> {
+        match self.mode {
+            WrapMode::Planar => vec![None; n],
+            WrapMode::Spatial if n <= 1 => vec![Some(0.0); n],
+            WrapMode::Spatial => (0..n)
+                .map(|k| {
+                    let l = self.settings.lift_angle;
+                    Some(-l + 2.0 * l * k as Real / (n - 1) as Real)
+                })
+                .collect(),
+        }
+    }
+
+    fn first_wrapping(&self) -> usize {
+        usize::from(self.mode == WrapMode::Spatial)
+    }
+
+    /// The start configuration: straight, fully contracted; the lift section bent.
+    fn start(&self, lift: Option<Real>) -> Vec<ArcParams> {
+        let phi = self.settings.wrap_direction;
+        self.robot
+            .sections()
+            .iter()
+            .enumerate()
+            .map(|(i, sec)| match lift {
+                Some(l) if i == 0 => {
+                    let l = l.clamp(
+                        -sec.bend_limit_at(sec.length_min),
+                        sec.bend_limit_at(sec.length_min),
+                    );
+                    planar_arc(sec.length_min, l, FRAC_PI_2)
+                }
+                _ => planar_arc(sec.length_min, 0.0, phi),
+            })
+            .collect()
+    }
+
+    fn capsules(&self, q: &[ArcParams]) -> Result<Vec<RobotCapsule>, PlanError> {
+        robot_capsules_with(
+            &self.robot,
+            q,
+            &Pose::identity(),
+            self.settings.capsules_per_module,
+        )
+    }
+
+    fn collides(&self, q: &[ArcParams]) -> Result<bool, PlanError> {
+        Ok(self.scene.first_collision(&self.capsules(q)?).is_some())
+    }
+
+    /// True contact of every section's sensor patch.
+    pub fn contacts(&self, q: &[ArcParams]) -> Result<Vec<bool>, PlanError> {
+        let t = &self.settings.touch;
+        let mut out = Vec::with_capacity(q.len());
+        for (i, sec) in self.robot.sections().iter().enumerate() {
+            let s = q[i].length;
+            let w = t.patch_length.min(s);
+            let (a, b) = match t.placement {
+                SensorPlacement::Middle => (0.5 * (s - w), 0.5 * (s + w)),
+                SensorPlacement::Distal => (s - w, s),
+                SensorPlacement::Fraction(f) => {
+                    let c = (f * s).clamp(w / 2.0, s - w / 2.0);
+                    (c - w / 2.0, c + w / 2.0)
+                }
+            };
+            let pa = self.robot.frame_at(q, i, a.max(0.0))?;
+            let pb = self.robot.frame_at(q, i, b.min(s))?;
+            let capsule = RobotCapsule {
+                module: i,
+                a: pa.translation.vector.into(),
+                b: pb.translation.vector.into(),
+                radius: sec.body_radius() + t.margin,
+            };
+            out.push(self.scene.intersects(&capsule));
+        }
+        Ok(out)
+    }
+
+    /// Moves the arm from `actual` towards `commanded`, section by section from the base,
+    /// stopping each bend at first contact (module docs).
+    fn realise(
+        &self,
+        actual: &mut [ArcParams],
+        previous: &[Planar],
+        commanded: &[Planar],
+        phis: &[Real],
+    ) -> Result<Vec<Planar>, PlanError> {
+        let res = self.settings.contact_resolution;
+        let mut reached = previous.to_vec();
+        for i in 0..actual.len() {
+            let c = commanded[i];
+            let phi = phis[i];
+            let limit = self.robot.sections()[i].bend_limit_at(c.s);
+            let free = |theta: Real, q: &mut [ArcParams]| -> Result<bool, PlanError> {
+                q[i] = planar_arc(c.s, theta, phi);
+                Ok(!self.collides(q)?)
+            };
+            let target = c.theta.clamp(-limit, limit);
+            if free(target, actual)? {
+                reached[i] = Planar {
+                    s: c.s,
+                    theta: target,
+                };
+                continue;
+            }
+            let from = previous[i].theta.clamp(-limit, limit);
+            // A free bend `lo` and a blocked one `hi` bracket the first contact.
+            let (mut lo, mut hi) = if free(from, actual)? {
+                (from, target)
+            } else {
+                // Pushed in by a proximal motion: unbend until free.
+                let dir = if target >= from { -1.0 } else { 1.0 };
+                let mut hi = from;
+                let mut lo = None;
+                let mut th = from;
+                while (th - from).abs() < 2.0 * limit {
+                    th += dir * self.settings.bend_step;
+                    let t = th.clamp(-limit, limit);
+                    if free(t, actual)? {
+                        lo = Some(t);
+                        break;
+                    }
+                    hi = t;
+                    if t.abs() >= limit {
+                        break;
+                    }
+                }
+                match lo {
+                    Some(lo) => (lo, hi),
+                    None => {
+                        // Nowhere free at this length: keep the previous actual section.
+                        actual[i] = planar_arc(previous[i].s, previous[i].theta, phi);
+                        reached[i] = previous[i];
+                        continue;
+                    }
+                }
+            };
+            while (hi - lo).abs() > res {
+                let mid = 0.5 * (lo + hi);
+                if free(mid, actual)? {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            actual[i] = planar_arc(c.s, lo, phi);
+            reached[i] = Planar { s: c.s, theta: lo };
+        }
+        Ok(reached)
+    }
+
+    /// One wrap from the start configuration with lift `lift` (spatial) or `None` (planar).
+    /// `rng` draws the sensor misses.
+    pub fn wrap<R: Rng + ?Sized>(&self, lift: Option<Real>, rng: &mut R) -> Result<Wrap, PlanError> {
+        if self.mode == WrapMode::Spatial && lift.is_none() {
+            return Err(PlanError::Setting {
+                name: "lift",
+                value: Real::NAN,
+                reason: "spatial wraps need a lift angle",
+            });
+        }
+        if let Some(l) = lift
+            && !l.is_finite()
+        {
+            return Err(PlanError::Setting {
+                name: "lift",
+                value: l,
+                reason: "must be finite",
+            });
+        }
+        let lift = if self.mode == WrapMode::Planar { None } else { lift };
+        let sections = self.robot.sections();
+        let n = sections.len();
+        let first = self.first_wrapping();
+        let start = self.start(lift);
+        let phis: Vec<Real> = (0..n)
+            .map(|i| {
+                if i < first {
+                    FRAC_PI_2
+                } else {
+                    self.settings.wrap_direction
+                }
+            })
+            .collect();
+        let mut cmd: Vec<Planar> = start
+            .iter()
+            .enumerate()
+            .map(|(i, a)| Planar {
+                s: a.length,
+                theta: if i < first {
+                    lift.unwrap_or(0.0)
+                        .clamp(-sections[i].bend_limit_at(a.length), sections[i].bend_limit_at(a.length))
+                } else {
+                    0.0
+                },
+            })
+            .collect();
+        let mut act = cmd.clone();
+        let mut actual = start.clone();
+        let mut touched = vec![false; n];
+        let mut steps = Vec::new();
+        let mut frozen = first;
+        let (ds, dth) = (self.settings.extend_step, self.settings.bend_step);
+        let eps = 1e-12;
+        let stop = loop {
+            let contacts = self.contacts(&actual)?;
+            let miss = self.settings.touch.miss_probability;
+            let sensed: Vec<bool> = contacts
+                .iter()
+                .map(|&c| c && (miss == 0.0 || rng.random::<Real>() >= miss))
+                .collect();
+            for (t, s) in touched.iter_mut().zip(&sensed) {
+                *t |= *s;
+            }
+            steps.push(WrapStep {
+                commanded: cmd
+                    .iter()
+                    .zip(&phis)
+                    .map(|(c, &p)| planar_arc(c.s, c.theta, p))
+                    .collect(),
+                actual: actual.clone(),
+                contacts,
+                sensed: sensed.clone(),
+            });
+            // Sections before the most proximal one in contact have done their part.
+            if let Some(j) = (first..n).find(|&j| sensed[j]) {
+                frozen = frozen.max(j);
+            }
+            // Every other section advances (in contact) or encloses (free); one that can do
+            // neither holds. The wrap ends when no section can move.
+            let mut moved = false;
+            for i in frozen..n {
+                let sec = &sections[i];
+                let c = cmd[i];
+                let smax = sec.length_max;
+                let next = if sensed[i] {
+                    (c.s < smax - eps).then(|| {
+                        let (s1, th1) = extrapolate(c.s, c.theta, ds);
+                        let s1 = s1.clamp(c.s + 0.25 * ds, smax);
+                        Planar {
+                            s: s1,
+                            theta: th1.min(sec.bend_limit_at(s1)),
+                        }
+                    })
+                } else if c.theta < sec.bend_limit_at(c.s) - eps {
+                    Some(Planar {
+                        s: c.s,
+                        theta: (c.theta + dth).min(sec.bend_limit_at(c.s)),
+                    })
+                } else if c.s < smax - eps {
+                    let s1 = (c.s + ds).min(smax);
+                    Some(Planar {
+                        s: s1,
+                        theta: c.theta.min(sec.bend_limit_at(s1)),
+                    })
+                } else {
+                    None
+                };
+                if let Some(p) = next {
+                    cmd[i] = p;
+                    moved = true;
+                }
+            }
+            if !moved {
+                break if touched[first..].iter().all(|&t| t) {
+                    WrapStop::Wrapped
+                } else {
+                    WrapStop::NoFeasibleMotion
+                };
+            }
+            if steps.len() > self.settings.max_steps {
+                break WrapStop::StepLimit;
+            }
+            act = self.realise(&mut actual, &act, &cmd, &phis)?;
+        };
+        Ok(Wrap { lift, steps, stop })
+    }
+
+    /// `n` wraps of the object (spatial: lifts from [`WrapProblem::lifts`]).
+    pub fn wraps<R: Rng + ?Sized>(&self, n: usize, rng: &mut R) -> Result<Vec<Wrap>, PlanError> {
+        self.lifts(n).into_iter().map(|l| self.wrap(l, rng)).collect()
+    }
+}
+
+/// Extends a planar arc `(s, θ)` by moving its tip `d` along its tip tangent and refitting
+/// the arc (tangent to the section axis at its base) through the new tip: `(s', θ')`.
+pub fn extrapolate(s: Real, theta: Real, d: Real) -> (Real, Real) {
+    // Tip and tangent in the bending plane (x towards the bend, z along the base axis).
+    let half = 0.5 * theta;
+    let chord = s * sinc(half);
+    let (x, z) = (chord * half.sin(), chord * half.cos());
+    let (x1, z1) = (x + d * theta.sin(), z + d * theta.cos());
+    let theta1 = 2.0 * x1.atan2(z1);
+    let c1 = x1.hypot(z1);
+    (c1 / sinc(0.5 * theta1), theta1)
+}
+
+#[cfg(test)]
+mod scratch {
+    use super::*;
+    use crate::objects::{ObjectSpec, dissertation_objects};
+    use rand::SeedableRng;
+
+    #[test]
+    #[ignore]
+    fn print_wraps() {
+        let robot = Robot::wrap_arm();
+        for (name, spec) in dissertation_objects() {
+            for mode in [WrapMode::Planar, WrapMode::Spatial] {
+                let r = if mode == WrapMode::Planar { robot.clone() } else {
+                    let mut d = robot.description().clone();
+                    d.sections.push(d.sections[0].clone());
+                    Robot::new(d).unwrap()
+                };
+                let p = WrapProblem::new(r, &WrapObject::new(spec.clone()), mode, WrapSettings::default()).unwrap();
+                let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+                let t = std::time::Instant::now();
+                let ws = p.wraps(if mode == WrapMode::Planar {1} else {3}, &mut rng).unwrap();
+                let dt = t.elapsed();
+                for w in &ws {
+                    let l = w.last();
+                    println!("{name} {mode:?} lift {:?}: {} steps {:?} touched {:?} {:?}", w.lift, w.steps.len(), w.stop, l.contacts,
+                        l.actual.iter().map(|a| format!("s={:.3} th={:.2} phi={:.2}", a.length, a.bend_angle(), a.bend_direction)).collect::<Vec<_>>());
+                    println!("    cmd {:?}", l.commanded.iter().map(|a| format!("s={:.3} th={:.2}", a.length, a.bend_angle())).collect::<Vec<_>>());
+                }
+                println!("   {:?}", dt);
+            }
+        }
+        let _ = ObjectSpec::Box { size: [0.1, 0.1, 0.1] };
+    }
+}

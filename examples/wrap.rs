@@ -1,0 +1,38 @@
+//! Touch-based wraps of the dissertation's objects (section 5.2), and the picture of Fig. 5.5.
+//!
+//! `cargo run --release --example wrap [OUT.svg]`
+
+use cc_toolkit::planning::objects::dissertation_objects;
+use cc_toolkit::planning::{WrapMode, WrapObject, WrapProblem, WrapSettings};
+use cc_toolkit::plot;
+use rand::SeedableRng;
+use std::time::Instant;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let out = std::env::args().nth(1).unwrap_or_else(|| "target/wraps.svg".into());
+    let robot = cc_toolkit::kinematics::Robot::wrap_arm();
+    let mut panels = Vec::new();
+    for (name, spec) in dissertation_objects() {
+        let p = WrapProblem::new(
+            robot.clone(),
+            &WrapObject::new(spec),
+            WrapMode::Planar,
+            WrapSettings::default(),
+        )?;
+        let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+        let t = Instant::now();
+        let w = p.wrap(None, &mut rng)?;
+        let dt = t.elapsed();
+        println!(
+            "{name:8} {:3} configurations, stop {:?}, {:.2} ms, contacts {:?}",
+            w.steps.len(),
+            w.stop,
+            dt.as_secs_f64() * 1e3,
+            w.last().contacts
+        );
+        panels.push(plot::wrap_panel(&p, std::slice::from_ref(&w), name)?);
+    }
+    plot::wrap_panels(std::path::Path::new(&out), (1200, 1200), 3, &panels)?;
+    println!("wrote {out}");
+    Ok(())
+}
