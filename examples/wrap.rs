@@ -9,7 +9,9 @@ use rand::SeedableRng;
 use std::time::Instant;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let out = std::env::args().nth(1).unwrap_or_else(|| "target/wraps.svg".into());
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "target/wraps.svg".into());
     let robot = cc_toolkit::kinematics::Robot::wrap_arm();
     let mut panels = Vec::new();
     for (name, spec) in dissertation_objects() {

@@ -225,6 +225,9 @@ pub fn line_panels(
     Ok(())
 }
 
+/// An arm drawn in a [`WrapPanel`]: `(z, x)` points per section, m, and whether it is bold.
+pub type ArmCurve = (Vec<Vec<(Real, Real)>>, bool);
+
 /// One panel of [`wrap_panels`]: an object's silhouette and arm backbones, projected on the
 /// base `z`–`x` plane (the plane of planar wraps; horizontal `z` along the straight arm).
 #[derive(Clone, Debug, Default)]
@@ -237,7 +240,7 @@ pub struct WrapPanel {
     pub object_step: Real,
     /// Backbones to draw: points `(z, x)` per section, and whether to draw them bold (the
     /// final shapes) or light (intermediate steps and commands).
-    pub arms: Vec<(Vec<Vec<(Real, Real)>>, bool)>,
+    pub arms: Vec<ArmCurve>,
 }
 
 /// Builds the panel of a few wraps of one object: the silhouette sampled at 3 mm, every
@@ -364,7 +367,10 @@ pub fn wrap_panels(
         let d = panel.object_step / 2.0;
         chart
             .draw_series(panel.object.iter().map(|&(a, b)| {
-                Rectangle::new([(a - d, b - d), (a + d, b + d)], RGBColor(200, 200, 200).filled())
+                Rectangle::new(
+                    [(a - d, b - d), (a + d, b + d)],
+                    RGBColor(200, 200, 200).filled(),
+                )
             }))
             .map_err(draw_err)?;
         for (sections, bold) in &panel.arms {

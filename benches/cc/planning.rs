@@ -74,4 +74,41 @@ fn collisions(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, grow_steps, collisions);
+/// One whole wrap (planning and collision checking) of each dissertation object by the
+/// 3-section arm, planar; and the chord histogram of a final shape.
+fn wraps(c: &mut Criterion) {
+    use cc_planning::descriptor::{ChordHistogram, DescriptorSettings};
+    use cc_planning::objects::dissertation_objects;
+    use cc_planning::{WrapMode, WrapObject, WrapProblem, WrapSettings};
+    use rand::SeedableRng;
+    let robot = cc_kinematics::Robot::wrap_arm();
+    let mut g = c.benchmark_group("wrap/planar_3_section");
+    let mut last = None;
+    for (name, spec) in dissertation_objects() {
+        if !["bottle1", "box1", "teapot1"].contains(&name) {
+            continue;
+        }
+        let p = WrapProblem::new(
+            robot.clone(),
+            &WrapObject::new(spec),
+            WrapMode::Planar,
+            WrapSettings::default(),
+        )
+        .unwrap();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+        g.bench_function(name, |b| b.iter(|| p.wrap(None, &mut rng).unwrap()));
+        last = Some(p.wrap(None, &mut rng).unwrap().last().actual.clone());
+    }
+    g.finish();
+    let q = last.unwrap();
+    c.bench_function("wrap/chord_histogram_3_sections", |b| {
+        b.iter(|| {
+            let mut h =
+                ChordHistogram::for_robot(DescriptorSettings::default(), &robot, 0).unwrap();
+            h.add_shape(&robot, &q, 0).unwrap();
+            h.descriptor()
+        })
+    });
+}
+
+criterion_group!(benches, grow_steps, collisions, wraps);

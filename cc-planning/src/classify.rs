@@ -30,8 +30,8 @@ use crate::objects::{ObjectClass, ObjectFamilies, ObjectSpec, WrapObject};
 use crate::wrap::{Wrap, WrapMode, WrapProblem, WrapSettings};
 use cc_kinematics::nalgebra::{Rotation3, Translation3, Vector3};
 use cc_kinematics::{ArcParams, Pose, Real, Robot};
-use linfa::prelude::*;
 use linfa::composing::platt_scaling::{PlattParams, platt_newton_method};
+use linfa::prelude::*;
 use linfa_svm::Svm;
 use ndarray::{Array1, Array2};
 use rand::{Rng, SeedableRng};
@@ -56,6 +56,9 @@ pub struct Perturbation {
     pub position: Real,
     /// Object yaw noise about its vertical axis, rad.
     pub yaw: Real,
+    /// Half-width of an additional uniform yaw about the vertical axis, rad (`π`: any
+    /// orientation).
+    pub yaw_spread: Real,
     /// Probability that a touch reading misses a true contact.
     pub miss_probability: Real,
     /// Noise on each measured section length, m.
@@ -76,6 +79,7 @@ impl Perturbation {
         Self {
             position: 0.0,
             yaw: 0.0,
+            yaw_spread: 0.0,
             miss_probability: 0.0,
             shape_length: 0.0,
             shape_bend: 0.0,
@@ -88,6 +92,7 @@ impl Perturbation {
         Self {
             position: 0.005,
             yaw: 5.0 * std::f64::consts::PI / 180.0,
+            yaw_spread: 0.0,
             miss_probability: 0.1,
             shape_length: 0.001,
             shape_bend: std::f64::consts::PI / 180.0,
@@ -98,6 +103,7 @@ impl Perturbation {
         for (name, v) in [
             ("position", self.position),
             ("yaw", self.yaw),
+            ("yaw_spread", self.yaw_spread),
             ("shape_length", self.shape_length),
             ("shape_bend", self.shape_bend),
         ] {
@@ -213,19 +219,19 @@ pub fn trial<R: Rng + ?Sized>(
     );
     let yaw = Pose::from_parts(
         Translation3::identity(),
-        Rotation3::from_axis_angle(&Vector3::z_axis(), gauss(rng, noise.yaw)),
+        Rotation3::from_axis_angle(
+            &Vector3::z_axis(),
+            gauss(rng, noise.yaw) + noise.yaw_spread * (2.0 * rng.random::<Real>() - 1.0),
+        ),
     );
     let mut wrap_settings = settings.wrap;
-    wrap_settings.touch.miss_probability = 1.0
-        - (1.0 - wrap_settings.touch.miss_probability) * (1.0 - noise.miss_probability);
+    wrap_settings.touch.miss_probability =
+        1.0 - (1.0 - wrap_settings.touch.miss_probability) * (1.0 - noise.miss_probability);
     // A perturbed object that overlaps the arm's start is moved away from the arm (base +x)
     // in 5 mm steps, as an experimenter placing it would.
     let mut shift = 0.0;
     let problem = loop {
-        let away = Pose::from_parts(
-            Translation3::new(shift, 0.0, 0.0),
-            Rotation3::identity(),
-        );
+        let away = Pose::from_parts(Translation3::new(shift, 0.0, 0.0), Rotation3::identity());
         let placed = WrapObject {
             spec: object.spec.clone(),
             pose: Some(away * jitter * nominal * yaw),
@@ -281,7 +287,13 @@ pub fn simulate_dataset(
     for (class, &n) in ObjectClass::ALL.iter().zip(&counts) {
         for _ in 0..n {
             let spec = families.sample(*class, &mut rng);
-            out.push(trial(robot, &WrapObject::new(spec), settings, noise, &mut rng)?);
+            out.push(trial(
+                robot,
+                &WrapObject::new(spec),
+                settings,
+                noise,
+                &mut rng,
+            )?);
             progress(out.len(), total);
         }
     }
@@ -478,9 +490,8 @@ impl ShapeClassifier {
                 .collect()
         };
         let rows: Vec<Vec<Real>> = descriptors.iter().map(|x| standard(x)).collect();
-        let matrix = |idx: &[usize]| {
-            Array2::from_shape_fn((idx.len(), d), |(i, k)| rows[idx[i]][k])
-        };
+        let matrix =
+            |idx: &[usize]| Array2::from_shape_fn((idx.len(), d), |(i, k)| rows[idx[i]][k]);
         let all: Vec<usize> = (0..n).collect();
         let folds = svm.platt_folds.min(n);
         let mut models = Vec::with_capacity(3);
@@ -563,9 +574,7 @@ impl ShapeClassifier {
         } else {
             vec![1.0 / 3.0; 3]
         };
-        let best = (0..3)
-            .max_by(|&a, &b| p[a].total_cmp(&p[b]))
-            .unwrap_or(0);
+        let best = (0..3).max_by(|&a, &b| p[a].total_cmp(&p[b])).unwrap_or(0);
         Ok(Prediction {
             class: ObjectClass::ALL[best],
             probabilities: ObjectClass::ALL
@@ -583,7 +592,8 @@ impl ShapeClassifier {
 
     /// Reads a model saved by [`ShapeClassifier::to_json`], checking its shape.
     pub fn from_json(text: &str) -> Result<Self, ClassifyError> {
-        let m: Self = serde_json::from_str(text).map_err(|e| ClassifyError::Model(e.to_string()))?;
+        let m: Self =
+            serde_json::from_str(text).map_err(|e| ClassifyError::Model(e.to_string()))?;
         let d = m.dataset.descriptor.len();
         let ok = m.mean.len() == d
             && m.scale.len() == d

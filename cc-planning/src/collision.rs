@@ -151,7 +151,10 @@ fn build(
                 PVec::ZERO,
                 parry3d_f64::glamx::DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2),
             );
-            out.push((at * turn, SharedShape::new(Cylinder::new(*half_height, *radius))));
+            out.push((
+                at * turn,
+                SharedShape::new(Cylinder::new(*half_height, *radius)),
+            ));
             return Ok(());
         }
         ObstacleShape::Compound { parts } => {

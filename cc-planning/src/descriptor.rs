@@ -111,7 +111,12 @@ impl ChordHistogram {
         robot: &Robot,
         first: usize,
     ) -> Result<Self, PlanError> {
-        let l: Real = robot.sections().iter().skip(first).map(|s| s.length_max).sum();
+        let l: Real = robot
+            .sections()
+            .iter()
+            .skip(first)
+            .map(|s| s.length_max)
+            .sum();
         Self::new(settings, l)
     }
 

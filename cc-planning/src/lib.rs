@@ -57,6 +57,8 @@ pub use gait::{GaitKind, GaitParams, GaitSample, gait_schedule};
 pub use grow::{GrowPlan, GrowSettings, GrowStep, GrowthProblem, Planner, plan_growth};
 pub use objects::{ObjectClass, ObjectSpec, WrapObject};
 pub use path::{DesiredPath, PathSegment};
-pub use wrap::{SensorPlacement, TouchSettings, Wrap, WrapMode, WrapProblem, WrapSettings, WrapStop};
+pub use wrap::{
+    SensorPlacement, TouchSettings, Wrap, WrapMode, WrapProblem, WrapSettings, WrapStop,
+};
 
 pub use cc_kinematics as kinematics;

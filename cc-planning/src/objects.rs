@@ -16,11 +16,14 @@
 //! [`WrapObject::placement`] puts an object where Fig. 5.4 has it, unless the caller gives
 //! a pose. The arm's base frame has `z` along the straight arm; planar wraps bend towards
 //! `+x` in the base `x`–`z` plane. The object stands upright with its `z` along base `+y`
-//! (the arm lies on its side next to it), its `x` along base `+z` (a teapot's handle points
-//! back towards the arm base, its spout forward), and the wrap plane `y = 0` cuts it at
-//! half its height. Its near side is [`PLACEMENT_GAP`] from the straight, fully contracted
-//! arm's surface, and it starts [`PLACEMENT_SETBACK`] beyond the base of the first
-//! wrapping section.
+//! (the arm lies on its side next to it), its `x` along base `+z`, and the wrap plane
+//! `y = 0` cuts it at half its height. A teapot is then turned by [`TEAPOT_YAW`] so that its
+//! spout points at the arm and its handle away (with the spout–handle axis along the arm
+//! both hide behind the body, and planar wraps confuse teapots with boxes; see
+//! [`classify`](crate::classify)). The bounding box's near side is [`PLACEMENT_GAP`] from the
+//! straight, fully contracted arm's surface, and it starts [`PLACEMENT_SETBACK`] beyond the
+//! base of the first wrapping section. The dissertation does not give the placement; these
+//! are ours.
 
 use crate::collision::{Obstacle, ObstacleShape, Part};
 use crate::error::PlanError;
@@ -33,6 +36,8 @@ use std::f64::consts::PI;
 pub const PLACEMENT_GAP: Real = 0.01;
 /// Distance along the arm from the first wrapping section's base to the object, m.
 pub const PLACEMENT_SETBACK: Real = 0.02;
+/// Default turn of a teapot about its vertical axis, rad: its spout points at the arm.
+pub const TEAPOT_YAW: Real = -std::f64::consts::FRAC_PI_2;
 
 /// The three object families of section 5.2.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -149,7 +154,9 @@ impl ObjectSpec {
                 )));
             }
             if *v > 5.0 {
-                return Err(bad(format!("dimension {i} = {v} m is not a tabletop object")));
+                return Err(bad(format!(
+                    "dimension {i} = {v} m is not a tabletop object"
+                )));
             }
         }
         if let Self::Bottle {
@@ -223,7 +230,9 @@ fn bottle(d: Real, h: Real, neck: Option<&Neck>) -> ObstacleShape {
     };
     // The hull's 16-gon is inscribed: scale it so that its flats reach the true radius.
     let out = 1.0 / (PI / 16.0).cos();
-    let points = ring(r * out, body).chain(ring(rn * out, body + shoulder)).collect();
+    let points = ring(r * out, body)
+        .chain(ring(rn * out, body + shoulder))
+        .collect();
     ObstacleShape::Compound {
         parts: vec![
             Part {
@@ -253,11 +262,13 @@ fn teapot([x, y, z]: [Real; 3]) -> ObstacleShape {
     let (ax, ay, az) = (0.275 * x, y / 2.0, 0.4 * z);
     let cx = -x / 2.0 + 0.2 * x + ax;
     let cz = az;
-    let mut points = Vec::new();
-    for i in 0..=8 {
+    // Seven rings of twelve points and the top pole; the lower rings are flattened onto
+    // z = 0. (Fewer hull points make each GJK support query cheaper.)
+    let mut points = vec![[cx, 0.0, cz + az]];
+    for i in 1..8 {
         let el = -PI / 2.0 + PI * i as Real / 8.0;
-        for k in 0..16 {
-            let a = 2.0 * PI * k as Real / 16.0;
+        for k in 0..12 {
+            let a = 2.0 * PI * k as Real / 12.0;
             let pz = (cz + az * el.sin()).max(0.0);
             points.push([cx + ax * el.cos() * a.cos(), ay * el.cos() * a.sin(), pz]);
         }
@@ -318,10 +329,20 @@ impl WrapObject {
     /// `z_start` along the base `z` axis and has body radius `body_radius` (module docs).
     pub fn placement(spec: &ObjectSpec, z_start: Real, body_radius: Real) -> Pose {
         let [sx, sy, sz] = spec.size();
-        // Object x → base z, object y → base x, object z → base y (a rotation: det = +1).
-        let r = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0);
-        let centre_x = body_radius + PLACEMENT_GAP + sy / 2.0;
-        let centre_z = z_start + PLACEMENT_SETBACK + sx / 2.0;
+        let yaw = if matches!(spec, ObjectSpec::Teapot { .. }) {
+            TEAPOT_YAW
+        } else {
+            0.0
+        };
+        // Object x → base z, object y → base x, object z → base y (a rotation: det = +1),
+        // then turned about the object's vertical axis by `yaw`.
+        let r = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0)
+            * Rotation3::from_axis_angle(&Vector3::z_axis(), yaw).into_inner();
+        // Half extents of the turned bounding box along base x and z.
+        let h = Vector3::new(sx / 2.0, sy / 2.0, sz / 2.0);
+        let hb = r.abs() * h;
+        let centre_x = body_radius + PLACEMENT_GAP + hb.x;
+        let centre_z = z_start + PLACEMENT_SETBACK + hb.z;
         Pose::from_parts(
             Translation3::from(Vector3::new(centre_x, -sz / 2.0, centre_z)),
             Rotation3::from_matrix_unchecked(r),
@@ -406,11 +427,41 @@ pub fn dissertation_objects() -> Vec<(&'static str, ObjectSpec)> {
         ("bottle1", bottle(0.08, 0.24)),
         ("bottle2", bottle(0.09, 0.21)),
         ("bottle3", bottle(0.08, 0.21)),
-        ("box1", ObjectSpec::Box { size: [0.27, 0.16, 0.26] }),
-        ("box2", ObjectSpec::Box { size: [0.25, 0.21, 0.17] }),
-        ("box3", ObjectSpec::Box { size: [0.27, 0.10, 0.18] }),
-        ("teapot1", ObjectSpec::Teapot { size: [0.24, 0.18, 0.21] }),
-        ("teapot2", ObjectSpec::Teapot { size: [0.21, 0.15, 0.21] }),
-        ("teapot3", ObjectSpec::Teapot { size: [0.22, 0.16, 0.16] }),
+        (
+            "box1",
+            ObjectSpec::Box {
+                size: [0.27, 0.16, 0.26],
+            },
+        ),
+        (
+            "box2",
+            ObjectSpec::Box {
+                size: [0.25, 0.21, 0.17],
+            },
+        ),
+        (
+            "box3",
+            ObjectSpec::Box {
+                size: [0.27, 0.10, 0.18],
+            },
+        ),
+        (
+            "teapot1",
+            ObjectSpec::Teapot {
+                size: [0.24, 0.18, 0.21],
+            },
+        ),
+        (
+            "teapot2",
+            ObjectSpec::Teapot {
+                size: [0.21, 0.15, 0.21],
+            },
+        ),
+        (
+            "teapot3",
+            ObjectSpec::Teapot {
+                size: [0.22, 0.16, 0.16],
+            },
+        ),
     ]
 }

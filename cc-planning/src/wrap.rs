@@ -2,24 +2,25 @@
 //!
 //! # The planner
 //! The arm starts straight and fully contracted next to the object (see
-//! [`objects`](crate::objects) for the default placement) and alternates two kinds of
-//! step, one section at a time from the base out (the *active* section), knowing only which
-//! sections' touch sensors fire:
+//! [`objects`](crate::objects) for the default placement). Every step the planner reads the
+//! touch sensors (it knows nothing else: not the object, not the arm's actual shape) and
+//! updates the command of every wrapping section from the most proximal one that senses the
+//! object (the sections before it have done their part and hold) to the tip:
 //!
-//! * **enclosing** — the active section senses nothing: bend it towards the object by
-//!   [`WrapSettings::bend_step`]; once at its bend limit, extend it by
-//!   [`WrapSettings::extend_step`] to reach further; at both limits it is done.
-//! * **advancing** — the active section senses the object: extrapolate its tip along the
-//!   tip tangent of its *commanded* frame by `extend_step` and refit the arc through the new
-//!   point (`θ' = 2 atan2(x', z')`, `s' = |p'| / sinc(θ'/2)` in the bending plane). The
-//!   section lengthens and curls, slides along the object, and the next enclosing step
-//!   presses it back on. At full length it is done.
+//! * **advancing** — a section that senses the object: extrapolate its tip along the tip
+//!   tangent of its *commanded* frame by [`WrapSettings::extend_step`] and refit the arc
+//!   through the new point (`θ' = 2 atan2(x', z')`, `s' = |p'| / sinc(θ'/2)` in the bending
+//!   plane, [`extrapolate`]). The section lengthens and curls and slides along the object;
+//!   at full length it holds.
+//! * **enclosing** — a section that senses nothing: bend it towards the object by
+//!   [`WrapSettings::bend_step`]; once at its bend limit, extend it by `extend_step` to reach
+//!   further; at both limits it holds.
 //!
-//! A contact sensed on a section beyond the active one makes that section the active one:
-//! the sections before it have done their part. Sections after the active one stay straight
-//! and contracted. The planner stops when every wrapping section is done
-//! ([`WrapStop::Wrapped`] when every one of them sensed the object at some step,
-//! [`WrapStop::NoFeasibleMotion`] otherwise) or after [`WrapSettings::max_steps`].
+//! Commands grow monotonically, so the planner ends when no section can move, or after
+//! [`WrapSettings::max_steps`]. [`WrapStop::Wrapped`] then means the final shape touches the
+//! object and turns by at least π around it (the summed bends of the wrapping sections);
+//! [`WrapStop::NoFeasibleMotion`] means the limits were reached short of that, as with the
+//! flat side of a box ("some ... may only locally conform to the object shape", section 5.2.8).
 //!
 //! This is our reading of the dissertation's relaxation of Mao & Xiao's planner ("we relaxed
 //! this requirement through extrapolating the robot section endpoints based on their local
@@ -151,7 +152,12 @@ impl WrapSettings {
                 })
             }
         };
-        check("bend_step", self.bend_step, self.bend_step > 0.0, "must be positive")?;
+        check(
+            "bend_step",
+            self.bend_step,
+            self.bend_step > 0.0,
+            "must be positive",
+        )?;
         check(
             "extend_step",
             self.extend_step,
@@ -195,7 +201,12 @@ impl WrapSettings {
             t.patch_length > 0.0,
             "must be positive",
         )?;
-        check("touch.margin", t.margin, t.margin >= 0.0, "must be non-negative")?;
+        check(
+            "touch.margin",
+            t.margin,
+            t.margin >= 0.0,
+            "must be non-negative",
+        )?;
         check(
             "touch.miss_probability",
             t.miss_probability,
@@ -231,9 +242,9 @@ pub struct WrapStep {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum WrapStop {
-    /// Every wrapping section sensed the object and all reached their limits.
+    /// No section can move; the final shape touches the object and turns by at least π.
     Wrapped,
-    /// Every wrapping section reached its limits, but some never sensed the object.
+    /// No section can move, short of a wrap (module docs).
     NoFeasibleMotion,
     /// [`WrapSettings::max_steps`] ran out.
     StepLimit,
@@ -331,7 +342,7 @@ impl WrapProblem {
         for lift in problem.lifts(3) {
             let q = problem.start(lift);
             if problem.collides(&q)? {
-return Err(PlanError::StartCollision {
+                return Err(PlanError::StartCollision {
                     object: object.spec.class().name().to_owned(),
                 });
             }
@@ -432,7 +443,14 @@ return Err(PlanError::StartCollision {
     }
 
     fn collides(&self, q: &[ArcParams]) -> Result<bool, PlanError> {
-        Ok(self.scene.first_collision(&self.capsules(q)?).is_some())
+        self.collides_from(q, 0)
+    }
+
+    /// Whether the capsules of sections `first..` (and their connectors) meet the object.
+    fn collides_from(&self, q: &[ArcParams], first: usize) -> Result<bool, PlanError> {
+        let caps = self.capsules(q)?;
+        let from = caps.partition_point(|c| c.module < first);
+        Ok(self.scene.first_collision(&caps[from..]).is_some())
     }
 
     /// True contact of every section's sensor patch.
@@ -469,18 +487,26 @@ return Err(PlanError::StartCollision {
         &self,
         actual: &mut [ArcParams],
         previous: &[Planar],
+        old_commands: &[Planar],
         commanded: &[Planar],
         phis: &[Real],
     ) -> Result<Vec<Planar>, PlanError> {
         let res = self.settings.contact_resolution;
         let mut reached = previous.to_vec();
-        for i in 0..actual.len() {
+        // Sections before the first one whose command changed stay where they were: the
+        // same command from the same proximal shape reaches the same place.
+        let Some(first_change) = (0..actual.len()).find(|&i| commanded[i] != old_commands[i])
+        else {
+            return Ok(reached);
+        };
+        for i in first_change..actual.len() {
             let c = commanded[i];
             let phi = phis[i];
             let limit = self.robot.sections()[i].bend_limit_at(c.s);
+            // Only section i and what it carries can meet the object anew.
             let free = |theta: Real, q: &mut [ArcParams]| -> Result<bool, PlanError> {
                 q[i] = planar_arc(c.s, theta, phi);
-                Ok(!self.collides(q)?)
+                Ok(!self.collides_from(q, i)?)
             };
             let target = c.theta.clamp(-limit, limit);
             if free(target, actual)? {
@@ -538,7 +564,11 @@ return Err(PlanError::StartCollision {
 
     /// One wrap from the start configuration with lift `lift` (spatial) or `None` (planar).
     /// `rng` draws the sensor misses.
-    pub fn wrap<R: Rng + ?Sized>(&self, lift: Option<Real>, rng: &mut R) -> Result<Wrap, PlanError> {
+    pub fn wrap<R: Rng + ?Sized>(
+        &self,
+        lift: Option<Real>,
+        rng: &mut R,
+    ) -> Result<Wrap, PlanError> {
         if self.mode == WrapMode::Spatial && lift.is_none() {
             return Err(PlanError::Setting {
                 name: "lift",
@@ -555,11 +585,20 @@ return Err(PlanError::StartCollision {
                 reason: "must be finite",
             });
         }
-        let lift = if self.mode == WrapMode::Planar { None } else { lift };
+        let lift = if self.mode == WrapMode::Planar {
+            None
+        } else {
+            lift
+        };
         let sections = self.robot.sections();
         let n = sections.len();
         let first = self.first_wrapping();
         let start = self.start(lift);
+        if self.collides(&start)? {
+            return Err(PlanError::StartCollision {
+                object: self.obstacle.name.clone(),
+            });
+        }
         let phis: Vec<Real> = (0..n)
             .map(|i| {
                 if i < first {
@@ -575,8 +614,10 @@ return Err(PlanError::StartCollision {
             .map(|(i, a)| Planar {
                 s: a.length,
                 theta: if i < first {
-                    lift.unwrap_or(0.0)
-                        .clamp(-sections[i].bend_limit_at(a.length), sections[i].bend_limit_at(a.length))
+                    lift.unwrap_or(0.0).clamp(
+                        -sections[i].bend_limit_at(a.length),
+                        sections[i].bend_limit_at(a.length),
+                    )
                 } else {
                     0.0
                 },
@@ -584,7 +625,6 @@ return Err(PlanError::StartCollision {
             .collect();
         let mut act = cmd.clone();
         let mut actual = start.clone();
-        let mut touched = vec![false; n];
         let mut steps = Vec::new();
         let mut frozen = first;
         let (ds, dth) = (self.settings.extend_step, self.settings.bend_step);
@@ -596,9 +636,6 @@ return Err(PlanError::StartCollision {
                 .iter()
                 .map(|&c| c && (miss == 0.0 || rng.random::<Real>() >= miss))
                 .collect();
-            for (t, s) in touched.iter_mut().zip(&sensed) {
-                *t |= *s;
-            }
             steps.push(WrapStep {
                 commanded: cmd
                     .iter()
@@ -616,6 +653,7 @@ return Err(PlanError::StartCollision {
             // Every other section advances (in contact) or encloses (free); one that can do
             // neither holds. The wrap ends when no section can move.
             let mut moved = false;
+            let old_cmd = cmd.clone();
             for i in frozen..n {
                 let sec = &sections[i];
                 let c = cmd[i];
@@ -649,7 +687,11 @@ return Err(PlanError::StartCollision {
                 }
             }
             if !moved {
-                break if touched[first..].iter().all(|&t| t) {
+                let turn: Real = act[first..].iter().map(|p| p.theta).sum();
+                let touching = steps
+                    .last()
+                    .is_some_and(|st: &WrapStep| st.contacts[first..].iter().any(|&c| c));
+                break if touching && turn >= std::f64::consts::PI {
                     WrapStop::Wrapped
                 } else {
                     WrapStop::NoFeasibleMotion
@@ -658,14 +700,17 @@ return Err(PlanError::StartCollision {
             if steps.len() > self.settings.max_steps {
                 break WrapStop::StepLimit;
             }
-            act = self.realise(&mut actual, &act, &cmd, &phis)?;
+            act = self.realise(&mut actual, &act, &old_cmd, &cmd, &phis)?;
         };
         Ok(Wrap { lift, steps, stop })
     }
 
     /// `n` wraps of the object (spatial: lifts from [`WrapProblem::lifts`]).
     pub fn wraps<R: Rng + ?Sized>(&self, n: usize, rng: &mut R) -> Result<Vec<Wrap>, PlanError> {
-        self.lifts(n).into_iter().map(|l| self.wrap(l, rng)).collect()
+        self.lifts(n)
+            .into_iter()
+            .map(|l| self.wrap(l, rng))
+            .collect()
     }
 }
 
@@ -680,39 +725,4 @@ pub fn extrapolate(s: Real, theta: Real, d: Real) -> (Real, Real) {
     let theta1 = 2.0 * x1.atan2(z1);
     let c1 = x1.hypot(z1);
     (c1 / sinc(0.5 * theta1), theta1)
-}
-
-#[cfg(test)]
-mod scratch {
-    use super::*;
-    use crate::objects::{ObjectSpec, dissertation_objects};
-    use rand::SeedableRng;
-
-    #[test]
-    #[ignore]
-    fn print_wraps() {
-        let robot = Robot::wrap_arm();
-        for (name, spec) in dissertation_objects() {
-            for mode in [WrapMode::Planar, WrapMode::Spatial] {
-                let r = if mode == WrapMode::Planar { robot.clone() } else {
-                    let mut d = robot.description().clone();
-                    d.sections.push(d.sections[0].clone());
-                    Robot::new(d).unwrap()
-                };
-                let p = WrapProblem::new(r, &WrapObject::new(spec.clone()), mode, WrapSettings::default()).unwrap();
-                let mut rng = rand::rngs::StdRng::seed_from_u64(1);
-                let t = std::time::Instant::now();
-                let ws = p.wraps(if mode == WrapMode::Planar {1} else {3}, &mut rng).unwrap();
-                let dt = t.elapsed();
-                for w in &ws {
-                    let l = w.last();
-                    println!("{name} {mode:?} lift {:?}: {} steps {:?} touched {:?} {:?}", w.lift, w.steps.len(), w.stop, l.contacts,
-                        l.actual.iter().map(|a| format!("s={:.3} th={:.2} phi={:.2}", a.length, a.bend_angle(), a.bend_direction)).collect::<Vec<_>>());
-                    println!("    cmd {:?}", l.commanded.iter().map(|a| format!("s={:.3} th={:.2}", a.length, a.bend_angle())).collect::<Vec<_>>());
-                }
-                println!("   {:?}", dt);
-            }
-        }
-        let _ = ObjectSpec::Box { size: [0.1, 0.1, 0.1] };
-    }
 }

@@ -3,3 +3,4 @@
 mod collision;
 mod gait;
 mod grow;
+mod wrap;

@@ -148,8 +148,13 @@ pub(crate) fn wrap(
 ) -> Result<()> {
     let req: WrapRequest = read_stdin(REQUEST)?;
     let n = wraps_count(&req)?;
-    let problem = WrapProblem::new(robot.clone(), &req.object, req.mode.into(), options.settings())
-        .context("wrap")?;
+    let problem = WrapProblem::new(
+        robot.clone(),
+        &req.object,
+        req.mode.into(),
+        options.settings(),
+    )
+    .context("wrap")?;
     let mut rng = rand::rngs::StdRng::seed_from_u64(options.seed);
     let start = Instant::now();
     let wraps = problem.wraps(n, &mut rng).context("wrap")?;
@@ -303,7 +308,13 @@ pub(crate) fn predict(
     settings.wrap = options.settings();
     let mut rng = rand::rngs::StdRng::seed_from_u64(options.seed);
     let start = Instant::now();
-    let t = trial(&robot, &req.object, &settings, &Perturbation::none(), &mut rng)?;
+    let t = trial(
+        &robot,
+        &req.object,
+        &settings,
+        &Perturbation::none(),
+        &mut rng,
+    )?;
     let plan_time_us = start.elapsed().as_secs_f64() * 1e6;
     let p = model.predict(&t.descriptor)?;
     #[derive(Serialize)]

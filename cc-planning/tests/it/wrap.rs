@@ -1,0 +1,412 @@
+//! Wrapping, the contact model, the descriptor and the classifier.
+
+use cc_kinematics::nalgebra::{Rotation3, Translation3, Vector3};
+use cc_kinematics::{ArcParams, Pose, Robot, SectionShape};
+use cc_planning::classify::{
+    ClassifyError, Confusion, DatasetSettings, Perturbation, ShapeClassifier, SvmSettings,
+    simulate_dataset,
+};
+use cc_planning::collision::{ObstacleShape, Scene, robot_capsules_with};
+use cc_planning::descriptor::{ChordHistogram, DescriptorSettings};
+use cc_planning::objects::{ObjectFamilies, dissertation_objects};
+use cc_planning::wrap::extrapolate;
+use cc_planning::{
+    ObjectClass, ObjectSpec, PlanError, WrapMode, WrapObject, WrapProblem, WrapSettings, WrapStop,
+};
+use proptest::prelude::*;
+use rand::SeedableRng;
+
+fn rng(seed: u64) -> rand::rngs::StdRng {
+    rand::rngs::StdRng::seed_from_u64(seed)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// The refitted arc ends exactly where the tip was pushed: `p + d t`.
+    #[test]
+    fn extrapolation_lands_on_the_tangent(s in 0.05..0.2f64, th in 0.0..1.5f64, d in 0.0..0.02f64) {
+        let (s1, th1) = extrapolate(s, th, d);
+        let old = ArcParams::from_bend_angle(s, th, 0.0).transform();
+        let new = ArcParams::from_bend_angle(s1, th1, 0.0).transform();
+        let want = old.translation.vector + d * old.rotation.matrix().column(2);
+        prop_assert!((new.translation.vector - want).norm() < 1e-12 * (1.0 + s));
+        prop_assert!(s1 >= s - 1e-12);
+    }
+
+    /// The descriptor describes the shape, not where the arm is: moving the base leaves it.
+    #[test]
+    fn descriptor_is_rigid_motion_invariant(
+        angles in prop::array::uniform3(-3.0..3.0f64),
+        t in prop::array::uniform3(-1.0..1.0f64),
+        bends in prop::array::uniform3(0.0..1.5f64),
+    ) {
+        let robot = Robot::wrap_arm();
+        let q: Vec<ArcParams> = bends.iter().map(|&b| ArcParams::from_bend_angle(0.12, b, 0.4)).collect();
+        let mut d = robot.description().clone();
+        d.base = Pose::from_parts(
+            Translation3::from(Vector3::from(t)),
+            Rotation3::from_euler_angles(angles[0], angles[1], angles[2]),
+        );
+        let moved = Robot::new(d).unwrap();
+        let mut a = ChordHistogram::for_robot(DescriptorSettings::default(), &robot, 0).unwrap();
+        let mut b = ChordHistogram::for_robot(DescriptorSettings::default(), &moved, 0).unwrap();
+        a.add_shape(&robot, &q, 0).unwrap();
+        b.add_shape(&moved, &q, 0).unwrap();
+        for (x, y) in a.descriptor().iter().zip(b.descriptor()) {
+            // Angles from acos of unit dot products: about 1e-8 rad of round-off near 0 and π.
+            prop_assert!((x - y).abs() < 1e-6);
+        }
+        let sum: f64 = a.descriptor().iter().sum();
+        prop_assert!((sum - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn straight_arm_descriptor_sits_in_the_zero_angle_bins() {
+    let robot = Robot::wrap_arm();
+    let q = vec![ArcParams::straight(0.1); 3];
+    let s = DescriptorSettings::default();
+    let mut h = ChordHistogram::for_robot(s, &robot, 0).unwrap();
+    h.add_shape(&robot, &q, 0).unwrap();
+    let d = h.descriptor();
+    // Bin (l, a, b) = (l·na + a)·na + b: all mass at a = b = 0.
+    let na = s.angle_bins;
+    let off: f64 = d
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % (na * na) != 0)
+        .map(|(_, v)| v)
+        .sum();
+    assert!(off < 1e-12, "{off}");
+    // 11 samples per section, ends of consecutive sections distinct (10 mm connectors).
+    assert_eq!(h.chords(), 33 * 32 / 2);
+}
+
+#[test]
+fn circle_chords_make_equal_angles() {
+    // On one circular arc every chord makes the same angle with both end tangents.
+    let robot = Robot::new(cc_kinematics::RobotDescription {
+        name: None,
+        base: Pose::identity(),
+        sections: vec![cc_kinematics::Section {
+            connector: Pose::identity(),
+            ..cc_kinematics::Section::wrap_arm_section()
+        }],
+    })
+    .unwrap();
+    let s = DescriptorSettings {
+        angle_bins: 12,
+        ..DescriptorSettings::default()
+    };
+    let mut h = ChordHistogram::for_robot(s, &robot, 0).unwrap();
+    h.add_shape(&robot, &[ArcParams::from_bend_angle(0.14, 1.4, 0.0)], 0)
+        .unwrap();
+    let d = h.descriptor();
+    let na = s.angle_bins;
+    // Soft binning spreads a vote over neighbouring bins, at most one bin off the diagonal.
+    let off: f64 = d
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| {
+            let (a, b) = ((i / na) % na, i % na);
+            a.abs_diff(b) > 1
+        })
+        .map(|(_, v)| v)
+        .sum();
+    assert!(off < 1e-12, "{off}");
+}
+
+#[test]
+fn objects_fit_their_bounding_boxes_and_refuse_bad_sizes() {
+    let mut r = rng(5);
+    let fam = ObjectFamilies::default();
+    for class in ObjectClass::ALL {
+        for _ in 0..10 {
+            let spec = fam.sample(class, &mut r);
+            let [x, y, z] = spec.size();
+            let scene = Scene::new(vec![
+                WrapObject::new(spec.clone())
+                    .obstacle_at(Pose::identity())
+                    .unwrap(),
+            ])
+            .unwrap();
+            // Points just outside the bounding box are outside the object...
+            for p in [
+                [x / 2.0 + 1e-3, 0.0, z / 2.0],
+                [0.0, y / 2.0 + 1e-3, z / 2.0],
+                [0.0, 0.0, z + 1e-3],
+                [0.0, 0.0, -1e-3],
+            ] {
+                assert!(!scene.contains(&p.into()), "{spec:?} reaches {p:?}");
+            }
+            // ...and its centre line at mid height is inside.
+            let inside = if class == ObjectClass::Teapot {
+                [-0.025 * x, 0.0, 0.4 * z]
+            } else {
+                [0.0, 0.0, z / 2.0]
+            };
+            assert!(scene.contains(&inside.into()), "{spec:?}");
+        }
+    }
+    let bad = ObjectSpec::Bottle {
+        diameter: -0.08,
+        height: 0.2,
+        neck: None,
+    };
+    assert!(matches!(bad.shape(), Err(PlanError::Obstacle { .. })));
+    let nan = ObjectSpec::Box {
+        size: [0.1, f64::NAN, 0.1],
+    };
+    assert!(nan.validate().is_err());
+    let json = serde_json::json!({"kind": "teapot", "size": [0.24, 0.18, 0.21], "pose": null});
+    let o: WrapObject = serde_json::from_value(json).unwrap();
+    assert_eq!(
+        o.spec,
+        ObjectSpec::Teapot {
+            size: [0.24, 0.18, 0.21]
+        }
+    );
+    assert!(
+        serde_json::from_value::<WrapObject>(
+            serde_json::json!({"kind": "vase", "size": [1, 1, 1]})
+        )
+        .is_err()
+    );
+}
+
+/// Every recorded actual shape is free of the object (contact stops, never penetrates), the
+/// realised bend never exceeds the commanded one, lengths are realised, and every command is
+/// within the section limits.
+fn check_wrap_physics(p: &WrapProblem, w: &cc_planning::Wrap) {
+    let scene = Scene::new(vec![p.obstacle().clone()]).unwrap();
+    let robot = p.robot();
+    for (k, st) in w.steps.iter().enumerate() {
+        let caps = robot_capsules_with(
+            robot,
+            &st.actual,
+            &Pose::identity(),
+            p.settings().capsules_per_module,
+        )
+        .unwrap();
+        assert!(
+            scene.first_collision(&caps).is_none(),
+            "step {k} penetrates"
+        );
+        robot.check_limits(&st.commanded).unwrap();
+        robot.check_limits(&st.actual).unwrap();
+        for (c, a) in st.commanded.iter().zip(&st.actual) {
+            assert!((c.length - a.length).abs() < 1e-12);
+            assert!(
+                a.bend_angle() <= c.bend_angle() + 1e-9,
+                "step {k}: {a:?} beyond {c:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn wraps_of_the_dissertation_objects_are_physical() {
+    for mode in [WrapMode::Planar, WrapMode::Spatial] {
+        let robot = if mode == WrapMode::Planar {
+            Robot::wrap_arm()
+        } else {
+            Robot::wrap_arm_4()
+        };
+        for (name, spec) in dissertation_objects() {
+            let p = WrapProblem::new(
+                robot.clone(),
+                &WrapObject::new(spec),
+                mode,
+                WrapSettings::default(),
+            )
+            .unwrap();
+            let wraps = p
+                .wraps(if mode == WrapMode::Planar { 1 } else { 2 }, &mut rng(1))
+                .unwrap();
+            for w in &wraps {
+                assert_ne!(w.stop, WrapStop::StepLimit, "{name}");
+                assert!(
+                    w.steps.iter().any(|s| s.contacts.iter().any(|&c| c)),
+                    "{name} never touched"
+                );
+                check_wrap_physics(&p, w);
+            }
+        }
+    }
+}
+
+#[test]
+fn missed_touches_make_commands_run_ahead_of_the_arm() {
+    let spec = ObjectSpec::Bottle {
+        diameter: 0.08,
+        height: 0.24,
+        neck: None,
+    };
+    let mut s = WrapSettings::default();
+    s.touch.miss_probability = 1.0;
+    let p = WrapProblem::new(
+        Robot::wrap_arm(),
+        &WrapObject::new(spec),
+        WrapMode::Planar,
+        s,
+    )
+    .unwrap();
+    let w = p.wrap(None, &mut rng(2)).unwrap();
+    check_wrap_physics(&p, &w);
+    assert!(w.steps.iter().all(|st| st.sensed.iter().all(|&x| !x)));
+    assert!(w.steps.iter().any(|st| st.contacts.iter().any(|&x| x)));
+    assert_ne!(w.stop, WrapStop::StepLimit);
+    // Blind, the planner commands every section to its limits; the object stops the arm.
+    let last = w.last();
+    for (c, sec) in last.commanded.iter().zip(p.robot().sections()) {
+        assert!((c.length - sec.length_max).abs() < 1e-12);
+        assert!((c.bend_angle() - sec.bend_limit_at(sec.length_max)).abs() < 1e-9);
+    }
+    let gap: f64 = last
+        .commanded
+        .iter()
+        .zip(&last.actual)
+        .map(|(c, a)| c.bend_angle() - a.bend_angle())
+        .sum();
+    assert!(gap > 0.1, "{gap}");
+}
+
+#[test]
+fn bad_wrap_input_is_refused() {
+    let spec = ObjectSpec::Box {
+        size: [0.2, 0.2, 0.2],
+    };
+    // An object on top of the arm.
+    let on_arm = WrapObject {
+        spec: spec.clone(),
+        pose: Some(Pose::identity()),
+    };
+    assert!(matches!(
+        WrapProblem::new(
+            Robot::wrap_arm(),
+            &on_arm,
+            WrapMode::Planar,
+            WrapSettings::default()
+        ),
+        Err(PlanError::StartCollision { .. })
+    ));
+    let s = WrapSettings {
+        bend_step: f64::NAN,
+        ..WrapSettings::default()
+    };
+    assert!(matches!(
+        WrapProblem::new(
+            Robot::wrap_arm(),
+            &WrapObject::new(spec.clone()),
+            WrapMode::Planar,
+            s
+        ),
+        Err(PlanError::Setting {
+            name: "bend_step",
+            ..
+        })
+    ));
+    let mut s = WrapSettings::default();
+    s.touch.miss_probability = 1.5;
+    assert!(
+        WrapProblem::new(
+            Robot::wrap_arm(),
+            &WrapObject::new(spec.clone()),
+            WrapMode::Planar,
+            s
+        )
+        .is_err()
+    );
+    assert!(
+        WrapProblem::new(
+            Robot::origami_gen2(),
+            &WrapObject::new(spec),
+            WrapMode::Spatial,
+            WrapSettings::default()
+        )
+        .is_err()
+    );
+    let shape = ObstacleShape::Convex {
+        points: vec![[0.0; 3]; 3],
+    };
+    assert!(
+        Scene::new(vec![cc_planning::collision::Obstacle {
+            name: "flat".into(),
+            pose: Pose::identity(),
+            shape
+        }])
+        .is_err()
+    );
+}
+
+#[test]
+fn classifier_learns_saves_and_refuses() {
+    let robot = Robot::wrap_arm();
+    let settings = DatasetSettings::default();
+    let train = simulate_dataset(
+        &robot,
+        &ObjectFamilies::default(),
+        [6, 6, 4],
+        &settings,
+        &Perturbation::none(),
+        11,
+        |_, _| {},
+    )
+    .unwrap();
+    let model = ShapeClassifier::train_on(
+        &train,
+        settings,
+        Some(robot.description().clone()),
+        SvmSettings::default(),
+    )
+    .unwrap();
+    let test = simulate_dataset(
+        &robot,
+        &ObjectFamilies::default(),
+        [6, 6, 6],
+        &settings,
+        &Perturbation::none(),
+        12,
+        |_, _| {},
+    )
+    .unwrap();
+    let mut confusion = Confusion::default();
+    for t in &test {
+        let p = model.predict(&t.descriptor).unwrap();
+        let sum: f64 = p.probabilities.values().sum();
+        assert!((sum - 1.0).abs() < 1e-12);
+        assert!(p.probabilities.values().all(|&v| (0.0..=1.0).contains(&v)));
+        confusion.add(t.class, p.class);
+    }
+    // Regression guard, well above chance (1/3); the measured figures are in the crate docs.
+    assert!(confusion.accuracy() >= 0.6, "{confusion:?}");
+    // Save and load: the same predictions, bit for bit.
+    let back = ShapeClassifier::from_json(&model.to_json()).unwrap();
+    for t in &test {
+        assert_eq!(
+            back.predict(&t.descriptor).unwrap(),
+            model.predict(&t.descriptor).unwrap()
+        );
+    }
+    assert!(matches!(
+        model.predict(&[0.0; 3]),
+        Err(ClassifyError::Descriptor { .. })
+    ));
+    assert!(matches!(
+        ShapeClassifier::from_json("{\"mean\":[]}"),
+        Err(ClassifyError::Model(_))
+    ));
+    let few: Vec<_> = train
+        .iter()
+        .filter(|t| t.class != ObjectClass::Teapot)
+        .cloned()
+        .collect();
+    assert!(matches!(
+        ShapeClassifier::train_on(&few, settings, None, SvmSettings::default()),
+        Err(ClassifyError::TooFewExamples {
+            class: "teapot",
+            ..
+        })
+    ));
+}
