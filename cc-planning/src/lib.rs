@@ -11,6 +11,11 @@
 //! | [`collision::Scene`], [`collision::Obstacle`] | parry3d-f64 obstacles, robot capsules, clearance |
 //! | [`scenes::plan_in_scene`], [`scenes::ScenePreset`] | growth through walls and a maze, with clearance per step |
 //! | [`gait_schedule`], [`GaitParams`] | lateral undulation (eq. 5.1) and sidewinding (eq. 5.2) |
+//! | [`WrapObject`], [`ObjectSpec`], [`objects::ObjectFamilies`] | bottles, boxes, teapots by size, placed next to the arm |
+//! | [`WrapProblem`], [`WrapSettings`], [`TouchSettings`] | touch-based planar and spatial wraps with a geometric contact model |
+//! | [`Wrap`], [`wrap::WrapStep`], [`WrapStop`] | commanded and actual shapes, contacts, why a wrap stopped |
+//! | [`descriptor::ChordHistogram`] | the chord-histogram shape descriptor |
+//! | [`classify::ShapeClassifier`], [`classify::simulate_dataset`] | linear SVM with Platt probabilities, trained in simulation, saved as JSON |
 //! | [`PlanError`] | invalid input and refused plans |
 
 //!
@@ -40,6 +45,30 @@
 //! 10 mm connectors, 0.12 m insertion): minimum clearance 24.3 mm (wall with a hole),
 //! 15.5 mm (two walls), 45.4 mm (maze) with full optimisation; a wall moved 6 cm sideways is
 //! refused with the step, module and obstacle named.
+//!
+//! # Touch-based wrapping and classification (section 5.2), measured
+//! One wrap, planning and collision checking together, by the 3-section wrap arm
+//! (`cargo bench --bench cc -- wrap/`, criterion medians): 1.57 ms around bottle 1, 0.39 ms
+//! against box 1, 1.82 ms around teapot 1 (target ≤ 10 ms; the dissertation cites hundreds of
+//! milliseconds for Mao & Xiao's planner). A chord histogram of a 3-section shape takes
+//! 29 µs. Wraps take 14–56 configurations (Tables 5.1/5.2: 10–61).
+//!
+//! `cargo run --release --example classify` trains on 10 bottles, 10 boxes and 6 teapots as
+//! the dissertation did, and tests on 150 held-out objects of other sizes with 10 % missed
+//! touches, 5 mm / 5° object-pose noise and 1 mm / 1° shape-measurement noise:
+//!
+//! | wraps | objects in the default orientation | in any orientation |
+//! | --- | --- | --- |
+//! | planar, 1 wrap, 3-section arm | 92.7 % | 69.3 % |
+//! | spatial, 3 wraps (lifts −0.35, 0, 0.35 rad), 4-section arm | 91.3 % | 75.3 % |
+//!
+//! With four times the training objects: 93.3 % and 95.3 % (default orientation), 76.0 % and
+//! 80.0 % (any). The confusion that remains is teapots taken for bottles (8 of 50 in both
+//! modes): a wrap that meets only the spout, or a body without its handle, curls like a wrap
+//! of a bottle, which is the confusion the dissertation reports (section 5.2.8: "sometimes
+//! the handles of the teapots ... are not captured"). In any orientation boxes and teapots
+//! seen edge-on or spout-along-the-arm lose their distinctive contacts, and one wrap (or
+//! three in nearby planes) no longer tells them apart; more wraps around the object would.
 
 pub mod classify;
 pub mod collision;
