@@ -1,6 +1,9 @@
 //! Touch-based wraps of the dissertation's objects (section 5.2), and the picture of Fig. 5.5.
 //!
-//! `cargo run --release --example wrap [OUT.svg]`
+//! `cargo run --release --example wrap [OUT.svg]` (default `target/wraps.svg`): one planar
+//! wrap of each object of Tables 5.1/5.2 by the 3-section arm, seen from above (base x–z
+//! plane): the object's silhouette grey, intermediate shapes light, the final commanded
+//! shape light and the final actual shape bold.
 
 use cc_toolkit::planning::objects::dissertation_objects;
 use cc_toolkit::planning::{WrapMode, WrapObject, WrapProblem, WrapSettings};
@@ -31,6 +34,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             w.stop,
             dt.as_secs_f64() * 1e3,
             w.last().contacts
+        );
+        assert!(
+            w.steps.iter().any(|s| s.contacts.iter().any(|&c| c)),
+            "{name}: the arm never touched the object"
+        );
+        assert!(
+            w.stop != cc_toolkit::planning::WrapStop::StepLimit,
+            "{name}"
         );
         panels.push(plot::wrap_panel(&p, std::slice::from_ref(&w), name)?);
     }

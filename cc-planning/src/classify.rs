@@ -155,11 +155,15 @@ impl Default for DatasetSettings {
 }
 
 impl DatasetSettings {
-    /// The dissertation's spatial setting: three wraps per object (section 5.2.8).
+    /// The dissertation's spatial setting: three wraps per object (section 5.2.8), touch
+    /// sensors at the sections' distal ends as on the 4-section arm (section 5.2.2).
     pub fn spatial() -> Self {
+        let mut wrap = WrapSettings::default();
+        wrap.touch.placement = crate::wrap::SensorPlacement::Distal;
         Self {
             mode: WrapMode::Spatial,
             wraps: 3,
+            wrap,
             ..Self::default()
         }
     }
@@ -172,6 +176,8 @@ pub struct Trial {
     pub object: ObjectSpec,
     /// Its class.
     pub class: ObjectClass,
+    /// Where it stood (base ← object, after the perturbation).
+    pub pose: Pose,
     /// The wraps.
     pub wraps: Vec<Wrap>,
     /// The descriptor accumulated over the wraps.
@@ -232,15 +238,17 @@ pub fn trial<R: Rng + ?Sized>(
     let mut shift = 0.0;
     let problem = loop {
         let away = Pose::from_parts(Translation3::new(shift, 0.0, 0.0), Rotation3::identity());
+        let pose = away * jitter * nominal * yaw;
         let placed = WrapObject {
             spec: object.spec.clone(),
-            pose: Some(away * jitter * nominal * yaw),
+            pose: Some(pose),
         };
         match WrapProblem::new(robot.clone(), &placed, settings.mode, wrap_settings) {
             Err(PlanError::StartCollision { .. }) if shift < 0.2 => shift += 0.005,
-            other => break other?,
+            other => break (other?, pose),
         }
     };
+    let (problem, pose) = problem;
     let wraps = problem.wraps(settings.wraps, rng)?;
     let first = usize::from(settings.mode == WrapMode::Spatial);
     let mut hist = ChordHistogram::for_robot(settings.descriptor, robot, first)?;
@@ -264,6 +272,7 @@ pub fn trial<R: Rng + ?Sized>(
     }
     Ok(Trial {
         class: object.spec.class(),
+        pose,
         object: object.spec.clone(),
         wraps,
         descriptor: hist.descriptor(),

@@ -59,16 +59,17 @@
 //!
 //! | wraps | objects in the default orientation | in any orientation |
 //! | --- | --- | --- |
-//! | planar, 1 wrap, 3-section arm | 92.7 % | 69.3 % |
-//! | spatial, 3 wraps (lifts −0.35, 0, 0.35 rad), 4-section arm | 91.3 % | 75.3 % |
+//! | planar, 1 wrap, 3-section arm, mid-section sensors | 92.7 % | 69.3 % |
+//! | spatial, 3 wraps (lifts −0.35, 0, 0.35 rad), 4-section arm, distal sensors | 91.3 % | 83.3 % |
 //!
-//! With four times the training objects: 93.3 % and 95.3 % (default orientation), 76.0 % and
-//! 80.0 % (any). The confusion that remains is teapots taken for bottles (8 of 50 in both
-//! modes): a wrap that meets only the spout, or a body without its handle, curls like a wrap
-//! of a bottle, which is the confusion the dissertation reports (section 5.2.8: "sometimes
-//! the handles of the teapots ... are not captured"). In any orientation boxes and teapots
-//! seen edge-on or spout-along-the-arm lose their distinctive contacts, and one wrap (or
-//! three in nearby planes) no longer tells them apart; more wraps around the object would.
+//! With four times the training objects (`-- 4`): 93.3 % and 99.3 % in the default
+//! orientation, 76.0 % and 93.3 % in any. The confusion that remains is teapots taken for
+//! bottles (8 of 50 planar, 12 of 50 spatial; boxes are almost never wrong): a wrap that
+//! meets only the spout, or the body without its handle, curls like a wrap of a bottle — the
+//! confusion the dissertation reports ("sometimes the handles of the teapots ... are not
+//! captured", section 5.2.8). In any orientation, boxes met edge-on and teapots with the
+//! spout along the arm lose their distinctive contacts; one planar wrap no longer tells them
+//! apart, three wraps in tilted planes mostly still do.
 
 pub mod classify;
 pub mod collision;

@@ -236,6 +236,35 @@ fn wraps_of_the_dissertation_objects_are_physical() {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    /// Random objects of every family, perturbed poses and sensor misses: the contact model
+    /// still never lets the arm into the object, and the planner always ends.
+    #[test]
+    fn random_wraps_are_physical(seed in 0u64..1000, class in 0usize..3, spatial in any::<bool>()) {
+        let (robot, settings) = if spatial {
+            (Robot::wrap_arm_4(), DatasetSettings::spatial())
+        } else {
+            (Robot::wrap_arm(), DatasetSettings::default())
+        };
+        let noise = Perturbation { yaw_spread: std::f64::consts::PI, ..Perturbation::evaluation() };
+        let mut r = rng(seed);
+        let spec = ObjectFamilies::default().sample(ObjectClass::ALL[class], &mut r);
+        let t = cc_planning::classify::trial(&robot, &WrapObject::new(spec.clone()), &settings, &noise, &mut r).unwrap();
+        prop_assert_eq!(t.wraps.len(), settings.wraps);
+        let placed = WrapObject { spec, pose: Some(t.pose) };
+        let p = WrapProblem::new(robot, &placed, settings.mode, settings.wrap).unwrap();
+        for w in &t.wraps {
+            prop_assert!(w.stop != WrapStop::StepLimit);
+            prop_assert!(w.steps.len() >= 2);
+            check_wrap_physics(&p, w);
+        }
+        let sum: f64 = t.descriptor.iter().sum();
+        prop_assert!((sum - 1.0).abs() < 1e-9);
+    }
+}
+
 #[test]
 fn missed_touches_make_commands_run_ahead_of_the_arm() {
     let spec = ObjectSpec::Bottle {

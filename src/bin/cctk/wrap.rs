@@ -53,18 +53,19 @@ pub(crate) struct WrapOptions {
     /// Probability that a touch reading misses a true contact.
     #[arg(long, default_value_t = 0.0)]
     miss_probability: Real,
-    /// Where each section's touch sensor sits.
-    #[arg(long, value_enum, default_value = "middle")]
-    sensor: Sensor,
+    /// Where each section's touch sensor sits [default: middle for planar wraps, distal for
+    /// spatial ones, as on the dissertation's 3- and 4-section arms].
+    #[arg(long, value_enum)]
+    sensor: Option<Sensor>,
 }
 
 impl WrapOptions {
-    fn settings(&self) -> WrapSettings {
+    fn settings(&self, mode: Mode) -> WrapSettings {
         let mut s = WrapSettings::default();
         s.touch.miss_probability = self.miss_probability;
-        s.touch.placement = match self.sensor {
-            Sensor::Middle => SensorPlacement::Middle,
-            Sensor::Distal => SensorPlacement::Distal,
+        s.touch.placement = match (self.sensor, mode) {
+            (Some(Sensor::Middle), _) | (None, Mode::Planar) => SensorPlacement::Middle,
+            (Some(Sensor::Distal), _) | (None, Mode::Spatial) => SensorPlacement::Distal,
         };
         s
     }
@@ -152,7 +153,7 @@ pub(crate) fn wrap(
         robot.clone(),
         &req.object,
         req.mode.into(),
-        options.settings(),
+        options.settings(req.mode),
     )
     .context("wrap")?;
     let mut rng = rand::rngs::StdRng::seed_from_u64(options.seed);
@@ -305,7 +306,7 @@ pub(crate) fn predict(
     };
     let mut settings = model.dataset;
     settings.wraps = n;
-    settings.wrap = options.settings();
+    settings.wrap = options.settings(req.mode);
     let mut rng = rand::rngs::StdRng::seed_from_u64(options.seed);
     let start = Instant::now();
     let t = trial(
