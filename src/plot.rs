@@ -141,6 +141,24 @@ pub fn backbone_views(
     Ok(())
 }
 
+/// A drawing area of an SVG file.
+type Canvas<'a> = DrawingArea<SVGBackend<'a>, plotters::coord::Shift>;
+
+/// A white SVG canvas and its split into `n` areas, `columns` per row.
+fn grid(
+    path: &Path,
+    size: (u32, u32),
+    columns: usize,
+    n: usize,
+) -> Result<(Canvas<'_>, Vec<Canvas<'_>>), PlotError> {
+    let root = SVGBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(draw_err)?;
+    let columns = columns.max(1);
+    let rows = n.div_ceil(columns).max(1);
+    let areas = root.split_evenly((rows, columns));
+    Ok((root, areas))
+}
+
 /// One panel of [`line_panels`]: a title, axis labels and named `(x, y)` series.
 #[derive(Clone, Debug, Default)]
 pub struct Panel {
@@ -163,11 +181,7 @@ pub fn line_panels(
     columns: usize,
     panels: &[Panel],
 ) -> Result<(), PlotError> {
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(draw_err)?;
-    let columns = columns.max(1);
-    let rows = panels.len().div_ceil(columns).max(1);
-    let areas = root.split_evenly((rows, columns));
+    let (root, areas) = grid(path, size, columns, panels.len())?;
     for (area, panel) in areas.iter().zip(panels) {
         let pts = panel.series.iter().flat_map(|s| s.1.iter());
         let (mut x0, mut x1, mut y0, mut y1) = (
@@ -315,11 +329,7 @@ pub fn wrap_panels(
     columns: usize,
     panels: &[WrapPanel],
 ) -> Result<(), PlotError> {
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(draw_err)?;
-    let columns = columns.max(1);
-    let rows = panels.len().div_ceil(columns).max(1);
-    let areas = root.split_evenly((rows, columns));
+    let (root, areas) = grid(path, size, columns, panels.len())?;
     // One scale for all panels: the largest extent of any.
     let extent = |p: &WrapPanel| {
         let pts = p

@@ -423,45 +423,17 @@ pub fn dissertation_objects() -> Vec<(&'static str, ObjectSpec)> {
         height: h,
         neck: None,
     };
+    let cuboid = |size: [Real; 3]| ObjectSpec::Box { size };
+    let teapot = |size: [Real; 3]| ObjectSpec::Teapot { size };
     vec![
         ("bottle1", bottle(0.08, 0.24)),
         ("bottle2", bottle(0.09, 0.21)),
         ("bottle3", bottle(0.08, 0.21)),
-        (
-            "box1",
-            ObjectSpec::Box {
-                size: [0.27, 0.16, 0.26],
-            },
-        ),
-        (
-            "box2",
-            ObjectSpec::Box {
-                size: [0.25, 0.21, 0.17],
-            },
-        ),
-        (
-            "box3",
-            ObjectSpec::Box {
-                size: [0.27, 0.10, 0.18],
-            },
-        ),
-        (
-            "teapot1",
-            ObjectSpec::Teapot {
-                size: [0.24, 0.18, 0.21],
-            },
-        ),
-        (
-            "teapot2",
-            ObjectSpec::Teapot {
-                size: [0.21, 0.15, 0.21],
-            },
-        ),
-        (
-            "teapot3",
-            ObjectSpec::Teapot {
-                size: [0.22, 0.16, 0.16],
-            },
-        ),
+        ("box1", cuboid([0.27, 0.16, 0.26])),
+        ("box2", cuboid([0.25, 0.21, 0.17])),
+        ("box3", cuboid([0.27, 0.10, 0.18])),
+        ("teapot1", teapot([0.24, 0.18, 0.21])),
+        ("teapot2", teapot([0.21, 0.15, 0.21])),
+        ("teapot3", teapot([0.22, 0.16, 0.16])),
     ]
 }
