@@ -52,6 +52,8 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                     \"configurations\":n,\"final_commanded\":CONFIG,\"final_actual\":CONFIG,\"contacts\":[bool,..],
                     \"steps\":[{\"commanded\":CONFIG,\"actual\":CONFIG,\"contacts\":[..],\"sensed\":[..]},..]}],
                    \"plan_time_us\":t}
+               Spatial wraps lift with the first section; use --robot wrap-arm-4 for the
+               4-section arm of section 5.2.6 (wrap-arm leaves two sections to wrap).
   classify train --out MODEL [--mode planar|spatial --bottles N --boxes N --teapots N --seed S]
                writes the model (JSON), prints {\"model\":path,\"examples\":[..],..}
   classify predict --model MODEL   reads the wrap request, wraps in simulation, then
