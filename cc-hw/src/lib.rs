@@ -1,7 +1,17 @@
-//! Hardware abstraction for origami continuum modules (not implemented yet).
-//!
-//! This crate will own traits for modules on an I2C bus (after embedded-hal 1.0), a simulated
-//! module, cable controllers and the scalability analysis, built on [`cc_kinematics`]. Until
-//! then it only re-exports the kinematics it will build on.
+//! Hardware abstraction for origami continuum modules on an I2C bus (placeholder docs).
+
+pub mod driver;
+mod error;
+pub mod hardware;
+mod module;
+pub mod protocol;
+pub mod scalability;
+pub mod sim;
+
+pub use driver::{BusMaster, CableCalibration, Cause, DriverError, LinkStats, ModuleDriver, RetryPolicy};
+pub use error::{Error, ErrorKind, ErrorType, HwError};
+pub use hardware::{Deployment, DutyCycle, ModuleHardware, MotorParams};
+pub use module::{Ack, Module, ModuleBus, ModuleInfo, ModuleStatus};
+pub use sim::{FaultSettings, FaultTally, ModuleFault, SimBus, SimModule, SimSettings};
 
 pub use cc_kinematics as kinematics;
