@@ -1,5 +1,7 @@
 //! Hardware abstraction for origami continuum modules on an I2C bus (placeholder docs).
 
+pub mod arm;
+pub mod control;
 pub mod driver;
 mod error;
 pub mod hardware;
@@ -9,9 +11,13 @@ pub mod scalability;
 pub mod sim;
 
 pub use driver::{BusMaster, CableCalibration, Cause, DriverError, LinkStats, ModuleDriver, RetryPolicy};
+pub use arm::{Arm, ArmError, ArmSettings, SoakReport, SoakSettings, soak};
+pub use control::{ControlSettings, LoopKind};
 pub use error::{Error, ErrorKind, ErrorType, HwError};
 pub use hardware::{Deployment, DutyCycle, ModuleHardware, MotorParams};
 pub use module::{Ack, Module, ModuleBus, ModuleInfo, ModuleStatus};
-pub use sim::{FaultSettings, FaultTally, ModuleFault, SimBus, SimModule, SimSettings};
+pub use sim::{
+    FaultSettings, FaultTally, ModuleFault, SimBus, SimBusError, SimModule, SimSettings, TransferFault,
+};
 
 pub use cc_kinematics as kinematics;

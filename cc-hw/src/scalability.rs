@@ -135,7 +135,7 @@ pub struct ScalabilityTable {
     pub motor_mean_current_a: Real,
 }
 
-/// Our figures, the printed ones, and the printed equations' figures.
+/// Our figures, the printed ones, and the printed equations at the printed counts.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ScalabilityReport {
     /// First principles (the headline figures).
@@ -143,7 +143,7 @@ pub struct ScalabilityReport {
     pub ours: ScalabilityTable,
     /// Table 2.3 and the battery example as printed (first-generation module).
     pub dissertation: ScalabilityTable,
-    /// The printed equations 2.5/2.6 (factorials) evaluated on these parameters.
+    /// The printed equations 2.5/2.6 (factorials) at the dissertation's module counts.
     pub printed_equations: ScalabilityTable,
 }
 
@@ -182,10 +182,19 @@ enum Model {
     Printed,
 }
 
-fn table(sec: &Section, hw: &ModuleHardware, model: Model) -> ScalabilityTable {
+fn table(
+    sec: &Section,
+    hw: &ModuleHardware,
+    model: Model,
+    fixed: Option<&ScalabilityTable>,
+) -> ScalabilityTable {
     let (m, g, l) = (hw.mass, GRAVITY, sec.length_max);
     let w = m * g;
-    let axial_n = largest(|n| n as Real * w / hw.axial_stiffness <= hw.max_axial_deflection * (1.0 + SLACK));
+    let pick = |search: usize, row: fn(&ScalabilityTable) -> usize| fixed.map_or(search, row);
+    let axial_n = pick(
+        largest(|n| n as Real * w / hw.axial_stiffness <= hw.max_axial_deflection * (1.0 + SLACK)),
+        |t| t.axial.modules,
+    );
 
     let passive_cap = hw.bend_stiffness * hw.max_bend_deflection;
     let l_bend = bend_arm(l, hw.torsion_base_bend);
@@ -209,12 +218,21 @@ fn table(sec: &Section, hw: &ModuleHardware, model: Model) -> ScalabilityTable {
             }),
         ),
     };
-    let passive_n = largest(|n| tau_passive(n) <= passive_cap * (1.0 + SLACK));
+    let passive_n = pick(
+        largest(|n| tau_passive(n) <= passive_cap * (1.0 + SLACK)),
+        |t| t.transverse_passive.modules,
+    );
     let act_cap = hw.actuated_bend_capacity;
-    let act_n = largest(|n| tau_actuated(n) <= act_cap * (1.0 + SLACK));
+    let act_n = pick(
+        largest(|n| tau_actuated(n) <= act_cap * (1.0 + SLACK)),
+        |t| t.transverse_actuated.modules,
+    );
     let act_tau = tau_actuated(act_n);
     let payload_arm = hw.actuated_base_arm + act_n as Real * l;
-    let torsion_n = largest(|n| tau_torsion(n) / hw.torsional_stiffness <= hw.max_twist * (1.0 + SLACK));
+    let torsion_n = pick(
+        largest(|n| tau_torsion(n) / hw.torsional_stiffness <= hw.max_twist * (1.0 + SLACK)),
+        |t| t.torsion.modules,
+    );
     let twist = tau_torsion(torsion_n) / hw.torsional_stiffness;
 
     let lift = hw.motors as Real * hw.motor.torque_at_max_power / hw.spool_radius() / g;
@@ -304,13 +322,15 @@ pub fn dissertation_table_2_3() -> ScalabilityTable {
     }
 }
 
-/// The printed equations (factorials in eqs. 2.5/2.6, 128 addresses) on these parameters.
+/// The printed equations (factorials in eqs. 2.5/2.6, 128 addresses) evaluated at the
+/// dissertation's module counts: the torques, payload, twist and displacement they give
+/// there, to check that the printed figures follow from them.
 ///
 /// # Errors
 /// As [`scalability`].
 pub fn printed_equations(sec: &Section, hw: &ModuleHardware) -> Result<ScalabilityTable, HwError> {
     hw.validate()?;
-    let mut t = table(sec, hw, Model::Printed);
+    let mut t = table(sec, hw, Model::Printed, Some(&dissertation_table_2_3()));
     t.bus_addresses.modules = ADDRESS_CODES;
     Ok(t)
 }
@@ -332,7 +352,7 @@ pub fn printed_equations(sec: &Section, hw: &ModuleHardware) -> Result<Scalabili
 pub fn scalability(sec: &Section, hw: &ModuleHardware) -> Result<ScalabilityReport, HwError> {
     hw.validate()?;
     Ok(ScalabilityReport {
-        ours: table(sec, hw, Model::MomentSum),
+        ours: table(sec, hw, Model::MomentSum, None),
         dissertation: dissertation_table_2_3(),
         printed_equations: printed_equations(sec, hw)?,
     })

@@ -209,6 +209,7 @@ pub struct SimModule {
     touch: u8,
     dropped_until: Option<Real>,
     pending_clear: Vec<(Real, ModuleFault, usize)>,
+    excess: Real,
     rng: StdRng,
     // Host-side numbering for the direct (bus-less) `Module` impl.
     direct_seq: u8,
@@ -286,6 +287,7 @@ impl SimModule {
             touch: 0,
             dropped_until: None,
             pending_clear: Vec::new(),
+            excess: 0.0,
             rng: StdRng::seed_from_u64(settings.seed ^ u64::from(address)),
             direct_seq: 0,
         };
@@ -364,10 +366,12 @@ impl SimModule {
     }
 
     /// True when the module is not driving toward a host target: holding (stopped,
-    /// watchdog, fault) with every motor nearly at rest.
+    /// watchdog, fault), every motor within 20 counts (0.24 mm of cable, below the slack) of
+    /// its hold target,
+    /// and the body inside its limits.
     pub fn is_safe(&self) -> bool {
         let holding = self.flags() & flags::HOLDING != 0;
-        let at_rest = self.motors.iter().all(|m| m.omega.abs() < 0.05);
+        let at_rest = (0..3).all(|i| (self.raw_counts(i) - self.motors[i].target).abs() <= 20);
         let in_limits = self.plant.check_arc(&self.config).is_ok();
         holding && at_rest && in_limits
     }
@@ -542,37 +546,40 @@ impl SimModule {
         }
     }
 
-    /// Recomputes cable, tension and body from the spool angles. With `force`, clamps an
-    /// out-of-limit body instead of reporting it; returns false when the body would leave
-    /// its limits.
+    /// Recomputes cable, tension and body from the spool angles. Returns false (and changes
+    /// nothing) when the motion would compress or bend the body further past its limits,
+    /// unless `force`. Extension past the longest length slackens the cables instead.
     fn update_plant(&mut self, force: bool) -> bool {
         let r = self.hw.spool_radius();
         let kc = self.settings.cable_stiffness;
         let half = 0.5 * self.settings.slack;
         let mut lengths = [0.0; 3];
+        let mut slack = [0.0; 3];
         for (i, l) in lengths.iter_mut().enumerate() {
-            let m = &mut self.motors[i];
+            let m = &self.motors[i];
             let spool = self.true_zero[i] - r * m.theta;
             // Backlash band: the tendon end stays put until the spool side moves `half` past it.
             let rel = spool - m.slack_pos;
-            if rel > half {
-                m.slack_pos = spool - half;
+            slack[i] = if rel > half {
+                spool - half
             } else if rel < -half {
-                m.slack_pos = spool + half;
-            }
+                spool + half
+            } else {
+                m.slack_pos
+            };
             let stretch = if kc.is_finite() { m.tension / kc } else { 0.0 };
-            *l = m.slack_pos + stretch;
+            *l = slack[i] + stretch;
         }
-        let q = match self.plant_map.arc(lengths) {
-            Ok(q) => q,
-            Err(_) if !force => return false,
-            Err(_) => self.config,
-        };
-        let ok = self.plant.check_arc(&q).is_ok();
-        if !ok && !force {
+        let q = self.plant_map.arc(lengths).unwrap_or(self.config);
+        let excess = compression_excess(&self.plant, &q);
+        if !force && excess > self.excess + 1e-12 {
             return false;
         }
-        self.config = if ok { q } else { clamp_to(&self.plant, q) };
+        self.excess = excess;
+        for (m, sp) in self.motors.iter_mut().zip(slack) {
+            m.slack_pos = sp;
+        }
+        self.config = clamp_to(&self.plant, q);
         let s = self.config.length;
         let total = (self.hw.axial_stiffness * (self.plant.length_max - s)).max(0.0);
         for m in &mut self.motors {
@@ -725,6 +732,15 @@ impl SimModule {
         }
         reply
     }
+}
+
+/// How far an arc is compressed or bent past the limits (m of length, plus rad of bend
+/// times the length): 0 inside them.
+fn compression_excess(sec: &Section, q: &ExpCoords) -> Real {
+    let s = q.length;
+    let short = (sec.length_min - s).max(0.0);
+    let bend = (q.bend_angle() - sec.bend_limit_at(s.max(sec.length_min))).max(0.0);
+    short + bend * s.max(0.0)
 }
 
 /// The nearest in-limit arc: length clamped, bend scaled down to the limit at that length.
@@ -928,15 +944,21 @@ impl embedded_hal::i2c::Error for SimBusError {
     }
 }
 
-/// Transient fault drawn for one transfer.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Transient {
-    None,
+/// A transient fault of one transfer (see [`FaultSettings::transfer_rate`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TransferFault {
+    /// The address byte is not acknowledged; nothing is delivered.
     Nack,
+    /// The request arrives with one bit flipped.
     CorruptRequest,
+    /// The request is delivered and executed, then the transfer times out.
     Timeout,
+    /// The response comes back with one bit flipped.
     CorruptResponse,
 }
+
+type Transient = Option<TransferFault>;
 
 /// A simulated I2C bus with modules on it and optional fault injection.
 #[derive(Debug)]
@@ -947,6 +969,7 @@ pub struct SimBus {
     tally: FaultTally,
     transfers: u64,
     pending: Option<Frame>,
+    forced: std::collections::VecDeque<TransferFault>,
 }
 
 impl SimBus {
@@ -967,6 +990,7 @@ impl SimBus {
             tally: FaultTally::default(),
             transfers: 0,
             pending: None,
+            forced: std::collections::VecDeque::new(),
         })
     }
 
@@ -1053,16 +1077,24 @@ impl SimBus {
         }
     }
 
+    /// Makes the next addressed transfers suffer these faults, in order (tests).
+    pub fn inject_next(&mut self, faults: &[TransferFault]) {
+        self.forced.extend(faults.iter().copied());
+    }
+
     fn draw(&mut self) -> Transient {
+        if let Some(f) = self.forced.pop_front() {
+            return Some(f);
+        }
         if self.faults.transfer_rate <= 0.0 || self.rng.random::<Real>() >= self.faults.transfer_rate {
-            return Transient::None;
+            return None;
         }
-        match self.rng.random_range(0..4) {
-            0 => Transient::Nack,
-            1 => Transient::CorruptRequest,
-            2 => Transient::Timeout,
-            _ => Transient::CorruptResponse,
-        }
+        Some(match self.rng.random_range(0..4) {
+            0 => TransferFault::Nack,
+            1 => TransferFault::CorruptRequest,
+            2 => TransferFault::Timeout,
+            _ => TransferFault::CorruptResponse,
+        })
     }
 
     fn flip_bit(&mut self, bytes: &mut [u8]) {
@@ -1118,7 +1150,7 @@ impl I2c for SimBus {
             return Err(SimBusError::Nack);
         };
         let fault = self.draw();
-        if fault == Transient::Nack {
+        if fault == Some(TransferFault::Nack) {
             self.tally.nack += 1;
             return Err(SimBusError::Nack);
         }
@@ -1128,12 +1160,12 @@ impl I2c for SimBus {
                     let mut buf = [0u8; protocol::MAX_FRAME];
                     let n = bytes.len().min(buf.len());
                     buf[..n].copy_from_slice(&bytes[..n]);
-                    if fault == Transient::CorruptRequest {
+                    if fault == Some(TransferFault::CorruptRequest) {
                         self.tally.corrupted_request += 1;
                         self.flip_bit(&mut buf[..n]);
                     }
                     self.pending = Some(self.modules[k].handle(&buf[..n], false));
-                    if fault == Transient::Timeout {
+                    if fault == Some(TransferFault::Timeout) {
                         self.tally.timeout += 1;
                         self.pending = None;
                         return Err(SimBusError::Timeout);
@@ -1143,7 +1175,7 @@ impl I2c for SimBus {
                     // A read with nothing pending reads the idle bus (all ones).
                     out.fill(0xFF);
                     if let Some(mut frame) = self.pending.take() {
-                        if fault == Transient::CorruptResponse {
+                        if fault == Some(TransferFault::CorruptResponse) {
                             self.tally.corrupted_response += 1;
                             self.flip_bit(frame.as_mut_bytes());
                         }

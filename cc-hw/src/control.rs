@@ -1,0 +1,504 @@
+//! Cable controllers of Fig. 2.9 on one module, and the experiments of sections 2.4.4–2.4.5:
+//! the step response (Fig. 2.10) and circle tracking (Table 2.4).
+//!
+//! * **Open loop** (Fig. 2.9a): the desired arc `(s_d, θ_d, φ_d)` → tendon lengths by the
+//!   model's eq. 2.4 → encoder targets for the module's PID.
+//! * **Closed loop** (Fig. 2.9b): the measured arc (motion capture) → measured tendon lengths
+//!   `l_m` by the same map; a PI on `e = l_d − l_m` is added to the feed-forward:
+//!   `l_c = l_d + K_p e + K_i ∫ e dt`.
+//!
+//! The measurement follows section 2.4.4: from base and tip plate frames with noise,
+//! `θ = atan2(‖t × b‖, t · b)`, chord `l = ‖p_t − p_b‖`, `ρ = l / (2 sin(θ/2))` (the printed
+//! `√(l² / 2(1 − cos θ))`), `s = ρ θ`, `φ = atan2(Δy, Δx)`, with a dead zone that reads
+//! `φ = 0` while `θ` is below [`ControlSettings::phi_dead_zone`].
+//!
+//! Both loops run through the generic [`Module`] trait at [`ControlSettings::rate`]; the
+//! experiments here put a [`SimModule`] behind a [`SimBus`] and the I2C driver, so the same
+//! driver code as on hardware carries every command.
+
+use crate::driver::ModuleDriver;
+use crate::error::{Error, ErrorKind, HwError, non_negative, positive};
+use crate::hardware::ModuleHardware;
+use crate::module::Module;
+use crate::sim::{SimBus, SimModule, SimSettings};
+use cc_kinematics::nalgebra::{Rotation3, Vector3};
+use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Section, TendonMap};
+use embedded_hal_bus::i2c::RefCellDevice;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
+
+/// Which controller of Fig. 2.9.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LoopKind {
+    /// Feed-forward tendon lengths only.
+    Open,
+    /// Feed-forward plus PI on the cable-length error from the measured arc.
+    Closed,
+}
+
+/// Settings of the host-side controllers and the measurement.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControlSettings {
+    /// Control and motion-capture rate, Hz (default: `100`).
+    pub rate: Real,
+    /// Proportional gain on the cable-length error (default: `0.2`).
+    pub kp: Real,
+    /// Integral gain, 1/s (default: `3.0`).
+    pub ki: Real,
+    /// Largest correction added to a feed-forward length, m (default: `0.005`).
+    pub max_correction: Real,
+    /// Cable-length error beyond which the PI holds its correction (a slew is under way,
+    /// the feed-forward leads), m (default: `0.002`).
+    pub gate: Real,
+    /// Motion-capture position noise, m, standard deviation per axis (default: `1e-4`).
+    pub position_noise: Real,
+    /// Motion-capture orientation noise, rad, standard deviation per axis (default: `1e-3`).
+    pub orientation_noise: Real,
+    /// Bend below which the measured φ reads 0, rad (default: `0.02`).
+    pub phi_dead_zone: Real,
+    /// Seed of the measurement noise (default: `7`).
+    pub seed: u64,
+}
+
+impl Default for ControlSettings {
+    fn default() -> Self {
+        Self {
+            rate: 100.0,
+            kp: 0.2,
+            ki: 3.0,
+            max_correction: 0.005,
+            gate: 0.002,
+            position_noise: 1e-4,
+            orientation_noise: 1e-3,
+            phi_dead_zone: 0.02,
+            seed: 7,
+        }
+    }
+}
+
+impl ControlSettings {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`HwError::InvalidParameter`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), HwError> {
+        positive("rate", self.rate)?;
+        non_negative("kp", self.kp)?;
+        non_negative("ki", self.ki)?;
+        non_negative("max_correction", self.max_correction)?;
+        positive("gate", self.gate)?;
+        non_negative("position_noise", self.position_noise)?;
+        non_negative("orientation_noise", self.orientation_noise)?;
+        non_negative("phi_dead_zone", self.phi_dead_zone)?;
+        Ok(())
+    }
+}
+
+fn normal(rng: &mut StdRng) -> Real {
+    let u1: Real = rng.random::<Real>().max(1e-300);
+    let u2: Real = rng.random::<Real>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// A measured arc, in the dissertation's parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MeasuredArc {
+    /// Arc length, m.
+    pub s: Real,
+    /// Bending angle, rad.
+    pub theta: Real,
+    /// Curvature, 1/m.
+    pub kappa: Real,
+    /// Bending direction, rad.
+    pub phi: Real,
+}
+
+impl MeasuredArc {
+    /// As exponential coordinates.
+    pub fn to_exp(&self) -> ExpCoords {
+        ArcParams::from_bend_angle(self.s, self.theta, self.phi).to_exp()
+    }
+}
+
+/// The arc from base and tip plate frames by the formulas of section 2.4.4.
+pub fn arc_from_plates(base: &Pose, tip: &Pose, phi_dead_zone: Real) -> MeasuredArc {
+    let b = base.rotation * Vector3::z();
+    let t = tip.rotation * Vector3::z();
+    let theta = t.cross(&b).norm().atan2(t.dot(&b));
+    let d = tip.translation.vector - base.translation.vector;
+    let chord = d.norm();
+    let half = 0.5 * theta;
+    // s = ρ θ with ρ = l / (2 sin(θ/2)); the ratio tends to 1 as θ → 0.
+    let s = if half.abs() < 1e-8 {
+        chord
+    } else {
+        chord * half / half.sin()
+    };
+    let local = base.rotation.inverse() * d;
+    let phi = if theta < phi_dead_zone {
+        0.0
+    } else {
+        local.y.atan2(local.x)
+    };
+    MeasuredArc {
+        s,
+        theta,
+        kappa: if s > 0.0 { theta / s } else { 0.0 },
+        phi,
+    }
+}
+
+/// One module on the simulated bus, driven through the I2C driver, with motion capture.
+#[derive(Debug)]
+pub struct Rig {
+    section: Section,
+    map: TendonMap,
+    bus: RefCell<SimBus>,
+    settings: ControlSettings,
+    rng: StdRng,
+}
+
+/// One sample of an experiment.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Sample {
+    /// Time, s.
+    pub t: Real,
+    /// Desired arc.
+    pub desired: MeasuredArc,
+    /// Measured arc (motion capture, with noise).
+    pub measured: MeasuredArc,
+    /// True arc (the simulation's ground truth), φ read with the same dead zone.
+    pub truth: MeasuredArc,
+    /// True tip-plate position, m, module base frame.
+    pub tip: [Real; 3],
+    /// Desired tip-plate position, m.
+    pub desired_tip: [Real; 3],
+}
+
+impl Rig {
+    /// A rig for a module of geometry `section` (the host's model).
+    ///
+    /// # Errors
+    /// [`HwError`] for invalid settings.
+    pub fn new(
+        section: &Section,
+        hw: &ModuleHardware,
+        sim: &SimSettings,
+        settings: &ControlSettings,
+    ) -> Result<Self, HwError> {
+        settings.validate()?;
+        let module = SimModule::new(0x10, section, hw, sim)?;
+        Ok(Self {
+            section: section.clone(),
+            map: TendonMap::new(section),
+            bus: RefCell::new(SimBus::new(vec![module])?),
+            settings: settings.clone(),
+            rng: StdRng::seed_from_u64(settings.seed),
+        })
+    }
+
+    fn measure(
+        bus: &RefCell<SimBus>,
+        rng: &mut StdRng,
+        settings: &ControlSettings,
+    ) -> (MeasuredArc, [Real; 3]) {
+        let q = bus.borrow().modules()[0].true_config();
+        let tip = q.transform();
+        let p = tip.translation.vector;
+        let sp = settings.position_noise;
+        let so = settings.orientation_noise;
+        let mut n3 = || Vector3::new(normal(rng), normal(rng), normal(rng));
+        let noise_p = n3() * sp;
+        let noise_r = Rotation3::new(n3() * so);
+        let mut noisy = tip;
+        noisy.translation.vector += noise_p;
+        noisy.rotation = noise_r * noisy.rotation;
+        let m = arc_from_plates(&Pose::identity(), &noisy, settings.phi_dead_zone);
+        (m, [p.x, p.y, p.z])
+    }
+
+    /// Runs `controller` for `duration` s toward the arc `desired(t)`, recording every tick.
+    ///
+    /// # Errors
+    /// The first module error (no faults are injected on the rig, so any is a bug or a
+    /// refusal); [`ErrorKind::OutOfRange`] when a desired arc is outside the limits.
+    pub fn run(
+        &mut self,
+        controller: LoopKind,
+        duration: Real,
+        desired: &dyn Fn(Real) -> ArcParams,
+    ) -> Result<Vec<Sample>, ErrorKind> {
+        let Self {
+            section,
+            map,
+            bus,
+            settings,
+            rng,
+        } = self;
+        let dt = 1.0 / settings.rate;
+        let steps = (duration / dt).round() as usize;
+        let (address, cal) = {
+            let b = bus.borrow();
+            (b.modules()[0].address(), b.modules()[0].calibration())
+        };
+        let bus = &*bus;
+        let mut driver = ModuleDriver::new(RefCellDevice::new(bus), address, cal);
+        let mut integral = [0.0; 3];
+        let mut out = Vec::with_capacity(steps + 1);
+        for k in 0..=steps {
+            let t = k as Real * dt;
+            let d = desired(t);
+            section.check_arc(&d).map_err(|_| ErrorKind::OutOfRange)?;
+            let (m, tip) = Self::measure(bus, rng, settings);
+            let truth = {
+                let q = bus.borrow().modules()[0].true_config();
+                arc_from_plates(&Pose::identity(), &q.transform(), settings.phi_dead_zone)
+            };
+            let ld = map.lengths(&d);
+            let mut lc = ld;
+            if controller == LoopKind::Closed {
+                let lm = map.lengths(&m.to_exp());
+                let cmax = settings.max_correction;
+                // During a slew the error is the feed-forward's lag, not a model error:
+                // hold the correction until every tendon is within the gate.
+                let settled = (0..3).all(|i| (ld[i] - lm[i]).abs() < settings.gate);
+                for i in 0..3 {
+                    let e = if settled { ld[i] - lm[i] } else { 0.0 };
+                    let candidate = integral[i] + e * dt;
+                    // Anti-windup: the integral alone may not exceed the correction bound.
+                    if (settings.ki * candidate).abs() <= cmax {
+                        integral[i] = candidate;
+                    }
+                    let c = (settings.kp * e + settings.ki * integral[i]).clamp(-cmax, cmax);
+                    lc[i] = ld[i] + c;
+                }
+                // Never command outside the limits: fall back to the feed-forward.
+                let ok = map.arc(lc).is_ok_and(|q| section.check_arc(&q).is_ok());
+                if !ok {
+                    lc = ld;
+                }
+            }
+            driver.set_cable_lengths(lc).map_err(|e| e.kind())?;
+            let dtip = d.to_exp().transform().translation.vector;
+            out.push(Sample {
+                t,
+                desired: MeasuredArc {
+                    s: d.length,
+                    theta: d.bend_angle(),
+                    kappa: d.curvature,
+                    phi: d.bend_direction,
+                },
+                measured: m,
+                truth,
+                tip,
+                desired_tip: [dtip.x, dtip.y, dtip.z],
+            });
+            bus.borrow_mut().advance(dt);
+        }
+        Ok(out)
+    }
+}
+
+/// Step-response figures of one parameter (MATLAB `stepinfo` conventions: relative to the
+/// final value, the mean of the last 0.2 s).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct StepMetrics {
+    /// Value before the step.
+    pub initial: Real,
+    /// Commanded value.
+    pub target: Real,
+    /// Final value reached.
+    pub final_value: Real,
+    /// 10 % → 90 % rise time, s (`None` when never reached).
+    pub rise_time_s: Option<Real>,
+    /// Largest excursion beyond the final value, as a fraction of the step.
+    pub overshoot: Real,
+    /// Time after which the value stays within 5 % of the step from the final value, s.
+    pub settling_time_s: Option<Real>,
+    /// Final value minus target.
+    pub steady_state_error: Real,
+}
+
+/// Step metrics of a series `(t, y)` with the step at `t = 0`.
+pub fn step_metrics(series: &[(Real, Real)], target: Real) -> StepMetrics {
+    let initial = series.first().map_or(0.0, |p| p.1);
+    let t_end = series.last().map_or(0.0, |p| p.0);
+    let tail: Vec<Real> = series.iter().filter(|p| p.0 >= t_end - 0.2).map(|p| p.1).collect();
+    let final_value = tail.iter().sum::<Real>() / tail.len().max(1) as Real;
+    let step = final_value - initial;
+    let sign = step.signum();
+    let at = |frac: Real| {
+        series
+            .iter()
+            .find(|p| sign * (p.1 - initial) >= frac * step.abs())
+            .map(|p| p.0)
+    };
+    let rise_time_s = match (at(0.1), at(0.9)) {
+        (Some(a), Some(b)) if step.abs() > 0.0 => Some(b - a),
+        _ => None,
+    };
+    let overshoot = if step.abs() > 0.0 {
+        series
+            .iter()
+            .map(|p| sign * (p.1 - final_value) / step.abs())
+            .fold(0.0, Real::max)
+    } else {
+        0.0
+    };
+    let band = 0.05 * step.abs();
+    let settling_time_s = series
+        .iter()
+        .rposition(|p| (p.1 - final_value).abs() > band)
+        .map(|i| series.get(i + 1).map_or(t_end, |p| p.0))
+        .or(Some(0.0));
+    StepMetrics {
+        initial,
+        target,
+        final_value,
+        rise_time_s,
+        overshoot,
+        settling_time_s,
+        steady_state_error: final_value - target,
+    }
+}
+
+/// The step of Fig. 2.10 for a module: from straight at full length to `θ = 30°`, `φ = 90°`
+/// and the length that is 4.5 cm on the first-generation module (3.0–6.5 cm), i.e. the same
+/// fraction `(4.5 − 3.0) / (6.5 − 3.0)` of the length range; `κ = θ / s` (11.64 1/m on gen 1).
+pub fn fig_2_10_target(section: &Section) -> ArcParams {
+    let f = (0.045 - 0.030) / (0.065 - 0.030);
+    let s = section.length_min + f * (section.length_max - section.length_min);
+    let theta = 30.0_f64.to_radians().min(section.bend_limit_at(s));
+    ArcParams::from_bend_angle(s, theta, std::f64::consts::FRAC_PI_2)
+}
+
+/// Step figures of the four parameters of Fig. 2.10.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StepResponse {
+    /// Arc length.
+    pub s: StepMetrics,
+    /// Bending direction.
+    pub phi: StepMetrics,
+    /// Curvature.
+    pub kappa: StepMetrics,
+    /// Bending angle.
+    pub theta: StepMetrics,
+    /// The run.
+    #[serde(skip)]
+    pub samples: Vec<Sample>,
+}
+
+/// Runs the Fig. 2.10 step for `duration` s. The figures are of the true arc (motion-capture
+/// noise would add its own amplitude, about 0.1 mm and 1 mrad, to the overshoot).
+///
+/// # Errors
+/// As [`Rig::run`] and [`Rig::new`].
+pub fn step_response(
+    section: &Section,
+    hw: &ModuleHardware,
+    sim: &SimSettings,
+    settings: &ControlSettings,
+    controller: LoopKind,
+    duration: Real,
+) -> Result<StepResponse, HwError> {
+    let mut rig = Rig::new(section, hw, sim, settings)?;
+    let target = fig_2_10_target(section);
+    let samples = rig
+        .run(controller, duration, &|_| target)
+        .map_err(|k| HwError::InvalidParameter {
+            name: "step target",
+            value: target.length,
+            reason: if k == ErrorKind::OutOfRange { "outside the module's limits" } else { "the simulated module refused a command" },
+        })?;
+    let series = |f: &dyn Fn(&MeasuredArc) -> Real| -> Vec<(Real, Real)> {
+        samples.iter().map(|s| (s.t, f(&s.truth))).collect()
+    };
+    Ok(StepResponse {
+        s: step_metrics(&series(&|m| m.s), target.length),
+        phi: step_metrics(&series(&|m| m.phi), target.bend_direction),
+        kappa: step_metrics(&series(&|m| m.kappa), target.curvature),
+        theta: step_metrics(&series(&|m| m.theta), target.bend_angle()),
+        samples,
+    })
+}
+
+/// Circle-tracking errors (Table 2.4), m.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CircleErrors {
+    /// Largest horizontal (x–y) tip error.
+    pub max_horizontal_m: Real,
+    /// RMS horizontal tip error.
+    pub rms_horizontal_m: Real,
+    /// Largest vertical (z) tip error.
+    pub max_vertical_m: Real,
+    /// RMS vertical tip error.
+    pub rms_vertical_m: Real,
+    /// The run.
+    #[serde(skip)]
+    pub samples: Vec<Sample>,
+}
+
+/// Tracks the circle of section 2.4.5: `s` and `κ` of the Fig. 2.10 step, `φ` swept over
+/// `[0, 2π]` in `period` s, after `lead_in` s holding `φ = 0` (not scored). Errors are of the
+/// true tip-plate position against the desired one.
+///
+/// # Errors
+/// As [`Rig::run`] and [`Rig::new`].
+pub fn circle_tracking(
+    section: &Section,
+    hw: &ModuleHardware,
+    sim: &SimSettings,
+    settings: &ControlSettings,
+    controller: LoopKind,
+    period: Real,
+    lead_in: Real,
+) -> Result<CircleErrors, HwError> {
+    positive("period", period)?;
+    non_negative("lead_in", lead_in)?;
+    let mut rig = Rig::new(section, hw, sim, settings)?;
+    let target = fig_2_10_target(section);
+    let desired = move |t: Real| {
+        let phi = if t < lead_in {
+            0.0
+        } else {
+            std::f64::consts::TAU * ((t - lead_in) / period).min(1.0)
+        };
+        ArcParams::new(target.length, target.curvature, phi)
+    };
+    let samples = rig
+        .run(controller, lead_in + period, &desired)
+        .map_err(|_| HwError::InvalidParameter {
+            name: "circle",
+            value: target.length,
+            reason: "the simulated module refused a command",
+        })?;
+    let scored: Vec<&Sample> = samples.iter().filter(|s| s.t >= lead_in).collect();
+    let (mut mh, mut sh, mut mv, mut sv) = (0.0_f64, 0.0, 0.0_f64, 0.0);
+    for s in &scored {
+        let h = (s.tip[0] - s.desired_tip[0]).hypot(s.tip[1] - s.desired_tip[1]);
+        let v = (s.tip[2] - s.desired_tip[2]).abs();
+        mh = mh.max(h);
+        mv = mv.max(v);
+        sh += h * h;
+        sv += v * v;
+    }
+    let n = scored.len().max(1) as Real;
+    Ok(CircleErrors {
+        max_horizontal_m: mh,
+        rms_horizontal_m: (sh / n).sqrt(),
+        max_vertical_m: mv,
+        rms_vertical_m: (sv / n).sqrt(),
+        samples,
+    })
+}
+
+/// Table 2.4 as printed, m: (max horizontal, RMS horizontal, max vertical, RMS vertical),
+/// open loop then closed loop.
+pub const TABLE_2_4: [[Real; 4]; 2] = [
+    [1.237e-3, 0.734e-3, 0.970e-3, 0.579e-3],
+    [1.097e-3, 0.681e-3, 0.820e-3, 0.373e-3],
+];
