@@ -54,7 +54,7 @@ pub struct SimSettings {
     pub dt: Real,
     /// Proportional gain, duty/rad (default: `2.0`).
     pub kp: Real,
-    /// Integral gain, duty/(rad·s) (default: `4.0`).
+    /// Integral gain, duty/(rad·s) (default: `10.0`).
     pub ki: Real,
     /// Derivative gain, duty·s/rad (default: `0.06`, critical damping of the linear loop).
     pub kd: Real,
@@ -85,7 +85,7 @@ impl Default for SimSettings {
         Self {
             dt: 1e-3,
             kp: 2.0,
-            ki: 4.0,
+            ki: 10.0,
             kd: 0.06,
             derivative_filter: 0.005,
             slack: 3e-4,

@@ -1,21 +1,29 @@
-use cc_hw::control::*;
-use cc_hw::*;
-use cc_kinematics::{Robot, Section};
+//! Integration tests of cc-hw: protocol, driver (embedded-hal-mock), simulator, supervisor,
+//! controllers and the scalability calculator.
 
-#[test]
-fn explore() {
-    let sec = Section::origami_gen1();
-    let hw = ModuleHardware::origami_gen1();
-    for lk in [LoopKind::Open, LoopKind::Closed] {
-        let st = step_response(&sec, &hw, &SimSettings::default(), &ControlSettings::default(), lk, 3.0).unwrap();
-        println!("{lk:?} s {:?}\n phi {:?}\n kappa {:?}\n theta {:?}", st.s, st.phi, st.kappa, st.theta);
-        let c = circle_tracking(&sec, &hw, &SimSettings::default(), &ControlSettings::default(), lk, 10.0, 2.0).unwrap();
-        println!("{lk:?} circle {} {} {} {}", c.max_horizontal_m*1e3, c.rms_horizontal_m*1e3, c.max_vertical_m*1e3, c.rms_vertical_m*1e3);
+mod arm;
+mod control;
+mod driver;
+mod protocol;
+mod scalability;
+mod sim;
+
+use cc_hw::{ModuleHardware, SimBus, SimSettings};
+use cc_kinematics::Section;
+
+/// Bitwise CRC-8 (poly 0x07, init 0): an implementation independent of the `crc` crate.
+pub(crate) fn crc8_bitwise(bytes: &[u8]) -> u8 {
+    let mut c = 0u8;
+    for &b in bytes {
+        c ^= b;
+        for _ in 0..8 {
+            c = if c & 0x80 != 0 { (c << 1) ^ 0x07 } else { c << 1 };
+        }
     }
-    let robot = Robot::origami_arm();
-    let rep = soak(&robot, &ModuleHardware::origami_gen2(), &SimSettings::default(), &SoakSettings { commands: 1000, faults: FaultSettings::at_rate(0.05, 3), ..Default::default() }).unwrap();
-    println!("{}", serde_json::to_string(&rep).unwrap());
-    // debug safe
-    let bus = SimBus::chain(robot.sections(), &ModuleHardware::origami_gen2(), &SimSettings::default()).unwrap();
-    let _ = bus;
+    c
+}
+
+/// One gen-1 module at 0x10 on a simulated bus.
+pub(crate) fn one_module_bus(settings: &SimSettings) -> SimBus {
+    SimBus::chain(&[Section::origami_gen1()], &ModuleHardware::origami_gen1(), settings).unwrap()
 }

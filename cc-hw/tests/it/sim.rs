@@ -1,0 +1,197 @@
+//! The same driver against the simulated bus: physics, watchdog, broadcast stop, faults.
+
+use crate::one_module_bus;
+use cc_hw::protocol::{FaultCode, flags};
+use cc_hw::{
+    BusMaster, ErrorKind, Error, Module, ModuleBus, ModuleDriver, ModuleFault, ModuleHardware,
+    MotorParams, SimBus, SimModule, SimSettings, TransferFault,
+};
+use cc_kinematics::{ArcParams, Section, TendonMap};
+use embedded_hal_bus::i2c::RefCellDevice;
+use std::cell::RefCell;
+
+fn driver(bus: &RefCell<SimBus>) -> ModuleDriver<RefCellDevice<'_, SimBus>> {
+    let (a, c) = {
+        let b = bus.borrow();
+        (b.modules()[0].address(), b.modules()[0].calibration())
+    };
+    ModuleDriver::new(RefCellDevice::new(bus), a, c)
+}
+
+#[test]
+fn table_2_1_motor_is_a_consistent_linear_motor() {
+    let m = MotorParams::pololu_150_1();
+    // Power peaks at half stall torque and half no-load speed.
+    approx::assert_relative_eq!(m.stall_torque() / 2.0 * m.no_load_speed() / 2.0, m.max_power, max_relative = 1e-12);
+    // The line's current at maximum power is the table's 0.39 A (exactly, in this model).
+    approx::assert_relative_eq!(m.current(m.torque_at_max_power), 0.39, epsilon = 1e-12);
+    // Efficiency 1 W / (12 V · 0.39 A) = 21.4 %, the table's 22 % to its precision (±1 %).
+    let eff = m.max_power / (m.voltage * m.current_at_max_power);
+    assert!((eff - 0.22).abs() < 0.01, "{eff}");
+}
+
+#[test]
+fn a_free_motor_reaches_the_no_load_speed() {
+    // Ideal plant, cable slack: drive one motor hard with the body unloaded (straight, at
+    // full length the body spring is relaxed, and paying out cable only slackens it).
+    let sec = Section::origami_gen1();
+    let hw = ModuleHardware::origami_gen1();
+    let mut m = SimModule::new(0x10, &sec, &hw, &SimSettings { watchdog: 0.0, ..SimSettings::ideal() }).unwrap();
+    // Pay out 6 cm: far beyond the body, so the motor runs free at −ω₀.
+    m.set_motor_targets([-5000, 0, 0]).unwrap();
+    m.advance(0.3);
+    let w = m.speeds()[0];
+    // After 10 mechanical time constants the speed is within e^-10 of ω₀ (no load).
+    approx::assert_relative_eq!(w, -hw.motor.no_load_speed(), max_relative = 1e-3);
+}
+
+#[test]
+fn identify_command_and_converge_through_the_driver() {
+    let bus = RefCell::new(one_module_bus(&SimSettings::ideal()));
+    let mut master = BusMaster::new(RefCellDevice::new(&bus));
+    let found = master.discover().unwrap();
+    assert_eq!(found.len(), 1);
+    assert_eq!((found[0].address, found[0].generation), (0x10, 1));
+    let mut m = driver(&bus);
+    let sec = Section::origami_gen1();
+    let target = ArcParams::from_bend_angle(0.05, 0.3, 1.0);
+    let l = TendonMap::new(&sec).lengths(&target);
+    for _ in 0..150 {
+        m.set_cable_lengths(l).unwrap();
+        bus.borrow_mut().advance(0.01);
+    }
+    // Encoders within a count of the target: one count is 12.2 µm of cable; the rounding of
+    // the command adds half a count.
+    let got = m.cable_lengths().unwrap();
+    let mpc = ModuleHardware::origami_gen1().metres_per_count();
+    for i in 0..3 {
+        assert!((got[i] - l[i]).abs() <= 1.5 * mpc + 1e-12, "{i}: {} vs {}", got[i], l[i]);
+    }
+    // With an ideal plant the true tendons follow the encoders to the quantization.
+    let truth = bus.borrow().modules()[0].true_tendons();
+    for i in 0..3 {
+        assert!((truth[i] - l[i]).abs() <= 2.5 * mpc, "{i}");
+    }
+}
+
+#[test]
+fn watchdog_holds_and_reports_and_a_new_command_releases() {
+    let bus = RefCell::new(one_module_bus(&SimSettings::default()));
+    let mut m = driver(&bus);
+    m.set_watchdog(0.1).unwrap();
+    let l = [0.060, 0.062, 0.062];
+    m.set_cable_lengths(l).unwrap();
+    bus.borrow_mut().advance(0.05);
+    assert!(!m.status().unwrap().holding());
+    bus.borrow_mut().advance(0.1);
+    let s = m.status().unwrap();
+    assert!(s.watchdog_expired() && s.holding(), "{s:?}");
+    let held = m.encoders().unwrap();
+    bus.borrow_mut().advance(0.3);
+    let later = m.encoders().unwrap();
+    for i in 0..3 {
+        assert!((later[i] - held[i]).abs() <= 20, "motor {i} moved while holding");
+    }
+    m.set_cable_lengths(l).unwrap();
+    assert!(!m.status().unwrap().holding());
+}
+
+#[test]
+fn broadcast_stop_reaches_every_module() {
+    let secs = vec![Section::origami_gen2(); 4];
+    let bus = RefCell::new(SimBus::chain(&secs, &ModuleHardware::origami_gen2(), &SimSettings::default()).unwrap());
+    let cal: Vec<_> = bus.borrow().modules().iter().map(|m| (m.address(), m.calibration())).collect();
+    let mut drivers: Vec<_> = cal.iter().map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c)).collect();
+    for d in &mut drivers {
+        d.set_cable_lengths([0.15, 0.16, 0.16]).unwrap();
+    }
+    bus.borrow_mut().advance(0.05);
+    BusMaster::new(RefCellDevice::new(&bus)).broadcast_stop().unwrap();
+    for d in &mut drivers {
+        let s = d.status().unwrap();
+        assert!(s.stopped() && s.holding(), "{:#x}: {s:?}", d.address());
+    }
+}
+
+#[test]
+fn a_timeout_after_delivery_does_not_execute_twice() {
+    let bus = RefCell::new(one_module_bus(&SimSettings::default()));
+    let mut m = driver(&bus);
+    bus.borrow_mut().inject_next(&[TransferFault::Timeout]);
+    let ack = m.set_cable_lengths([0.06, 0.06, 0.06]).unwrap();
+    assert!(ack.duplicate && ack.attempts == 2, "{ack:?}");
+    bus.borrow_mut().inject_next(&[TransferFault::CorruptRequest, TransferFault::CorruptResponse]);
+    let ack = m.set_cable_lengths([0.061, 0.06, 0.06]).unwrap();
+    // Corrupted request: refused (BadChecksum), resent; corrupted response: resent, duplicate.
+    assert!(ack.duplicate && ack.attempts == 3, "{ack:?}");
+    let executed = bus.borrow().modules()[0].executed().to_vec();
+    assert_eq!(executed, vec![1, 2]);
+    let s = m.status().unwrap();
+    assert_eq!(s.flags & flags::BAD_FRAME_SEEN, flags::BAD_FRAME_SEEN);
+    assert_eq!(s.commands_executed, 2);
+}
+
+#[test]
+fn a_dropped_module_nacks_then_returns() {
+    let bus = RefCell::new(one_module_bus(&SimSettings::default()));
+    let mut m = driver(&bus);
+    bus.borrow_mut().modules_mut()[0].inject(ModuleFault::DroppedOffBus, 0, 0.2);
+    let e = m.stop().unwrap_err();
+    assert!(matches!(e.kind(), ErrorKind::Bus(_)));
+    assert_eq!(e.attempts, 3);
+    bus.borrow_mut().advance(0.25);
+    m.stop().unwrap();
+}
+
+#[test]
+fn a_stuck_encoder_and_a_stalled_motor_latch_distinct_faults() {
+    for (fault, code) in [
+        (ModuleFault::StuckEncoder, FaultCode::EncoderStuck),
+        (ModuleFault::StalledMotor, FaultCode::Stall),
+    ] {
+        let bus = RefCell::new(one_module_bus(&SimSettings::default()));
+        let mut m = driver(&bus);
+        bus.borrow_mut().modules_mut()[0].inject(fault, 1, 10.0);
+        m.set_cable_lengths([0.055, 0.055, 0.055]).unwrap();
+        bus.borrow_mut().advance(0.2);
+        let s = m.status().unwrap();
+        assert!(s.faulted() && s.holding(), "{fault:?}: {s:?}");
+        assert_eq!(s.fault, code);
+        // Motion is refused until the fault is cleared; the refusal is not retried.
+        let e = m.set_cable_lengths([0.056, 0.056, 0.056]).unwrap_err();
+        assert_eq!((e.kind(), e.attempts), (ErrorKind::Fault, 1));
+        m.clear_faults().unwrap();
+        assert!(!m.status().unwrap().faulted());
+    }
+}
+
+#[test]
+fn the_magnetometer_sees_the_tip_magnet() {
+    let sec = Section::origami_gen1();
+    let hw = ModuleHardware::origami_gen1();
+    let mut m = SimModule::new(0x10, &sec, &hw, &SimSettings { magnetometer_noise: 0.0, ..SimSettings::default() }).unwrap();
+    let b = m.magnetometer().unwrap();
+    // Straight at s: an axial dipole on the axis, B_z = μ0 m / (2π d³).
+    let d = m.true_config().length;
+    let expect = 2e-7 * 0.05 / (d * d * d);
+    approx::assert_relative_eq!(b[2], expect, max_relative = 1e-3);
+    assert!(b[0].abs() < 1e-8 && b[1].abs() < 1e-8);
+    m.set_touch(2, true);
+    assert_eq!(m.touch().unwrap(), 0b100);
+}
+
+#[test]
+fn bad_settings_are_typed_errors() {
+    let sec = Section::origami_gen1();
+    let hw = ModuleHardware::origami_gen1();
+    assert!(SimModule::new(0x05, &sec, &hw, &SimSettings::default()).is_err());
+    assert!(SimModule::new(0x10, &sec, &hw, &SimSettings { dt: f64::NAN, ..SimSettings::default() }).is_err());
+    assert!(SimModule::new(0x10, &sec, &hw, &SimSettings { dt: 0.1, ..SimSettings::default() }).is_err());
+    let bad_hw = ModuleHardware { mass: -1.0, ..hw.clone() };
+    assert!(SimModule::new(0x10, &sec, &bad_hw, &SimSettings::default()).is_err());
+    let a = SimModule::new(0x10, &sec, &hw, &SimSettings::default()).unwrap();
+    let b = SimModule::new(0x10, &sec, &hw, &SimSettings::default()).unwrap();
+    assert!(SimBus::new(vec![a, b]).is_err());
+    let e = cc_hw::HwError::ReservedAddress { address: 3 };
+    assert_eq!(e.kind(), ErrorKind::Other);
+}
