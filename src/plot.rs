@@ -5,6 +5,8 @@
 //! Sections are drawn as their sampled backbone curves, connectors as straight segments,
 //! and section ends as dots.
 
+pub mod hw;
+
 use cc_kinematics::{ArcParams, KinematicsError, Real, Robot};
 use plotters::prelude::*;
 use std::path::Path;

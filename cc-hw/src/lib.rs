@@ -9,6 +9,7 @@ mod module;
 pub mod protocol;
 pub mod scalability;
 pub mod sim;
+pub mod task;
 
 pub use driver::{BusMaster, CableCalibration, Cause, DriverError, LinkStats, ModuleDriver, RetryPolicy};
 pub use arm::{Arm, ArmError, ArmSettings, SoakReport, SoakSettings, soak};

@@ -216,6 +216,18 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
             &crate::planning::gait(&robot, *kind, *modules, *duration, *rate)?,
             pretty,
         ),
+        Command::Hw { hardware, command } => {
+            print_json(&crate::hw::run(&robot, hardware.as_deref(), command)?, pretty)
+        }
+        Command::Scalability { table, hardware } => {
+            let out = crate::hw::scalability_cmd(&robot, hardware.as_deref(), *table)?;
+            if *table {
+                print!("{out}");
+                Ok(())
+            } else {
+                print_json(&out, pretty)
+            }
+        }
         Command::UrdfJoints { links_per_section } => {
             if *links_per_section == 0 {
                 bail!("--links-per-section must be at least 1");

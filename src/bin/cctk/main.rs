@@ -1,5 +1,6 @@
 //! `cctk`: the cc-toolkit command line. JSON on stdin and stdout, errors on stderr.
 
+mod hw;
 mod ik;
 mod kinematics;
 mod planning;
@@ -41,6 +42,25 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                A colliding plan is refused with the step and obstacle named.
   gait         --kind serpentine|sidewinding --modules N --duration T --rate HZ
                -> [{\"t\":s,\"config\":CONFIG,\"tendon_lengths\":[..]},..]
+
+  hw sim-step  --duration T [--plot FILE.svg] -> {\"target\":SECTION+theta,\"open_loop\":{P:STEP,..},
+               \"closed_loop\":{P:STEP,..},\"dissertation\":{..}}  for P in s, phi, kappa, theta;
+               STEP = {\"rise_time_s\":s,\"overshoot\":fraction,\"settling_time_s\":s,\"initial\":..,
+               \"target\":..,\"final_value\":..,\"steady_state_error\":..} (first section of --robot)
+  hw circle    --period T [--plot FILE.svg] -> {\"open_loop\":ERR,\"closed_loop\":ERR,\"dissertation\":
+               {\"open_loop\":ERR,\"closed_loop\":ERR}}, ERR = {\"max_horizontal_m\",\"rms_horizontal_m\",
+               \"max_vertical_m\",\"rms_vertical_m\"} (metres, Table 2.4)
+  hw soak      --faults RATE --seed S --commands N [--rate HZ] -> {\"commands\":N,\"acknowledged\":a,
+               \"failed_reported\":f,\"refused_before_bus\":r,\"lost\":0,\"duplicated\":0,\"safe_state\":true,
+               \"safe_state_verified\":true,\"injected\":{..},\"stop\":{..},..}
+  hw scan      [--device /dev/i2c-N] -> {\"bus\":..,\"modules\":[{\"address\":n,\"protocol_version\":n,
+               \"tendons\":3,\"generation\":g},..]} (simulated bus, one module per section, by default)
+  scalability  [--table] -> {\"axial\":{\"modules\":n,..},\"transverse_passive\":{\"modules\":n,..},
+               \"transverse_actuated\":{\"modules\":n,\"extra_payload_kg\":x,..},\"torsion\":{\"modules\":n,..},
+               \"motor_torque\":{\"modules\":n,..},\"bus_addresses\":{\"modules\":n,..},
+               \"interconnect_current\":{\"modules\":n,..},\"battery_minutes\":x,
+               \"dissertation\":{same},\"printed_equations\":{same},\"hardware\":{..}}
+               --hardware FILE.json overrides the module parameters (cc_hw::ModuleHardware).
 
   A NaN, a missing field or an out-of-limits value is refused with a message naming it,
   on stderr, with exit status 1 (2 for command-line usage errors).";
@@ -126,6 +146,23 @@ enum Command {
         /// (otherwise each from `initial`, by default every section straight at mid length).
         #[arg(long)]
         trajectory: bool,
+    },
+    /// Simulated module experiments, soak test and bus scan (cc-hw).
+    Hw {
+        /// Module hardware parameters (JSON of cc_hw::ModuleHardware); default from --robot.
+        #[arg(long, global = true)]
+        hardware: Option<std::path::PathBuf>,
+        #[command(subcommand)]
+        command: hw::HwCommand,
+    },
+    /// Scalability limits of Table 2.3 and the battery life, from the module parameters.
+    Scalability {
+        /// Print a readable table instead of JSON.
+        #[arg(long)]
+        table: bool,
+        /// Module hardware parameters (JSON of cc_hw::ModuleHardware); default from --robot.
+        #[arg(long)]
+        hardware: Option<std::path::PathBuf>,
     },
 }
 

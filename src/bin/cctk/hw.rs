@@ -1,0 +1,235 @@
+//! `cctk hw …` (simulated module experiments, soak, bus scan) and `cctk scalability`.
+
+use anyhow::{Context, Result, bail};
+use cc_hw::control::{
+    CircleErrors, ControlSettings, LoopKind, StepResponse, TABLE_2_4, circle_tracking,
+    fig_2_10_target, step_response,
+};
+use cc_hw::scalability::{ScalabilityTable, scalability};
+use cc_hw::{
+    BusMaster, FaultSettings, ModuleBus, ModuleHardware, SimBus, SimSettings, SoakSettings, soak,
+};
+use cc_kinematics::Robot;
+use serde::Serialize;
+use serde_json::json;
+use std::path::{Path, PathBuf};
+
+/// The `hw` subcommands.
+#[derive(Debug, clap::Subcommand)]
+pub(crate) enum HwCommand {
+    /// Step response of Fig. 2.10 on the simulated first section, open and closed loop.
+    SimStep {
+        /// Simulated duration, s.
+        #[arg(long, default_value_t = 3.0)]
+        duration: f64,
+        /// Write an SVG of the four parameters over time.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+    /// Circle tracking of Table 2.4 on the simulated first section, open and closed loop.
+    Circle {
+        /// Time for one turn of phi, s.
+        #[arg(long, default_value_t = 10.0)]
+        period: f64,
+        /// Write an SVG of the tip paths and errors.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+    /// Drive the simulated arm through a trajectory with random faults; account for every command.
+    Soak {
+        /// Fault rate: fraction of faulty transfers, and drop-offs / motor faults per second per module.
+        #[arg(long, default_value_t = 0.05)]
+        faults: f64,
+        /// Seed of the fault injection.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Arm commands to give.
+        #[arg(long, default_value_t = 2000)]
+        commands: usize,
+        /// Command rate, Hz.
+        #[arg(long, default_value_t = 50.0)]
+        rate: f64,
+    },
+    /// List the modules on a bus: the simulated one (one module per section), or /dev/i2c-N.
+    Scan {
+        /// Linux I2C device (needs the `linux-i2c` feature).
+        #[arg(long)]
+        device: Option<PathBuf>,
+    },
+}
+
+/// The hardware of `robot`'s modules: a JSON file, or the preset that goes with its name.
+pub(crate) fn hardware(robot: &Robot, file: Option<&Path>) -> Result<ModuleHardware> {
+    let hw = match file {
+        Some(p) => {
+            let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            let de = &mut serde_json::Deserializer::from_str(&text);
+            serde_path_to_error::deserialize(de)
+                .map_err(|e| anyhow::anyhow!("{}: `{}`: {}", p.display(), e.path(), e.inner()))?
+        }
+        None => ModuleHardware::for_robot_name(robot.name()),
+    };
+    hw.validate().context("--hardware")?;
+    Ok(hw)
+}
+
+#[derive(Serialize)]
+struct StepOut<'a> {
+    s: &'a cc_hw::control::StepMetrics,
+    phi: &'a cc_hw::control::StepMetrics,
+    kappa: &'a cc_hw::control::StepMetrics,
+    theta: &'a cc_hw::control::StepMetrics,
+}
+
+fn step_out(r: &StepResponse) -> StepOut<'_> {
+    StepOut {
+        s: &r.s,
+        phi: &r.phi,
+        kappa: &r.kappa,
+        theta: &r.theta,
+    }
+}
+
+fn circle_out(e: &CircleErrors) -> serde_json::Value {
+    json!({
+        "max_horizontal_m": e.max_horizontal_m,
+        "rms_horizontal_m": e.rms_horizontal_m,
+        "max_vertical_m": e.max_vertical_m,
+        "rms_vertical_m": e.rms_vertical_m,
+    })
+}
+
+fn table_2_4(row: usize) -> serde_json::Value {
+    let r = TABLE_2_4[row];
+    json!({"max_horizontal_m": r[0], "rms_horizontal_m": r[1], "max_vertical_m": r[2], "rms_vertical_m": r[3]})
+}
+
+/// Runs one `hw` subcommand; returns its JSON.
+pub(crate) fn run(robot: &Robot, hw_file: Option<&Path>, command: &HwCommand) -> Result<String> {
+    let hw = hardware(robot, hw_file)?;
+    let sim = SimSettings::default();
+    let ctl = ControlSettings::default();
+    let section = &robot.sections()[0];
+    match command {
+        HwCommand::SimStep { duration, plot } => {
+            if !(duration.is_finite() && *duration >= 0.5) {
+                bail!("--duration must be at least 0.5 s, got {duration}");
+            }
+            let open = step_response(section, &hw, &sim, &ctl, LoopKind::Open, *duration)?;
+            let closed = step_response(section, &hw, &sim, &ctl, LoopKind::Closed, *duration)?;
+            if let Some(p) = plot {
+                cc_toolkit::plot::hw::step_response_svg(p, &open, &closed)?;
+            }
+            let t = fig_2_10_target(section);
+            Ok(serde_json::to_string(&json!({
+                "robot": robot.name(),
+                "section": 0,
+                "target": {"s": t.length, "kappa": t.curvature, "phi": t.bend_direction, "theta": t.bend_angle()},
+                "open_loop": step_out(&open),
+                "closed_loop": step_out(&closed),
+                "dissertation": {"rise_time_s": 0.5, "overshoot": 0.0, "settling_time_s": 1.0},
+            }))?)
+        }
+        HwCommand::Circle { period, plot } => {
+            let lead_in = 2.0;
+            let open = circle_tracking(section, &hw, &sim, &ctl, LoopKind::Open, *period, lead_in)?;
+            let closed = circle_tracking(section, &hw, &sim, &ctl, LoopKind::Closed, *period, lead_in)?;
+            if let Some(p) = plot {
+                cc_toolkit::plot::hw::circle_svg(p, &open, &closed)?;
+            }
+            Ok(serde_json::to_string(&json!({
+                "robot": robot.name(),
+                "section": 0,
+                "period_s": period,
+                "open_loop": circle_out(&open),
+                "closed_loop": circle_out(&closed),
+                "dissertation": {"open_loop": table_2_4(0), "closed_loop": table_2_4(1)},
+            }))?)
+        }
+        HwCommand::Soak {
+            faults,
+            seed,
+            commands,
+            rate,
+        } => {
+            let settings = SoakSettings {
+                commands: *commands,
+                rate: *rate,
+                faults: FaultSettings::at_rate(*faults, *seed),
+                ..SoakSettings::default()
+            };
+            settings.faults.validate().context("--faults")?;
+            let r = soak(robot, &hw, &sim, &settings)?;
+            Ok(serde_json::to_string(&r)?)
+        }
+        HwCommand::Scan { device } => match device {
+            None => {
+                let bus = SimBus::chain(robot.sections(), &hw, &sim)?;
+                let found = BusMaster::new(bus).discover().map_err(|e| anyhow::anyhow!("{e}"))?;
+                Ok(serde_json::to_string(&json!({"bus": "simulated", "modules": found}))?)
+            }
+            Some(path) => scan_device(path),
+        },
+    }
+}
+
+#[cfg(feature = "linux-i2c")]
+fn scan_device(path: &Path) -> Result<String> {
+    let dev = linux_embedded_hal::I2cdev::new(path).with_context(|| format!("opening {}", path.display()))?;
+    let found = BusMaster::new(dev).discover().map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok(serde_json::to_string(&json!({"bus": path.display().to_string(), "modules": found}))?)
+}
+
+#[cfg(not(feature = "linux-i2c"))]
+fn scan_device(path: &Path) -> Result<String> {
+    bail!(
+        "cannot open {}: cctk was built without the `linux-i2c` feature \
+         (cargo build --features linux-i2c)",
+        path.display()
+    )
+}
+
+/// `cctk scalability`: JSON, or a readable table with `--table`.
+pub(crate) fn scalability_cmd(robot: &Robot, hw_file: Option<&Path>, table: bool) -> Result<String> {
+    let hw = hardware(robot, hw_file)?;
+    let r = scalability(&robot.sections()[0], &hw)?;
+    if !table {
+        let mut v = serde_json::to_value(&r)?;
+        v["robot"] = json!(robot.name());
+        v["hardware"] = serde_json::to_value(&hw)?;
+        return Ok(serde_json::to_string(&v)?);
+    }
+    let rows = |t: &ScalabilityTable| -> Vec<String> {
+        vec![
+            format!("{} ({:.2} cm)", t.axial.modules, t.axial.displacement_m * 100.0),
+            format!("{} ({:.4} N·m)", t.transverse_passive.modules, t.transverse_passive.base_torque_nm),
+            format!("{} (+{:.0} g)", t.transverse_actuated.modules, t.transverse_actuated.extra_payload_kg * 1e3),
+            format!("{} ({:.1}°)", t.torsion.modules, t.torsion.twist_deg),
+            format!("{} ({:.2} kg)", t.motor_torque.modules, t.motor_torque.payload_kg),
+            format!("{}", t.bus_addresses.modules),
+            format!("{}", t.interconnect_current.modules),
+            format!("{:.1} min", t.battery_minutes),
+        ]
+    };
+    let names = [
+        "Axial loading",
+        "Transverse, un-actuated base",
+        "Transverse, actuated base",
+        "Torsional loading",
+        "Maximum motor torque",
+        "I2C addresses",
+        "Interconnect current",
+        "Battery life",
+    ];
+    let (a, b, c) = (rows(&r.ours), rows(&r.dissertation), rows(&r.printed_equations));
+    let mut out = format!(
+        "Table 2.3 for {} (first principles | dissertation | printed eqs. at printed counts)\n",
+        robot.name().unwrap_or("robot")
+    );
+    out += &format!("{:<30} {:<20} {:<20} {:<20}\n", "limit", "ours", "dissertation", "printed eqs.");
+    for i in 0..names.len() {
+        out += &format!("{:<30} {:<20} {:<20} {:<20}\n", names[i], a[i], b[i], c[i]);
+    }
+    Ok(out)
+}
+

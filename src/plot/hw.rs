@@ -1,0 +1,96 @@
+//! SVG plots of the cc-hw experiments: the step response (Fig. 2.10) and circle tracking
+//! (Fig. 2.11 / Table 2.4), built on [`line_panels`].
+
+use super::{Panel, PlotError, line_panels};
+use cc_hw::control::{CircleErrors, MeasuredArc, StepResponse};
+use cc_kinematics::Real;
+use std::path::Path;
+
+fn series(r: &StepResponse, f: fn(&MeasuredArc) -> Real, truth: bool) -> Vec<(Real, Real)> {
+    r.samples
+        .iter()
+        .map(|s| (s.t, f(if truth { &s.truth } else { &s.desired })))
+        .collect()
+}
+
+/// Fig. 2.10: the four parameters over time, desired, open loop and closed loop (true arc).
+///
+/// # Errors
+/// When the SVG cannot be written.
+pub fn step_response_svg(path: &Path, open: &StepResponse, closed: &StepResponse) -> Result<(), PlotError> {
+    type Get = fn(&MeasuredArc) -> Real;
+    let params: [(&str, &str, Get); 4] = [
+        ("(a) arc length s", "s [cm]", |m| m.s * 100.0),
+        ("(b) bending direction φ", "φ [deg]", |m| m.phi.to_degrees()),
+        ("(c) curvature κ", "κ [1/m]", |m| m.kappa),
+        ("(d) bending angle θ", "θ [deg]", |m| m.theta.to_degrees()),
+    ];
+    let panels: Vec<Panel> = params
+        .iter()
+        .map(|(title, y, f)| Panel {
+            title: (*title).into(),
+            x_label: "t [s]".into(),
+            y_label: (*y).into(),
+            series: vec![
+                ("desired".into(), series(open, *f, false)),
+                ("open loop".into(), series(open, *f, true)),
+                ("closed loop".into(), series(closed, *f, true)),
+            ],
+        })
+        .collect();
+    line_panels(path, (1000, 700), 2, &panels)
+}
+
+/// Fig. 2.11 / Table 2.4: tip paths seen from above and the horizontal and vertical errors.
+///
+/// # Errors
+/// When the SVG cannot be written.
+pub fn circle_svg(path: &Path, open: &CircleErrors, closed: &CircleErrors) -> Result<(), PlotError> {
+    let xy = |e: &CircleErrors, desired: bool| -> Vec<(Real, Real)> {
+        e.samples
+            .iter()
+            .map(|s| {
+                let p = if desired { s.desired_tip } else { s.tip };
+                (p[0] * 1e3, p[1] * 1e3)
+            })
+            .collect()
+    };
+    let err = |e: &CircleErrors, k: usize| -> Vec<(Real, Real)> {
+        e.samples
+            .iter()
+            .map(|s| {
+                let v = if k == 2 {
+                    (s.tip[2] - s.desired_tip[2]).abs()
+                } else {
+                    (s.tip[0] - s.desired_tip[0]).hypot(s.tip[1] - s.desired_tip[1])
+                };
+                (s.t, v * 1e3)
+            })
+            .collect()
+    };
+    let panels = vec![
+        Panel {
+            title: "tip path, top view".into(),
+            x_label: "x [mm]".into(),
+            y_label: "y [mm]".into(),
+            series: vec![
+                ("desired".into(), xy(open, true)),
+                ("open loop".into(), xy(open, false)),
+                ("closed loop".into(), xy(closed, false)),
+            ],
+        },
+        Panel {
+            title: "horizontal error".into(),
+            x_label: "t [s]".into(),
+            y_label: "error [mm]".into(),
+            series: vec![("open loop".into(), err(open, 0)), ("closed loop".into(), err(closed, 0))],
+        },
+        Panel {
+            title: "vertical error".into(),
+            x_label: "t [s]".into(),
+            y_label: "error [mm]".into(),
+            series: vec![("open loop".into(), err(open, 2)), ("closed loop".into(), err(closed, 2))],
+        },
+    ];
+    line_panels(path, (1200, 420), 3, &panels)
+}
