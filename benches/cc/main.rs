@@ -4,8 +4,9 @@
 
 mod fixtures;
 mod fk;
+mod hw;
 mod ik;
 mod kcompare;
 mod planning;
 
-criterion::criterion_main!(fk::benches, ik::benches, planning::benches);
+criterion::criterion_main!(fk::benches, ik::benches, planning::benches, hw::benches);

@@ -356,7 +356,11 @@ pub fn soak(
 ) -> Result<SoakReport, HwError> {
     positive("rate", settings.rate)?;
     let bus = SimBus::chain(robot.sections(), hw, sim)?.with_faults(settings.faults.clone())?;
-    let cal: Vec<_> = bus.modules().iter().map(|m| (m.address(), m.calibration())).collect();
+    let cal: Vec<_> = bus
+        .modules()
+        .iter()
+        .map(|m| (m.address(), m.calibration()))
+        .collect();
     let bus = RefCell::new(bus);
     let drivers = cal
         .iter()

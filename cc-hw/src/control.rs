@@ -327,7 +327,11 @@ pub struct StepMetrics {
 pub fn step_metrics(series: &[(Real, Real)], target: Real) -> StepMetrics {
     let initial = series.first().map_or(0.0, |p| p.1);
     let t_end = series.last().map_or(0.0, |p| p.0);
-    let tail: Vec<Real> = series.iter().filter(|p| p.0 >= t_end - 0.2).map(|p| p.1).collect();
+    let tail: Vec<Real> = series
+        .iter()
+        .filter(|p| p.0 >= t_end - 0.2)
+        .map(|p| p.1)
+        .collect();
     let final_value = tail.iter().sum::<Real>() / tail.len().max(1) as Real;
     let step = final_value - initial;
     let sign = step.signum();
@@ -407,13 +411,17 @@ pub fn step_response(
 ) -> Result<StepResponse, HwError> {
     let mut rig = Rig::new(section, hw, sim, settings)?;
     let target = fig_2_10_target(section);
-    let samples = rig
-        .run(controller, duration, &|_| target)
-        .map_err(|k| HwError::InvalidParameter {
-            name: "step target",
-            value: target.length,
-            reason: if k == ErrorKind::OutOfRange { "outside the module's limits" } else { "the simulated module refused a command" },
-        })?;
+    let samples =
+        rig.run(controller, duration, &|_| target)
+            .map_err(|k| HwError::InvalidParameter {
+                name: "step target",
+                value: target.length,
+                reason: if k == ErrorKind::OutOfRange {
+                    "outside the module's limits"
+                } else {
+                    "the simulated module refused a command"
+                },
+            })?;
     let series = |f: &dyn Fn(&MeasuredArc) -> Real| -> Vec<(Real, Real)> {
         samples.iter().map(|s| (s.t, f(&s.truth))).collect()
     };
@@ -437,6 +445,8 @@ pub struct CircleErrors {
     pub max_vertical_m: Real,
     /// RMS vertical tip error.
     pub rms_vertical_m: Real,
+    /// Time before the circle starts (not scored), s.
+    pub lead_in_s: Real,
     /// The run.
     #[serde(skip)]
     pub samples: Vec<Sample>,
@@ -492,6 +502,7 @@ pub fn circle_tracking(
         rms_horizontal_m: (sh / n).sqrt(),
         max_vertical_m: mv,
         rms_vertical_m: (sv / n).sqrt(),
+        lead_in_s: lead_in,
         samples,
     })
 }

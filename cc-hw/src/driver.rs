@@ -272,17 +272,14 @@ impl<I2C: I2c> ModuleDriver<I2C> {
                 last = Cause::Bus(e);
                 continue;
             }
-            let resp = match protocol::decode_response(
-                self.address,
-                &buf[..n],
-                register.response_len(),
-            ) {
-                Ok(r) => r,
-                Err(e) => {
-                    last = Cause::Frame(e);
-                    continue;
-                }
-            };
+            let resp =
+                match protocol::decode_response(self.address, &buf[..n], register.response_len()) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        last = Cause::Frame(e);
+                        continue;
+                    }
+                };
             if resp.seq != seq {
                 last = Cause::SeqMismatch {
                     expected: seq,

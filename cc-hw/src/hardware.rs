@@ -311,7 +311,10 @@ impl ModuleHardware {
             });
         }
         self.motor.validate()?;
-        positive("deployment.battery_capacity", self.deployment.battery_capacity)?;
+        positive(
+            "deployment.battery_capacity",
+            self.deployment.battery_capacity,
+        )?;
         let d = &self.deployment.duty;
         fraction("deployment.duty.max_power", d.max_power)?;
         fraction("deployment.duty.idle", d.idle)?;

@@ -11,14 +11,17 @@ pub mod scalability;
 pub mod sim;
 pub mod task;
 
-pub use driver::{BusMaster, CableCalibration, Cause, DriverError, LinkStats, ModuleDriver, RetryPolicy};
 pub use arm::{Arm, ArmError, ArmSettings, SoakReport, SoakSettings, soak};
 pub use control::{ControlSettings, LoopKind};
+pub use driver::{
+    BusMaster, CableCalibration, Cause, DriverError, LinkStats, ModuleDriver, RetryPolicy,
+};
 pub use error::{Error, ErrorKind, ErrorType, HwError};
 pub use hardware::{Deployment, DutyCycle, ModuleHardware, MotorParams};
 pub use module::{Ack, Module, ModuleBus, ModuleInfo, ModuleStatus};
 pub use sim::{
-    FaultSettings, FaultTally, ModuleFault, SimBus, SimBusError, SimModule, SimSettings, TransferFault,
+    FaultSettings, FaultTally, ModuleFault, SimBus, SimBusError, SimModule, SimSettings,
+    TransferFault,
 };
 
 pub use cc_kinematics as kinematics;

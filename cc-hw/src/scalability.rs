@@ -212,9 +212,7 @@ fn table(
             Box::new(move |n| w * (n as Real * l / 2.0 + factorial(n) * l)),
             Box::new(move |n| w * (n as Real * l / 2.0 + factorial(n) * l)),
             Box::new(move |n| {
-                w * (n as Real * l_bend
-                    + n as Real * l / 2.0
-                    + factorial(n.saturating_sub(1)) * l)
+                w * (n as Real * l_bend + n as Real * l / 2.0 + factorial(n.saturating_sub(1)) * l)
             }),
         ),
     };
@@ -273,7 +271,9 @@ fn table(
             address_codes: ADDRESS_CODES,
         },
         interconnect_current: CurrentLimit {
-            modules: largest(|n| n as Real * module_stall <= hw.interconnect_current * (1.0 + SLACK)),
+            modules: largest(|n| {
+                n as Real * module_stall <= hw.interconnect_current * (1.0 + SLACK)
+            }),
             module_stall_current_a: module_stall,
         },
         battery_minutes: 60.0 * hw.deployment.battery_capacity / total,

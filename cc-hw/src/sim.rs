@@ -352,7 +352,12 @@ impl SimModule {
 
     /// Status flags as the module would report them now.
     pub fn flags(&self) -> u8 {
-        self.status_flags | if self.fault != FaultCode::None { flags::FAULT | flags::HOLDING } else { 0 }
+        self.status_flags
+            | if self.fault != FaultCode::None {
+                flags::FAULT | flags::HOLDING
+            } else {
+                0
+            }
     }
 
     /// The latched fault.
@@ -414,7 +419,9 @@ impl SimModule {
     }
 
     fn counts(&self, i: usize) -> i32 {
-        self.motors[i].stuck_counts.unwrap_or_else(|| self.raw_counts(i))
+        self.motors[i]
+            .stuck_counts
+            .unwrap_or_else(|| self.raw_counts(i))
     }
 
     fn hold(&mut self) {
@@ -486,7 +493,11 @@ impl SimModule {
             m.dfilt += a * (raw_speed - m.dfilt);
             m.last_counts = counts;
             let u_free = s.kp * e + s.ki * m.integral - s.kd * m.dfilt;
-            let u = if faulted { 0.0 } else { u_free.clamp(-1.0, 1.0) };
+            let u = if faulted {
+                0.0
+            } else {
+                u_free.clamp(-1.0, 1.0)
+            };
             if !faulted && (u_free.abs() < 1.0 || e * m.integral < 0.0) {
                 m.integral += e * dt;
             }
@@ -611,16 +622,17 @@ impl SimModule {
     pub fn handle(&mut self, bytes: &[u8], broadcast: bool) -> Frame {
         let addr_byte = if broadcast { 0 } else { self.address << 1 };
         let seq_echo = bytes.get(1).copied().unwrap_or(0);
-        let respond = |m: &mut Self, seq: u8, reply: Reply, register: Option<Register>, payload: &[u8]| {
-            let len = register.map_or(0, |r| r.response_len());
-            let mut buf = [0u8; protocol::MAX_PAYLOAD];
-            let n = payload.len().min(len);
-            buf[..n].copy_from_slice(&payload[..n]);
-            let payload = &buf[..len];
-            // Payload is at most MAX_PAYLOAD by construction.
-            protocol::encode_response(m.address, seq, reply, m.flags(), payload)
-                .unwrap_or_else(|_| unreachable!("payload bounded by MAX_PAYLOAD"))
-        };
+        let respond =
+            |m: &mut Self, seq: u8, reply: Reply, register: Option<Register>, payload: &[u8]| {
+                let len = register.map_or(0, |r| r.response_len());
+                let mut buf = [0u8; protocol::MAX_PAYLOAD];
+                let n = payload.len().min(len);
+                buf[..n].copy_from_slice(&payload[..n]);
+                let payload = &buf[..len];
+                // Payload is at most MAX_PAYLOAD by construction.
+                protocol::encode_response(m.address, seq, reply, m.flags(), payload)
+                    .unwrap_or_else(|_| unreachable!("payload bounded by MAX_PAYLOAD"))
+            };
         let req = match protocol::decode_request(addr_byte, bytes) {
             Ok(r) => r,
             Err(_) => {
@@ -767,8 +779,9 @@ impl SimModule {
         let req = protocol::encode_request(self.address, register as u8, seq, payload)
             .map_err(|_| ErrorKind::Protocol)?;
         let frame = self.handle(req.as_bytes(), false);
-        let resp = protocol::decode_response(self.address, frame.as_bytes(), register.response_len())
-            .map_err(|_| ErrorKind::Protocol)?;
+        let resp =
+            protocol::decode_response(self.address, frame.as_bytes(), register.response_len())
+                .map_err(|_| ErrorKind::Protocol)?;
         match Reply::from_code(resp.reply) {
             Some(Reply::Ok | Reply::Duplicate) => {
                 let mut p = [0u8; 12];
@@ -936,9 +949,7 @@ pub enum SimBusError {
 impl embedded_hal::i2c::Error for SimBusError {
     fn kind(&self) -> embedded_hal::i2c::ErrorKind {
         match self {
-            Self::Nack => {
-                embedded_hal::i2c::ErrorKind::NoAcknowledge(NoAcknowledgeSource::Address)
-            }
+            Self::Nack => embedded_hal::i2c::ErrorKind::NoAcknowledge(NoAcknowledgeSource::Address),
             Self::Timeout => embedded_hal::i2c::ErrorKind::Other,
         }
     }
@@ -1059,11 +1070,15 @@ impl SimBus {
     pub fn advance(&mut self, duration: Real) {
         let f = self.faults.clone();
         for m in &mut self.modules {
-            if f.drop_rate > 0.0 && !m.is_dropped() && self.rng.random::<Real>() < f.drop_rate * duration {
+            if f.drop_rate > 0.0
+                && !m.is_dropped()
+                && self.rng.random::<Real>() < f.drop_rate * duration
+            {
                 m.inject(ModuleFault::DroppedOffBus, 0, f.drop_duration);
                 self.tally.dropped += 1;
             }
-            if f.motor_fault_rate > 0.0 && self.rng.random::<Real>() < f.motor_fault_rate * duration {
+            if f.motor_fault_rate > 0.0 && self.rng.random::<Real>() < f.motor_fault_rate * duration
+            {
                 let motor = self.rng.random_range(0..3);
                 if self.rng.random::<bool>() {
                     m.inject(ModuleFault::StuckEncoder, motor, f.motor_fault_duration);
@@ -1086,7 +1101,9 @@ impl SimBus {
         if let Some(f) = self.forced.pop_front() {
             return Some(f);
         }
-        if self.faults.transfer_rate <= 0.0 || self.rng.random::<Real>() >= self.faults.transfer_rate {
+        if self.faults.transfer_rate <= 0.0
+            || self.rng.random::<Real>() >= self.faults.transfer_rate
+        {
             return None;
         }
         Some(match self.rng.random_range(0..4) {
@@ -1112,14 +1129,20 @@ impl SimBus {
             if self.modules[k].is_dropped() {
                 continue;
             }
-            if self.faults.transfer_rate > 0.0 && self.rng.random::<Real>() < self.faults.transfer_rate {
+            if self.faults.transfer_rate > 0.0
+                && self.rng.random::<Real>() < self.faults.transfer_rate
+            {
                 self.tally.missed_broadcast += 1;
                 continue;
             }
             let _ = self.modules[k].handle(bytes, true);
             heard = true;
         }
-        if heard { Ok(()) } else { Err(SimBusError::Nack) }
+        if heard {
+            Ok(())
+        } else {
+            Err(SimBusError::Nack)
+        }
     }
 }
 

@@ -165,7 +165,12 @@ pub fn task_space_tracking(
         let mut refused = 0;
         let (mut pos, mut rot) = (Vec::new(), Vec::new());
         let truth = |bus: &RefCell<SimBus>| -> Result<Pose, HwError> {
-            let q: Vec<ExpCoords> = bus.borrow().modules().iter().map(|m| m.true_config()).collect();
+            let q: Vec<ExpCoords> = bus
+                .borrow()
+                .modules()
+                .iter()
+                .map(|m| m.true_config())
+                .collect();
             Ok(robot.tip_pose(&q)?)
         };
         // Lead-in: reach the first waypoint open loop.
@@ -176,11 +181,15 @@ pub fn task_space_tracking(
         for (t, (qk, lk)) in targets.iter().zip(&ff) {
             for _ in 0..settings.ticks_per_waypoint.max(1) {
                 let mut measured = truth(&bus)?;
-                measured.translation.vector += Vector3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng)) * settings.position_noise;
-                let w = Vector3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng)) * settings.orientation_noise;
+                measured.translation.vector +=
+                    Vector3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng))
+                        * settings.position_noise;
+                let w = Vector3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng))
+                    * settings.orientation_noise;
                 measured.rotation = Rotation3::new(w) * measured.rotation;
                 let cmd = if closed {
-                    fb.command(robot, qk, &measured, t).unwrap_or_else(|_| lk.clone())
+                    fb.command(robot, qk, &measured, t)
+                        .unwrap_or_else(|_| lk.clone())
                 } else {
                     lk.clone()
                 };
@@ -199,7 +208,8 @@ pub fn task_space_tracking(
             pos.push(dp);
             rot.push(dr);
         }
-        let rms = |v: &[Real]| (v.iter().map(|x| x * x).sum::<Real>() / v.len().max(1) as Real).sqrt();
+        let rms =
+            |v: &[Real]| (v.iter().map(|x| x * x).sum::<Real>() / v.len().max(1) as Real).sqrt();
         runs.push(TaskSpaceRun {
             rms_position_m: rms(&pos),
             rms_orientation_rad: rms(&rot),

@@ -17,11 +17,17 @@ fn series(r: &StepResponse, f: fn(&MeasuredArc) -> Real, truth: bool) -> Vec<(Re
 ///
 /// # Errors
 /// When the SVG cannot be written.
-pub fn step_response_svg(path: &Path, open: &StepResponse, closed: &StepResponse) -> Result<(), PlotError> {
+pub fn step_response_svg(
+    path: &Path,
+    open: &StepResponse,
+    closed: &StepResponse,
+) -> Result<(), PlotError> {
     type Get = fn(&MeasuredArc) -> Real;
     let params: [(&str, &str, Get); 4] = [
         ("(a) arc length s", "s [cm]", |m| m.s * 100.0),
-        ("(b) bending direction φ", "φ [deg]", |m| m.phi.to_degrees()),
+        ("(b) bending direction φ", "φ [deg]", |m| {
+            m.phi.to_degrees()
+        }),
         ("(c) curvature κ", "κ [1/m]", |m| m.kappa),
         ("(d) bending angle θ", "θ [deg]", |m| m.theta.to_degrees()),
     ];
@@ -41,14 +47,20 @@ pub fn step_response_svg(path: &Path, open: &StepResponse, closed: &StepResponse
     line_panels(path, (1000, 700), 2, &panels)
 }
 
-/// Fig. 2.11 / Table 2.4: tip paths seen from above and the horizontal and vertical errors.
+/// Fig. 2.11 / Table 2.4: tip paths seen from above and the horizontal and vertical errors,
+/// from the start of the circle (after the lead-in).
 ///
 /// # Errors
 /// When the SVG cannot be written.
-pub fn circle_svg(path: &Path, open: &CircleErrors, closed: &CircleErrors) -> Result<(), PlotError> {
+pub fn circle_svg(
+    path: &Path,
+    open: &CircleErrors,
+    closed: &CircleErrors,
+) -> Result<(), PlotError> {
     let xy = |e: &CircleErrors, desired: bool| -> Vec<(Real, Real)> {
         e.samples
             .iter()
+            .filter(|s| s.t >= e.lead_in_s)
             .map(|s| {
                 let p = if desired { s.desired_tip } else { s.tip };
                 (p[0] * 1e3, p[1] * 1e3)
@@ -58,6 +70,7 @@ pub fn circle_svg(path: &Path, open: &CircleErrors, closed: &CircleErrors) -> Re
     let err = |e: &CircleErrors, k: usize| -> Vec<(Real, Real)> {
         e.samples
             .iter()
+            .filter(|s| s.t >= e.lead_in_s)
             .map(|s| {
                 let v = if k == 2 {
                     (s.tip[2] - s.desired_tip[2]).abs()
@@ -83,13 +96,19 @@ pub fn circle_svg(path: &Path, open: &CircleErrors, closed: &CircleErrors) -> Re
             title: "horizontal error".into(),
             x_label: "t [s]".into(),
             y_label: "error [mm]".into(),
-            series: vec![("open loop".into(), err(open, 0)), ("closed loop".into(), err(closed, 0))],
+            series: vec![
+                ("open loop".into(), err(open, 0)),
+                ("closed loop".into(), err(closed, 0)),
+            ],
         },
         Panel {
             title: "vertical error".into(),
             x_label: "t [s]".into(),
             y_label: "error [mm]".into(),
-            series: vec![("open loop".into(), err(open, 2)), ("closed loop".into(), err(closed, 2))],
+            series: vec![
+                ("open loop".into(), err(open, 2)),
+                ("closed loop".into(), err(closed, 2)),
+            ],
         },
     ];
     line_panels(path, (1200, 420), 3, &panels)

@@ -6,7 +6,7 @@ use std::io::Write;
 use std::process::{Command, Stdio};
 
 /// Runs cctk with `args` and `stdin`; returns (status ok, stdout, stderr).
-fn cctk(args: &[&str], stdin: &str) -> (bool, String, String) {
+pub(crate) fn cctk(args: &[&str], stdin: &str) -> (bool, String, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_cctk"))
         .args(args)
         .stdin(Stdio::piped())
@@ -24,13 +24,13 @@ fn cctk(args: &[&str], stdin: &str) -> (bool, String, String) {
     )
 }
 
-fn ok_json(args: &[&str], stdin: &str) -> Value {
+pub(crate) fn ok_json(args: &[&str], stdin: &str) -> Value {
     let (ok, out, err) = cctk(args, stdin);
     assert!(ok, "cctk {args:?} failed: {err}");
     serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"))
 }
 
-fn refused(args: &[&str], stdin: &str) -> String {
+pub(crate) fn refused(args: &[&str], stdin: &str) -> String {
     let (ok, out, err) = cctk(args, stdin);
     assert!(!ok, "cctk {args:?} accepted {stdin}: {out}");
     assert!(out.is_empty(), "refusal printed to stdout: {out}");

@@ -1,4 +1,5 @@
 //! Integration tests of the root package: the `cctk` JSON contract and the plots.
 
 mod cli;
+mod hw;
 mod plot;

@@ -2,8 +2,8 @@
 
 use cc_hw::arm::soak_configuration;
 use cc_hw::{
-    Arm, ArmError, ArmSettings, FaultSettings, ModuleDriver, ModuleHardware, SimBus,
-    SimSettings, SoakSettings, soak,
+    Arm, ArmError, ArmSettings, FaultSettings, ModuleDriver, ModuleHardware, SimBus, SimSettings,
+    SoakSettings, soak,
 };
 use cc_kinematics::Robot;
 use embedded_hal_bus::i2c::RefCellDevice;
@@ -12,19 +12,39 @@ use std::cell::RefCell;
 #[test]
 fn commands_outside_the_tendon_limits_never_reach_the_bus() {
     let robot = Robot::origami_arm();
-    let bus = RefCell::new(SimBus::chain(robot.sections(), &ModuleHardware::origami_gen2(), &SimSettings::default()).unwrap());
-    let cal: Vec<_> = bus.borrow().modules().iter().map(|m| (m.address(), m.calibration())).collect();
-    let drivers = cal.iter().map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c)).collect();
+    let bus = RefCell::new(
+        SimBus::chain(
+            robot.sections(),
+            &ModuleHardware::origami_gen2(),
+            &SimSettings::default(),
+        )
+        .unwrap(),
+    );
+    let cal: Vec<_> = bus
+        .borrow()
+        .modules()
+        .iter()
+        .map(|m| (m.address(), m.calibration()))
+        .collect();
+    let drivers = cal
+        .iter()
+        .map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c))
+        .collect();
     let mut arm = Arm::new(robot.clone(), drivers, ArmSettings::default()).unwrap();
     let before = bus.borrow().transfers();
-    let good = robot.tendon_lengths(&soak_configuration(&robot, 0.0)).unwrap();
+    let good = robot
+        .tendon_lengths(&soak_configuration(&robot, 0.0))
+        .unwrap();
     for bad in [
         vec![[0.3, 0.3, 0.3], good[1], good[2]],
         vec![good[0], [f64::NAN, 0.1, 0.1], good[2]],
         vec![good[0], good[1]],
         vec![good[0], good[1], [0.081, 0.179, 0.179]],
     ] {
-        assert!(matches!(arm.command(&bad), Err(ArmError::Refused(_))), "{bad:?}");
+        assert!(
+            matches!(arm.command(&bad), Err(ArmError::Refused(_))),
+            "{bad:?}"
+        );
     }
     assert_eq!(bus.borrow().transfers(), before);
     arm.command(&good).unwrap();
@@ -35,17 +55,41 @@ fn commands_outside_the_tendon_limits_never_reach_the_bus() {
 #[test]
 fn module_count_must_match_the_robot() {
     let robot = Robot::origami_arm();
-    let bus = RefCell::new(SimBus::chain(&robot.sections()[..2], &ModuleHardware::origami_gen2(), &SimSettings::default()).unwrap());
-    let cal: Vec<_> = bus.borrow().modules().iter().map(|m| (m.address(), m.calibration())).collect();
-    let drivers = cal.iter().map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c)).collect();
+    let bus = RefCell::new(
+        SimBus::chain(
+            &robot.sections()[..2],
+            &ModuleHardware::origami_gen2(),
+            &SimSettings::default(),
+        )
+        .unwrap(),
+    );
+    let cal: Vec<_> = bus
+        .borrow()
+        .modules()
+        .iter()
+        .map(|m| (m.address(), m.calibration()))
+        .collect();
+    let drivers = cal
+        .iter()
+        .map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c))
+        .collect();
     assert!(Arm::new(robot, drivers, ArmSettings::default()).is_err());
 }
 
 #[test]
 fn soak_without_faults_acknowledges_everything_but_the_refusals() {
     let robot = Robot::origami_arm();
-    let s = SoakSettings { commands: 300, ..SoakSettings::default() };
-    let r = soak(&robot, &ModuleHardware::origami_gen2(), &SimSettings::default(), &s).unwrap();
+    let s = SoakSettings {
+        commands: 300,
+        ..SoakSettings::default()
+    };
+    let r = soak(
+        &robot,
+        &ModuleHardware::origami_gen2(),
+        &SimSettings::default(),
+        &s,
+    )
+    .unwrap();
     assert_eq!(r.refused_before_bus, 3); // commands 96, 193, 290
     assert_eq!(r.acknowledged, 297);
     assert_eq!((r.lost, r.duplicated, r.retries), (0, 0, 0));
@@ -61,13 +105,26 @@ fn soak_with_random_faults_accounts_for_every_command() {
             faults: FaultSettings::at_rate(0.05, seed),
             ..SoakSettings::default()
         };
-        let r = soak(&robot, &ModuleHardware::origami_gen2(), &SimSettings::default(), &s).unwrap();
-        assert_eq!(r.acknowledged + r.failed_reported, r.commands, "seed {seed}");
+        let r = soak(
+            &robot,
+            &ModuleHardware::origami_gen2(),
+            &SimSettings::default(),
+            &s,
+        )
+        .unwrap();
+        assert_eq!(
+            r.acknowledged + r.failed_reported,
+            r.commands,
+            "seed {seed}"
+        );
         assert_eq!((r.lost, r.duplicated), (0, 0), "seed {seed}: {r:?}");
         assert!(r.safe_state && r.safe_state_verified, "seed {seed}: {r:?}");
         // Faults did happen and were handled by retries and duplicate acknowledgements.
         let t = r.injected;
-        assert!(t.nack + t.timeout + t.corrupted_request + t.corrupted_response > 50, "{t:?}");
+        assert!(
+            t.nack + t.timeout + t.corrupted_request + t.corrupted_response > 50,
+            "{t:?}"
+        );
         assert!(r.retries > 50 && r.duplicate_acks > 5, "{r:?}");
     }
 }
@@ -79,10 +136,20 @@ fn soak_with_a_hostile_bus_still_ends_safe() {
     let robot = Robot::origami_arm();
     let s = SoakSettings {
         commands: 800,
-        faults: FaultSettings { drop_rate: 0.5, motor_fault_rate: 0.5, ..FaultSettings::at_rate(0.3, 9) },
+        faults: FaultSettings {
+            drop_rate: 0.5,
+            motor_fault_rate: 0.5,
+            ..FaultSettings::at_rate(0.3, 9)
+        },
         ..SoakSettings::default()
     };
-    let r = soak(&robot, &ModuleHardware::origami_gen2(), &SimSettings::default(), &s).unwrap();
+    let r = soak(
+        &robot,
+        &ModuleHardware::origami_gen2(),
+        &SimSettings::default(),
+        &s,
+    )
+    .unwrap();
     assert!(r.failed_reported > 10);
     assert_eq!(r.acknowledged + r.failed_reported, r.commands);
     assert_eq!((r.lost, r.duplicated), (0, 0), "{r:?}");

@@ -7,7 +7,15 @@ use cc_kinematics::{ArcParams, Pose, Section};
 use proptest::prelude::*;
 
 fn run(lk: LoopKind) -> StepResponse {
-    step_response(&Section::origami_gen1(), &ModuleHardware::origami_gen1(), &SimSettings::default(), &ControlSettings::default(), lk, 3.0).unwrap()
+    step_response(
+        &Section::origami_gen1(),
+        &ModuleHardware::origami_gen1(),
+        &SimSettings::default(),
+        &ControlSettings::default(),
+        lk,
+        3.0,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -29,7 +37,11 @@ fn step_response_rises_in_about_half_a_second_without_overshoot() {
             // under load is not 3× slower than free.
             assert!((0.2..0.7).contains(&rise), "{lk:?} {name}: rise {rise}");
             // Simulated truth has no noise: a 2 % excursion would be real overshoot.
-            assert!(m.overshoot < 0.02, "{lk:?} {name}: overshoot {}", m.overshoot);
+            assert!(
+                m.overshoot < 0.02,
+                "{lk:?} {name}: overshoot {}",
+                m.overshoot
+            );
             assert!(m.settling_time_s.unwrap() < 1.0, "{lk:?} {name}");
         }
     }
@@ -43,13 +55,28 @@ fn closed_loop_removes_the_steady_state_error_open_loop_leaves() {
     // stretch and slack): open loop misses κ by several percent.
     assert!(open.kappa.steady_state_error.abs() > 0.03 * 11.64);
     // PI on cable length with 0.1 mm / 1 mrad motion-capture noise: within 1 %.
-    assert!(closed.kappa.steady_state_error.abs() < 0.01 * 11.64, "{:?}", closed.kappa);
+    assert!(
+        closed.kappa.steady_state_error.abs() < 0.01 * 11.64,
+        "{:?}",
+        closed.kappa
+    );
     assert!(closed.s.steady_state_error.abs() < 2e-4, "{:?}", closed.s);
 }
 
 #[test]
 fn circle_tracking_closed_loop_beats_open_loop() {
-    let e = |lk| circle_tracking(&Section::origami_gen1(), &ModuleHardware::origami_gen1(), &SimSettings::default(), &ControlSettings::default(), lk, 10.0, 2.0).unwrap();
+    let e = |lk| {
+        circle_tracking(
+            &Section::origami_gen1(),
+            &ModuleHardware::origami_gen1(),
+            &SimSettings::default(),
+            &ControlSettings::default(),
+            lk,
+            10.0,
+            2.0,
+        )
+        .unwrap()
+    };
     let open = e(LoopKind::Open);
     let closed = e(LoopKind::Closed);
     assert!(closed.rms_vertical_m < open.rms_vertical_m);
@@ -63,8 +90,20 @@ fn circle_tracking_closed_loop_beats_open_loop() {
 #[test]
 fn an_ideal_plant_needs_no_feedback() {
     let sim = SimSettings::ideal();
-    let ctl = ControlSettings { position_noise: 0.0, orientation_noise: 0.0, ..ControlSettings::default() };
-    let r = step_response(&Section::origami_gen1(), &ModuleHardware::origami_gen1(), &sim, &ctl, LoopKind::Open, 3.0).unwrap();
+    let ctl = ControlSettings {
+        position_noise: 0.0,
+        orientation_noise: 0.0,
+        ..ControlSettings::default()
+    };
+    let r = step_response(
+        &Section::origami_gen1(),
+        &ModuleHardware::origami_gen1(),
+        &sim,
+        &ctl,
+        LoopKind::Open,
+        3.0,
+    )
+    .unwrap();
     // Only the encoder quantization (12.2 µm of cable) and the PID's residual remain.
     assert!(r.s.steady_state_error.abs() < 1e-4, "{:?}", r.s);
 }
@@ -73,9 +112,33 @@ fn an_ideal_plant_needs_no_feedback() {
 fn bad_settings_are_refused() {
     let sec = Section::origami_gen1();
     let hw = ModuleHardware::origami_gen1();
-    let bad = ControlSettings { rate: 0.0, ..ControlSettings::default() };
-    assert!(step_response(&sec, &hw, &SimSettings::default(), &bad, LoopKind::Open, 1.0).is_err());
-    assert!(circle_tracking(&sec, &hw, &SimSettings::default(), &ControlSettings::default(), LoopKind::Open, f64::NAN, 1.0).is_err());
+    let bad = ControlSettings {
+        rate: 0.0,
+        ..ControlSettings::default()
+    };
+    assert!(
+        step_response(
+            &sec,
+            &hw,
+            &SimSettings::default(),
+            &bad,
+            LoopKind::Open,
+            1.0
+        )
+        .is_err()
+    );
+    assert!(
+        circle_tracking(
+            &sec,
+            &hw,
+            &SimSettings::default(),
+            &ControlSettings::default(),
+            LoopKind::Open,
+            f64::NAN,
+            1.0
+        )
+        .is_err()
+    );
 }
 
 proptest! {
@@ -93,10 +156,22 @@ proptest! {
 #[test]
 fn task_space_feedback_through_the_arm_reduces_the_error() {
     use cc_hw::task::{TaskSpaceSettings, task_space_tracking};
-    let r = task_space_tracking(&cc_kinematics::Robot::origami_arm(), &ModuleHardware::origami_gen2(), &SimSettings::default(), &TaskSpaceSettings::default()).unwrap();
+    let r = task_space_tracking(
+        &cc_kinematics::Robot::origami_arm(),
+        &ModuleHardware::origami_gen2(),
+        &SimSettings::default(),
+        &TaskSpaceSettings::default(),
+    )
+    .unwrap();
     // Model error (3 % tendon radius, 0.5 mm zero offset, stretch, slack) leaves about a
     // centimetre open loop; the loop must at least halve position and orientation errors.
-    assert!(r.closed_loop.rms_position_m < 0.5 * r.open_loop.rms_position_m, "{r:?}");
-    assert!(r.closed_loop.rms_orientation_rad < 0.5 * r.open_loop.rms_orientation_rad, "{r:?}");
+    assert!(
+        r.closed_loop.rms_position_m < 0.5 * r.open_loop.rms_position_m,
+        "{r:?}"
+    );
+    assert!(
+        r.closed_loop.rms_orientation_rad < 0.5 * r.open_loop.rms_orientation_rad,
+        "{r:?}"
+    );
     assert_eq!(r.closed_loop.refused, 0);
 }

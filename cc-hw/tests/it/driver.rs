@@ -15,11 +15,17 @@ const CAL: CableCalibration = CableCalibration {
 };
 
 fn req(reg: Register, seq: u8, payload: &[u8]) -> Vec<u8> {
-    encode_request(ADDR, reg as u8, seq, payload).unwrap().as_bytes().to_vec()
+    encode_request(ADDR, reg as u8, seq, payload)
+        .unwrap()
+        .as_bytes()
+        .to_vec()
 }
 
 fn resp(seq: u8, reply: Reply, flags: u8, payload: &[u8]) -> Vec<u8> {
-    encode_response(ADDR, seq, reply, flags, payload).unwrap().as_bytes().to_vec()
+    encode_response(ADDR, seq, reply, flags, payload)
+        .unwrap()
+        .as_bytes()
+        .to_vec()
 }
 
 const NACK: I2cKind = I2cKind::NoAcknowledge(NoAcknowledgeSource::Address);
@@ -143,9 +149,26 @@ fn nan_and_huge_lengths_never_reach_the_bus() {
 #[test]
 fn reads_decode_encoders_magnetometer_and_status() {
     let expect = [
-        Transaction::write_read(ADDR, req(Register::Encoders, 0, &[]), resp(0, Reply::Ok, 0, &encode_i32x3([100, -200, 0]))),
-        Transaction::write_read(ADDR, req(Register::Magnetometer, 0, &[]), resp(0, Reply::Ok, 0, &encode_i32x3([1000, 0, -50_000]))),
-        Transaction::write_read(ADDR, req(Register::Status, 0, &[]), resp(0, Reply::Ok, flags::WATCHDOG_EXPIRED | flags::HOLDING, &[2, 17, 0b101, 0, 3, 1])),
+        Transaction::write_read(
+            ADDR,
+            req(Register::Encoders, 0, &[]),
+            resp(0, Reply::Ok, 0, &encode_i32x3([100, -200, 0])),
+        ),
+        Transaction::write_read(
+            ADDR,
+            req(Register::Magnetometer, 0, &[]),
+            resp(0, Reply::Ok, 0, &encode_i32x3([1000, 0, -50_000])),
+        ),
+        Transaction::write_read(
+            ADDR,
+            req(Register::Status, 0, &[]),
+            resp(
+                0,
+                Reply::Ok,
+                flags::WATCHDOG_EXPIRED | flags::HOLDING,
+                &[2, 17, 0b101, 0, 3, 1],
+            ),
+        ),
     ];
     let mut bus = Mock::new(&expect);
     let mut m = ModuleDriver::new(&mut bus, ADDR, CAL);
@@ -156,7 +179,10 @@ fn reads_decode_encoders_magnetometer_and_status() {
     approx::assert_relative_eq!(b[2], -50e-6, epsilon = 1e-15);
     let s = m.status().unwrap();
     assert!(s.watchdog_expired() && s.holding() && !s.stopped());
-    assert_eq!((s.fault, s.last_seq, s.touch, s.commands_executed), (FaultCode::EncoderStuck, 17, 0b101, 259));
+    assert_eq!(
+        (s.fault, s.last_seq, s.touch, s.commands_executed),
+        (FaultCode::EncoderStuck, 17, 0b101, 259)
+    );
     bus.done();
 }
 
@@ -165,10 +191,16 @@ fn discovery_probes_the_112_usable_addresses_only() {
     let present = [0x10u8, 0x2A];
     let mut expect = Vec::new();
     for a in FIRST_ADDRESS..=LAST_ADDRESS {
-        let r = encode_request(a, Register::Identify as u8, 0, &[]).unwrap().as_bytes().to_vec();
+        let r = encode_request(a, Register::Identify as u8, 0, &[])
+            .unwrap()
+            .as_bytes()
+            .to_vec();
         if present.contains(&a) {
             let p = [MAGIC, PROTOCOL_VERSION, 3, 1];
-            let answer = encode_response(a, 0, Reply::Ok, 0, &p).unwrap().as_bytes().to_vec();
+            let answer = encode_response(a, 0, Reply::Ok, 0, &p)
+                .unwrap()
+                .as_bytes()
+                .to_vec();
             expect.push(Transaction::write_read(a, r, answer));
         } else {
             expect.push(Transaction::write_read(a, r, vec![0; 8]).with_error(NACK));
@@ -185,7 +217,10 @@ fn discovery_probes_the_112_usable_addresses_only() {
 
 #[test]
 fn broadcast_stop_goes_to_the_general_call_address() {
-    let frame = encode_request(GENERAL_CALL, Register::Stop as u8, 0, &[]).unwrap().as_bytes().to_vec();
+    let frame = encode_request(GENERAL_CALL, Register::Stop as u8, 0, &[])
+        .unwrap()
+        .as_bytes()
+        .to_vec();
     let expect = [
         Transaction::write(GENERAL_CALL, frame.clone()).with_error(NACK),
         Transaction::write(GENERAL_CALL, frame),

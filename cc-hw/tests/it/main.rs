@@ -17,7 +17,11 @@ pub(crate) fn crc8_bitwise(bytes: &[u8]) -> u8 {
     for &b in bytes {
         c ^= b;
         for _ in 0..8 {
-            c = if c & 0x80 != 0 { (c << 1) ^ 0x07 } else { c << 1 };
+            c = if c & 0x80 != 0 {
+                (c << 1) ^ 0x07
+            } else {
+                c << 1
+            };
         }
     }
     c
@@ -25,5 +29,10 @@ pub(crate) fn crc8_bitwise(bytes: &[u8]) -> u8 {
 
 /// One gen-1 module at 0x10 on a simulated bus.
 pub(crate) fn one_module_bus(settings: &SimSettings) -> SimBus {
-    SimBus::chain(&[Section::origami_gen1()], &ModuleHardware::origami_gen1(), settings).unwrap()
+    SimBus::chain(
+        &[Section::origami_gen1()],
+        &ModuleHardware::origami_gen1(),
+        settings,
+    )
+    .unwrap()
 }

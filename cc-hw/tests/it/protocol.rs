@@ -6,7 +6,13 @@ use proptest::prelude::*;
 
 #[test]
 fn targets_frame_has_the_documented_layout() {
-    let f = encode_request(0x10, Register::Targets as u8, 1, &encode_i32x3([1, -1, 256])).unwrap();
+    let f = encode_request(
+        0x10,
+        Register::Targets as u8,
+        1,
+        &encode_i32x3([1, -1, 256]),
+    )
+    .unwrap();
     let body = [
         0x10, 0x01, 12, 1, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0xFF, 0, 1, 0, 0,
     ];
@@ -38,9 +44,18 @@ fn every_register_has_a_unique_code_and_fits_a_frame() {
 
 #[test]
 fn truncated_and_oversized_frames_are_errors_not_panics() {
-    assert!(matches!(decode_request(0x20, &[]), Err(FrameError::Truncated { .. })));
-    assert!(matches!(decode_request(0x20, &[0x10, 1, 12, 0]), Err(FrameError::Truncated { .. })));
-    assert!(matches!(decode_request(0x20, &[0x10, 1, 200, 0]), Err(FrameError::TooLong { .. })));
+    assert!(matches!(
+        decode_request(0x20, &[]),
+        Err(FrameError::Truncated { .. })
+    ));
+    assert!(matches!(
+        decode_request(0x20, &[0x10, 1, 12, 0]),
+        Err(FrameError::Truncated { .. })
+    ));
+    assert!(matches!(
+        decode_request(0x20, &[0x10, 1, 200, 0]),
+        Err(FrameError::TooLong { .. })
+    ));
     assert!(encode_request(0x10, 0x10, 1, &[0; 13]).is_err());
     assert!(decode_response(0x10, &[1, 2], 0).is_err());
 }

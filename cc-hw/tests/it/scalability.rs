@@ -19,15 +19,24 @@ fn first_principles_figures_of_the_first_generation_module() {
     assert_eq!(r.transverse_passive.modules, 3);
     // Base arm 4.75 cm: 4 modules 0.766 N·m ≤ 1.1266 < 5 modules 1.133 N·m.
     assert_eq!(r.transverse_actuated.modules, 4);
-    let payload = (1.1266 - 0.11 * GRAVITY * (4.0 * 0.0475 + 8.0 * 0.065)) / (GRAVITY * (0.0475 + 4.0 * 0.065));
-    approx::assert_relative_eq!(r.transverse_actuated.extra_payload_kg, payload, max_relative = 1e-12);
+    let payload = (1.1266 - 0.11 * GRAVITY * (4.0 * 0.0475 + 8.0 * 0.065))
+        / (GRAVITY * (0.0475 + 4.0 * 0.065));
+    approx::assert_relative_eq!(
+        r.transverse_actuated.extra_payload_kg,
+        payload,
+        max_relative = 1e-12
+    );
     assert_eq!(r.torsion.modules, 7);
     assert!(r.torsion.twist_deg <= 16.3 && r.torsion.twist_deg > 15.0);
     assert_eq!(r.motor_torque.modules, 70);
     assert_eq!(r.bus_addresses.modules, 112);
     assert_eq!(r.interconnect_current.modules, 9);
     // 2.2 A·h / (3 · 3 · 0.345 A) = 0.70853 h = 42.512 min.
-    approx::assert_relative_eq!(r.battery_minutes, 60.0 * 2.2 / (9.0 * 0.345), max_relative = 1e-12);
+    approx::assert_relative_eq!(
+        r.battery_minutes,
+        60.0 * 2.2 / (9.0 * 0.345),
+        max_relative = 1e-12
+    );
 }
 
 #[test]
@@ -35,11 +44,23 @@ fn printed_equations_reproduce_table_2_3_to_its_printed_digits() {
     // Each printed figure is matched to half a unit of its last printed digit.
     let (sec, hw) = gen1();
     let p = printed_equations(&sec, &hw).unwrap();
-    assert!((p.axial.displacement_m * 100.0 - 1.0).abs() < 0.05, "{}", p.axial.displacement_m);
+    assert!(
+        (p.axial.displacement_m * 100.0 - 1.0).abs() < 0.05,
+        "{}",
+        p.axial.displacement_m
+    );
     assert!((p.transverse_passive.base_torque_nm - 0.5261).abs() < 0.00005);
     assert!((p.transverse_actuated.extra_payload_kg - 0.252).abs() < 0.0005);
-    assert!((p.torsion.twist_deg - 16.3).abs() < 0.05, "{}", p.torsion.twist_deg);
-    assert!((p.torsion.bend_arm_m - 0.0413).abs() < 0.00005 + 1e-4, "{}", p.torsion.bend_arm_m);
+    assert!(
+        (p.torsion.twist_deg - 16.3).abs() < 0.05,
+        "{}",
+        p.torsion.twist_deg
+    );
+    assert!(
+        (p.torsion.bend_arm_m - 0.0413).abs() < 0.00005 + 1e-4,
+        "{}",
+        p.torsion.bend_arm_m
+    );
     assert!((p.motor_torque.payload_kg - 7.71).abs() < 0.005);
     assert_eq!(p.motor_torque.modules, 70);
     assert_eq!(p.bus_addresses.modules, 128);
@@ -71,20 +92,34 @@ fn factorial_and_moment_sum_agree_only_for_one_and_three_modules() {
 fn invalid_parameters_are_refused() {
     let (sec, hw) = gen1();
     for bad in [
-        ModuleHardware { mass: 0.0, ..hw.clone() },
-        ModuleHardware { axial_stiffness: f64::NAN, ..hw.clone() },
-        ModuleHardware { spool_diameter: -0.007, ..hw.clone() },
+        ModuleHardware {
+            mass: 0.0,
+            ..hw.clone()
+        },
+        ModuleHardware {
+            axial_stiffness: f64::NAN,
+            ..hw.clone()
+        },
+        ModuleHardware {
+            spool_diameter: -0.007,
+            ..hw.clone()
+        },
     ] {
         assert!(scalability(&sec, &bad).is_err());
     }
     let mut d = hw.clone();
     d.deployment.duty.stall = 0.5;
-    assert!(scalability(&sec, &d).is_err(), "fractions that do not add to 1");
+    assert!(
+        scalability(&sec, &d).is_err(),
+        "fractions that do not add to 1"
+    );
 }
 
 #[test]
 fn second_generation_preset_runs() {
-    let r = scalability(&Section::origami_gen2(), &ModuleHardware::origami_gen2()).unwrap().ours;
+    let r = scalability(&Section::origami_gen2(), &ModuleHardware::origami_gen2())
+        .unwrap()
+        .ours;
     // 261.25 N/m against 0.135 kg: 1 cm carries 1 module (1.32 N / 261.25 = 5.1 mm).
     assert_eq!(r.axial.modules, 1);
     assert_eq!(r.bus_addresses.modules, 112);

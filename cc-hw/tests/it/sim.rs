@@ -3,7 +3,7 @@
 use crate::one_module_bus;
 use cc_hw::protocol::{FaultCode, flags};
 use cc_hw::{
-    BusMaster, ErrorKind, Error, Module, ModuleBus, ModuleDriver, ModuleFault, ModuleHardware,
+    BusMaster, Error, ErrorKind, Module, ModuleBus, ModuleDriver, ModuleFault, ModuleHardware,
     MotorParams, SimBus, SimModule, SimSettings, TransferFault,
 };
 use cc_kinematics::{ArcParams, Section, TendonMap};
@@ -22,7 +22,11 @@ fn driver(bus: &RefCell<SimBus>) -> ModuleDriver<RefCellDevice<'_, SimBus>> {
 fn table_2_1_motor_is_a_consistent_linear_motor() {
     let m = MotorParams::pololu_150_1();
     // Power peaks at half stall torque and half no-load speed.
-    approx::assert_relative_eq!(m.stall_torque() / 2.0 * m.no_load_speed() / 2.0, m.max_power, max_relative = 1e-12);
+    approx::assert_relative_eq!(
+        m.stall_torque() / 2.0 * m.no_load_speed() / 2.0,
+        m.max_power,
+        max_relative = 1e-12
+    );
     // The line's current at maximum power is the table's 0.39 A (exactly, in this model).
     approx::assert_relative_eq!(m.current(m.torque_at_max_power), 0.39, epsilon = 1e-12);
     // Efficiency 1 W / (12 V · 0.39 A) = 21.4 %, the table's 22 % to its precision (±1 %).
@@ -36,7 +40,16 @@ fn a_free_motor_reaches_the_no_load_speed() {
     // full length the body spring is relaxed, and paying out cable only slackens it).
     let sec = Section::origami_gen1();
     let hw = ModuleHardware::origami_gen1();
-    let mut m = SimModule::new(0x10, &sec, &hw, &SimSettings { watchdog: 0.0, ..SimSettings::ideal() }).unwrap();
+    let mut m = SimModule::new(
+        0x10,
+        &sec,
+        &hw,
+        &SimSettings {
+            watchdog: 0.0,
+            ..SimSettings::ideal()
+        },
+    )
+    .unwrap();
     // Pay out 6 cm: far beyond the body, so the motor runs free at −ω₀.
     m.set_motor_targets([-5000, 0, 0]).unwrap();
     m.advance(0.3);
@@ -65,7 +78,12 @@ fn identify_command_and_converge_through_the_driver() {
     let got = m.cable_lengths().unwrap();
     let mpc = ModuleHardware::origami_gen1().metres_per_count();
     for i in 0..3 {
-        assert!((got[i] - l[i]).abs() <= 1.5 * mpc + 1e-12, "{i}: {} vs {}", got[i], l[i]);
+        assert!(
+            (got[i] - l[i]).abs() <= 1.5 * mpc + 1e-12,
+            "{i}: {} vs {}",
+            got[i],
+            l[i]
+        );
     }
     // With an ideal plant the true tendons follow the encoders to the quantization.
     let truth = bus.borrow().modules()[0].true_tendons();
@@ -90,7 +108,10 @@ fn watchdog_holds_and_reports_and_a_new_command_releases() {
     bus.borrow_mut().advance(0.3);
     let later = m.encoders().unwrap();
     for i in 0..3 {
-        assert!((later[i] - held[i]).abs() <= 20, "motor {i} moved while holding");
+        assert!(
+            (later[i] - held[i]).abs() <= 20,
+            "motor {i} moved while holding"
+        );
     }
     m.set_cable_lengths(l).unwrap();
     assert!(!m.status().unwrap().holding());
@@ -99,14 +120,31 @@ fn watchdog_holds_and_reports_and_a_new_command_releases() {
 #[test]
 fn broadcast_stop_reaches_every_module() {
     let secs = vec![Section::origami_gen2(); 4];
-    let bus = RefCell::new(SimBus::chain(&secs, &ModuleHardware::origami_gen2(), &SimSettings::default()).unwrap());
-    let cal: Vec<_> = bus.borrow().modules().iter().map(|m| (m.address(), m.calibration())).collect();
-    let mut drivers: Vec<_> = cal.iter().map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c)).collect();
+    let bus = RefCell::new(
+        SimBus::chain(
+            &secs,
+            &ModuleHardware::origami_gen2(),
+            &SimSettings::default(),
+        )
+        .unwrap(),
+    );
+    let cal: Vec<_> = bus
+        .borrow()
+        .modules()
+        .iter()
+        .map(|m| (m.address(), m.calibration()))
+        .collect();
+    let mut drivers: Vec<_> = cal
+        .iter()
+        .map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c))
+        .collect();
     for d in &mut drivers {
         d.set_cable_lengths([0.15, 0.16, 0.16]).unwrap();
     }
     bus.borrow_mut().advance(0.05);
-    BusMaster::new(RefCellDevice::new(&bus)).broadcast_stop().unwrap();
+    BusMaster::new(RefCellDevice::new(&bus))
+        .broadcast_stop()
+        .unwrap();
     for d in &mut drivers {
         let s = d.status().unwrap();
         assert!(s.stopped() && s.holding(), "{:#x}: {s:?}", d.address());
@@ -120,7 +158,10 @@ fn a_timeout_after_delivery_does_not_execute_twice() {
     bus.borrow_mut().inject_next(&[TransferFault::Timeout]);
     let ack = m.set_cable_lengths([0.06, 0.06, 0.06]).unwrap();
     assert!(ack.duplicate && ack.attempts == 2, "{ack:?}");
-    bus.borrow_mut().inject_next(&[TransferFault::CorruptRequest, TransferFault::CorruptResponse]);
+    bus.borrow_mut().inject_next(&[
+        TransferFault::CorruptRequest,
+        TransferFault::CorruptResponse,
+    ]);
     let ack = m.set_cable_lengths([0.061, 0.06, 0.06]).unwrap();
     // Corrupted request: refused (BadChecksum), resent; corrupted response: resent, duplicate.
     assert!(ack.duplicate && ack.attempts == 3, "{ack:?}");
@@ -169,7 +210,16 @@ fn a_stuck_encoder_and_a_stalled_motor_latch_distinct_faults() {
 fn the_magnetometer_sees_the_tip_magnet() {
     let sec = Section::origami_gen1();
     let hw = ModuleHardware::origami_gen1();
-    let mut m = SimModule::new(0x10, &sec, &hw, &SimSettings { magnetometer_noise: 0.0, ..SimSettings::default() }).unwrap();
+    let mut m = SimModule::new(
+        0x10,
+        &sec,
+        &hw,
+        &SimSettings {
+            magnetometer_noise: 0.0,
+            ..SimSettings::default()
+        },
+    )
+    .unwrap();
     let b = m.magnetometer().unwrap();
     // Straight at s: an axial dipole on the axis, B_z = μ0 m / (2π d³).
     let d = m.true_config().length;
@@ -185,9 +235,34 @@ fn bad_settings_are_typed_errors() {
     let sec = Section::origami_gen1();
     let hw = ModuleHardware::origami_gen1();
     assert!(SimModule::new(0x05, &sec, &hw, &SimSettings::default()).is_err());
-    assert!(SimModule::new(0x10, &sec, &hw, &SimSettings { dt: f64::NAN, ..SimSettings::default() }).is_err());
-    assert!(SimModule::new(0x10, &sec, &hw, &SimSettings { dt: 0.1, ..SimSettings::default() }).is_err());
-    let bad_hw = ModuleHardware { mass: -1.0, ..hw.clone() };
+    assert!(
+        SimModule::new(
+            0x10,
+            &sec,
+            &hw,
+            &SimSettings {
+                dt: f64::NAN,
+                ..SimSettings::default()
+            }
+        )
+        .is_err()
+    );
+    assert!(
+        SimModule::new(
+            0x10,
+            &sec,
+            &hw,
+            &SimSettings {
+                dt: 0.1,
+                ..SimSettings::default()
+            }
+        )
+        .is_err()
+    );
+    let bad_hw = ModuleHardware {
+        mass: -1.0,
+        ..hw.clone()
+    };
     assert!(SimModule::new(0x10, &sec, &bad_hw, &SimSettings::default()).is_err());
     let a = SimModule::new(0x10, &sec, &hw, &SimSettings::default()).unwrap();
     let b = SimModule::new(0x10, &sec, &hw, &SimSettings::default()).unwrap();

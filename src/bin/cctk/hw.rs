@@ -62,7 +62,8 @@ pub(crate) enum HwCommand {
 pub(crate) fn hardware(robot: &Robot, file: Option<&Path>) -> Result<ModuleHardware> {
     let hw = match file {
         Some(p) => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            let text =
+                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
             let de = &mut serde_json::Deserializer::from_str(&text);
             serde_path_to_error::deserialize(de)
                 .map_err(|e| anyhow::anyhow!("{}: `{}`: {}", p.display(), e.path(), e.inner()))?
@@ -133,7 +134,8 @@ pub(crate) fn run(robot: &Robot, hw_file: Option<&Path>, command: &HwCommand) ->
         HwCommand::Circle { period, plot } => {
             let lead_in = 2.0;
             let open = circle_tracking(section, &hw, &sim, &ctl, LoopKind::Open, *period, lead_in)?;
-            let closed = circle_tracking(section, &hw, &sim, &ctl, LoopKind::Closed, *period, lead_in)?;
+            let closed =
+                circle_tracking(section, &hw, &sim, &ctl, LoopKind::Closed, *period, lead_in)?;
             if let Some(p) = plot {
                 cc_toolkit::plot::hw::circle_svg(p, &open, &closed)?;
             }
@@ -165,8 +167,12 @@ pub(crate) fn run(robot: &Robot, hw_file: Option<&Path>, command: &HwCommand) ->
         HwCommand::Scan { device } => match device {
             None => {
                 let bus = SimBus::chain(robot.sections(), &hw, &sim)?;
-                let found = BusMaster::new(bus).discover().map_err(|e| anyhow::anyhow!("{e}"))?;
-                Ok(serde_json::to_string(&json!({"bus": "simulated", "modules": found}))?)
+                let found = BusMaster::new(bus)
+                    .discover()
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+                Ok(serde_json::to_string(
+                    &json!({"bus": "simulated", "modules": found}),
+                )?)
             }
             Some(path) => scan_device(path),
         },
@@ -175,9 +181,14 @@ pub(crate) fn run(robot: &Robot, hw_file: Option<&Path>, command: &HwCommand) ->
 
 #[cfg(feature = "linux-i2c")]
 fn scan_device(path: &Path) -> Result<String> {
-    let dev = linux_embedded_hal::I2cdev::new(path).with_context(|| format!("opening {}", path.display()))?;
-    let found = BusMaster::new(dev).discover().map_err(|e| anyhow::anyhow!("{e}"))?;
-    Ok(serde_json::to_string(&json!({"bus": path.display().to_string(), "modules": found}))?)
+    let dev = linux_embedded_hal::I2cdev::new(path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    let found = BusMaster::new(dev)
+        .discover()
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    Ok(serde_json::to_string(
+        &json!({"bus": path.display().to_string(), "modules": found}),
+    )?)
 }
 
 #[cfg(not(feature = "linux-i2c"))]
@@ -190,7 +201,11 @@ fn scan_device(path: &Path) -> Result<String> {
 }
 
 /// `cctk scalability`: JSON, or a readable table with `--table`.
-pub(crate) fn scalability_cmd(robot: &Robot, hw_file: Option<&Path>, table: bool) -> Result<String> {
+pub(crate) fn scalability_cmd(
+    robot: &Robot,
+    hw_file: Option<&Path>,
+    table: bool,
+) -> Result<String> {
     let hw = hardware(robot, hw_file)?;
     let r = scalability(&robot.sections()[0], &hw)?;
     if !table {
@@ -201,11 +216,25 @@ pub(crate) fn scalability_cmd(robot: &Robot, hw_file: Option<&Path>, table: bool
     }
     let rows = |t: &ScalabilityTable| -> Vec<String> {
         vec![
-            format!("{} ({:.2} cm)", t.axial.modules, t.axial.displacement_m * 100.0),
-            format!("{} ({:.4} N·m)", t.transverse_passive.modules, t.transverse_passive.base_torque_nm),
-            format!("{} (+{:.0} g)", t.transverse_actuated.modules, t.transverse_actuated.extra_payload_kg * 1e3),
+            format!(
+                "{} ({:.2} cm)",
+                t.axial.modules,
+                t.axial.displacement_m * 100.0
+            ),
+            format!(
+                "{} ({:.4} N·m)",
+                t.transverse_passive.modules, t.transverse_passive.base_torque_nm
+            ),
+            format!(
+                "{} (+{:.0} g)",
+                t.transverse_actuated.modules,
+                t.transverse_actuated.extra_payload_kg * 1e3
+            ),
             format!("{} ({:.1}°)", t.torsion.modules, t.torsion.twist_deg),
-            format!("{} ({:.2} kg)", t.motor_torque.modules, t.motor_torque.payload_kg),
+            format!(
+                "{} ({:.2} kg)",
+                t.motor_torque.modules, t.motor_torque.payload_kg
+            ),
             format!("{}", t.bus_addresses.modules),
             format!("{}", t.interconnect_current.modules),
             format!("{:.1} min", t.battery_minutes),
@@ -221,15 +250,21 @@ pub(crate) fn scalability_cmd(robot: &Robot, hw_file: Option<&Path>, table: bool
         "Interconnect current",
         "Battery life",
     ];
-    let (a, b, c) = (rows(&r.ours), rows(&r.dissertation), rows(&r.printed_equations));
+    let (a, b, c) = (
+        rows(&r.ours),
+        rows(&r.dissertation),
+        rows(&r.printed_equations),
+    );
     let mut out = format!(
         "Table 2.3 for {} (first principles | dissertation | printed eqs. at printed counts)\n",
         robot.name().unwrap_or("robot")
     );
-    out += &format!("{:<30} {:<20} {:<20} {:<20}\n", "limit", "ours", "dissertation", "printed eqs.");
+    out += &format!(
+        "{:<30} {:<20} {:<20} {:<20}\n",
+        "limit", "ours", "dissertation", "printed eqs."
+    );
     for i in 0..names.len() {
         out += &format!("{:<30} {:<20} {:<20} {:<20}\n", names[i], a[i], b[i], c[i]);
     }
     Ok(out)
 }
-

@@ -216,9 +216,10 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
             &crate::planning::gait(&robot, *kind, *modules, *duration, *rate)?,
             pretty,
         ),
-        Command::Hw { hardware, command } => {
-            print_json(&crate::hw::run(&robot, hardware.as_deref(), command)?, pretty)
-        }
+        Command::Hw { hardware, command } => print_json(
+            &crate::hw::run(&robot, hardware.as_deref(), command)?,
+            pretty,
+        ),
         Command::Scalability { table, hardware } => {
             let out = crate::hw::scalability_cmd(&robot, hardware.as_deref(), *table)?;
             if *table {
