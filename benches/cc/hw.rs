@@ -32,7 +32,8 @@ fn control_tick(c: &mut Criterion) {
     let mut g = c.benchmark_group("hw/tick");
     let sec = Section::origami_gen1();
     let hw = ModuleHardware::origami_gen1();
-    let mut bus = SimBus::chain(&[sec.clone()], &hw, &SimSettings::default()).expect("valid");
+    let mut bus =
+        SimBus::chain(std::slice::from_ref(&sec), &hw, &SimSettings::default()).expect("valid");
     let (a, cal) = (bus.modules()[0].address(), bus.modules()[0].calibration());
     let l = [0.050, 0.055, 0.056];
     // One 100 Hz host tick: a command frame through the driver and the simulated bus, then

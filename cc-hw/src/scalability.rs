@@ -175,6 +175,9 @@ pub fn bend_arm(length: Real, theta: Real) -> Real {
     (1.0 - theta.cos()) * length / theta
 }
 
+/// Base torque as a function of the number of modules carried, N·m.
+type Torque<'a> = Box<dyn Fn(usize) -> Real + 'a>;
+
 /// Which equations to evaluate.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Model {
@@ -198,11 +201,8 @@ fn table(
 
     let passive_cap = hw.bend_stiffness * hw.max_bend_deflection;
     let l_bend = bend_arm(l, hw.torsion_base_bend);
-    let (tau_passive, tau_actuated, tau_torsion): (
-        Box<dyn Fn(usize) -> Real>,
-        Box<dyn Fn(usize) -> Real>,
-        Box<dyn Fn(usize) -> Real>,
-    ) = match model {
+    let (tau_passive, tau_actuated, tau_torsion): (Torque<'_>, Torque<'_>, Torque<'_>) = match model
+    {
         Model::MomentSum => (
             Box::new(move |n| moment_sum_torque(hw, l, l, n)),
             Box::new(move |n| moment_sum_torque(hw, l, hw.actuated_base_arm, n)),

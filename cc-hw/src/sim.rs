@@ -132,7 +132,7 @@ impl SimSettings {
         non_negative("kd", self.kd)?;
         non_negative("derivative_filter", self.derivative_filter)?;
         non_negative("slack", self.slack)?;
-        if !(self.cable_stiffness > 0.0) || self.cable_stiffness.is_nan() {
+        if self.cable_stiffness.is_nan() || self.cable_stiffness <= 0.0 {
             return Err(HwError::InvalidParameter {
                 name: "cable_stiffness",
                 value: self.cable_stiffness,
@@ -516,11 +516,11 @@ impl SimModule {
         }
         if !self.update_plant(false) {
             // The body is at a limit: the motors reeling in stall there.
-            for i in 0..3 {
-                if self.motors[i].theta > old_theta[i] {
-                    self.motors[i].theta = old_theta[i];
-                    self.motors[i].omega = 0.0;
-                    self.motors[i].current = mp.current(mp.stall_torque() * self.motors[i].duty);
+            for (m, old) in self.motors.iter_mut().zip(old_theta) {
+                if m.theta > old {
+                    m.theta = old;
+                    m.omega = 0.0;
+                    m.current = mp.current(mp.stall_torque() * m.duty);
                 }
             }
             self.update_plant(true);

@@ -193,14 +193,12 @@ pub fn task_space_tracking(
                 } else {
                     lk.clone()
                 };
-                match arm.command(&cmd) {
-                    Err(ArmError::Refused(_)) => {
-                        refused += 1;
-                        fb.reset();
-                        // The feed-forward is the model's in-limit IK solution.
-                        let _ = arm.command(lk);
-                    }
-                    Err(_) | Ok(()) => {}
+                // Module failures are counted by the arm's ledger; a refusal is handled here.
+                if let Err(ArmError::Refused(_)) = arm.command(&cmd) {
+                    refused += 1;
+                    fb.reset();
+                    // The feed-forward is the model's in-limit IK solution.
+                    let _ = arm.command(lk);
                 }
                 bus.borrow_mut().advance(dt);
             }

@@ -76,8 +76,8 @@ fn factorial_and_moment_sum_agree_only_for_one_and_three_modules() {
     let l = sec.length_max;
     let w = hw.mass * GRAVITY;
     let fact = [1.0, 1.0, 2.0, 6.0, 24.0];
-    for n in 1..=4usize {
-        let printed = w * (n as f64 * l / 2.0 + fact[n] * l);
+    for (n, f) in fact.iter().enumerate().skip(1) {
+        let printed = w * (n as f64 * l / 2.0 + f * l);
         let ours = moment_sum_torque(&hw, l, l, n);
         // n! equals the triangular number n(n+1)/2 only for n = 1 and n = 3.
         if n == 1 || n == 3 {
