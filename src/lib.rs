@@ -10,8 +10,8 @@
 //! | [`ik`] | `cc-ik` | inverse kinematics (planned) | experimental |
 //! | [`planning`] | `cc-planning` | grow-to-shape, wrapping, gaits (planned) | experimental |
 //! | [`sensing`] | `cc-sensing` | shape sensing (planned) | experimental |
-//! | [`hw`] | `cc-hw` | hardware abstraction (planned) | experimental |
-//! | [`plot`] | this crate | SVG pictures of backbones | experimental |
+//! | [`hw`] | `cc-hw` | module protocol, I2C drivers, simulated module and bus, controllers, scalability | experimental |
+//! | [`plot`] | this crate | SVG pictures of backbones and of the cc-hw experiments | experimental |
 //!
 //! ```
 //! use cc_toolkit::prelude::*;

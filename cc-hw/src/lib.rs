@@ -1,4 +1,90 @@
-//! Hardware abstraction for origami continuum modules on an I2C bus (placeholder docs).
+//! Hardware abstraction for origami continuum modules on an I2C bus: the module protocol,
+//! drivers generic over `embedded-hal` 1.0, a simulated module and bus with fault injection,
+//! the cable controllers of Fig. 2.9, an arm supervisor, and the scalability analysis of
+//! section 2.4.3.
+//!
+//! Each module of the dissertation's robot (sections 2.2 and 3.2) is a board with three
+//! geared motors, encoders and a microcontroller, addressed over I2C. This crate speaks a
+//! documented, checksummed, sequence-numbered protocol to such modules ([`protocol`]), runs
+//! the same driver code against a Linux `/dev/i2c-N`, against scripted `embedded-hal-mock`
+//! transactions and against a physical simulation of the Table 2.1 motor ([`sim`]), and
+//! reproduces the chapter-2 experiments (Figs. 2.10–2.11, Tables 2.3–2.4) on that simulation.
+//!
+//! **Not here:** firmware for the modules (the simulator's device side documents what it must
+//! do), async drivers, and any claim that the simulated numbers are the robot's: they are a
+//! model's, with its assumptions listed in [`sim`] and [`hardware`].
+//!
+//! # Main types
+//! | type | what it is |
+//! | --- | --- |
+//! | [`Module`], [`ModuleBus`] | capability traits: one module; discovery and broadcast stop |
+//! | [`Error`], [`ErrorKind`], [`ErrorType`] | the embedded-hal-shaped error traits |
+//! | [`protocol`] | addresses (112 usable of 128), register map, frames, CRC-8, sequence numbers |
+//! | [`ModuleDriver`], [`BusMaster`] | the driver, generic over [`embedded_hal::i2c::I2c`], with bounded retries |
+//! | [`SimModule`], [`SimBus`] | motor, PID, cable slack and stretch, encoder, magnetometer, faults; an `I2c` bus |
+//! | [`Arm`], [`soak`] | limits checked before the bus, a ledger of every command, watchdog, safe stop |
+//! | [`control`] | open- and closed-loop cable control, step response, circle tracking |
+//! | [`task`] | cc-ik's task-space feedback (section 3.4) through the arm and drivers |
+//! | [`ModuleHardware`], [`MotorParams`] | masses, stiffnesses, motor, spool, power: presets for both generations |
+//! | [`scalability`](mod@scalability) | Table 2.3 and the battery life from first principles, beside the printed figures |
+//! | [`HwError`] | invalid input or settings |
+//!
+//! # Example
+//! The same driver on the simulated bus; a command outside the limits never reaches it.
+//! ```
+//! use cc_hw::{Arm, ArmSettings, ModuleDriver, ModuleHardware, SimBus, SimSettings};
+//! use cc_kinematics::Robot;
+//! use embedded_hal_bus::i2c::RefCellDevice;
+//! use std::cell::RefCell;
+//!
+//! let robot = Robot::origami_arm();
+//! let bus = RefCell::new(SimBus::chain(robot.sections(), &ModuleHardware::origami_gen2(), &SimSettings::default())?);
+//! let cal: Vec<_> = bus.borrow().modules().iter().map(|m| (m.address(), m.calibration())).collect();
+//! let drivers = cal.iter().map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c)).collect();
+//! let mut arm = Arm::new(robot.clone(), drivers, ArmSettings::default())?;
+//!
+//! let q = robot.mid_straight();
+//! let tendons = robot.tendon_lengths(&q)?;
+//! for _ in 0..100 {
+//!     arm.command(&tendons)?; // acknowledged by all three modules
+//!     bus.borrow_mut().advance(0.02);
+//! }
+//! assert!(arm.command(&[[0.5; 3]; 3]).is_err()); // refused before the bus
+//! let sim_s = bus.borrow().modules()[0].true_config().length;
+//! assert!((sim_s - q[0].length).abs() < 3e-3); // the plant is not the model: mm off
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! # Units and frames
+//! SI throughout: tendon lengths and cable travel in m, time in s, angles in rad, torque in
+//! N·m, field in T. Encoder counts are the module's unit (12 CPR × 150:1 = 1800 per spool
+//! turn, 12.2 µm of cable on the 7 mm spool). Positive counts reel cable in (shorten the
+//! tendon). Module frames are cc-kinematics' section frames (base plate, `+z` along the
+//! backbone); the magnetometer reads in the module base frame.
+//!
+//! # Where this differs from the dissertation
+//! * **Addresses.** 7-bit I2C has 128 codes, but 16 are reserved: one bus addresses 112 modules.
+//! * **Scalability.** Eqs. 2.5/2.6 print `n!` and `(n−1)!` where the moment sum has triangular
+//!   numbers; the printed equations do reproduce the printed Table 2.3, and first principles
+//!   give 6 (axial, 1 cm strictly), 4 + 119 g (actuated base), 7 (torsion at 16.3°) where the
+//!   table has 7, 3 + 252 g and 5 ([`scalability`](mod@scalability)).
+//! * **Step and circle.** The simulated step rises in 0.3–0.45 s, set by the motor's no-load
+//!   speed on the 38 mm tendon travel, with no overshoot, like Fig. 2.10's 0.5 s. Closed loop
+//!   removes the simulated model error (3 % tendon radius, 0.5 mm zero offset, cable stretch)
+//!   almost entirely, so its circle errors are far below Table 2.4's, and the open-loop errors
+//!   are of the same millimetre order but distributed differently (mostly vertical, from the
+//!   length error): the real module's errors came from effects the model does not have
+//!   (friction, hysteresis of the folds, unmodelled disturbances). See [`control`].
+//!
+//! # Features
+//! None in this crate. The root package's `linux-i2c` feature adds `linux-embedded-hal` for
+//! `cctk hw scan --device /dev/i2c-N`.
+//!
+//! # Limitations
+//! * Blocking only; no async mirror yet.
+//! * The simulated body is quasi-static (no body dynamics, no gravity sag); the tension is the
+//!   axial spring shared equally by the three tendons.
+//! * Module faults are detected by the module only as "driven without encoder motion".
 
 pub mod arm;
 pub mod control;
@@ -25,3 +111,5 @@ pub use sim::{
 };
 
 pub use cc_kinematics as kinematics;
+/// The I2C traits the drivers are generic over.
+pub use embedded_hal;
