@@ -14,7 +14,38 @@
 //!
 //! Both loops run through the generic [`Module`] trait at [`ControlSettings::rate`]; the
 //! experiments here put a [`SimModule`] behind a [`SimBus`] and the I2C driver, so the same
-//! driver code as on hardware carries every command.
+//! driver code as on hardware carries every command. The closed loop holds its correction
+//! while any tendon error exceeds [`ControlSettings::gate`] (during a slew the error is the
+//! feed-forward's lag, and integrating it would overshoot).
+//!
+//! # Measured on the simulated first-generation module (`cargo run --release --example hw_sim`)
+//! Step of Fig. 2.10 from straight at 6.5 cm to `s = 4.5 cm, θ = 30°, φ = 90°`, true arc:
+//!
+//! | loop | s rise / overshoot | κ rise / overshoot | θ rise / overshoot | κ final − target |
+//! | --- | --- | --- | --- | --- |
+//! | open | 0.40 s / 0.3 % | 0.31 s / 0.5 % | 0.30 s / 0.5 % | −0.65 1/m (−5.6 %) |
+//! | closed | 0.45 s / 0.0 % | 0.33 s / 0.0 % | 0.31 s / 0.0 % | −0.007 1/m |
+//! | dissertation | 0.5 s, no overshoot, steady within 1 s | | | |
+//!
+//! The rise is the motor's slew: tendon 1 travels 38.6 mm at up to `ω₀ r` = 79 mm/s.
+//! φ jumps to 90° as soon as the bend leaves the dead zone (0.18 s): a step from straight
+//! has no φ transient to speak of.
+//!
+//! Circle of Table 2.4 (φ once round in 10 s), tip-plate error in mm, ours | dissertation:
+//!
+//! | | open loop | closed loop |
+//! | --- | --- | --- |
+//! | max horizontal | 0.456 \| 1.237 | 0.415 \| 1.097 |
+//! | RMS horizontal | 0.181 \| 0.734 | 0.090 \| 0.681 |
+//! | max vertical | 1.517 \| 0.970 | 0.111 \| 0.820 |
+//! | RMS vertical | 1.456 \| 0.579 | 0.027 \| 0.373 |
+//!
+//! The simulated plant's error is almost a constant (the body 1.3 mm longer than commanded:
+//! cable stretch under the 4–5 N spring load, zero offset, slack), which feedback removes,
+//! hence the small closed-loop figures; the dissertation's module kept most of its error
+//! under feedback ("no significant improvement", section 2.5), which points at disturbances
+//! and hysteresis the model does not have. The maximum horizontal error in both loops is
+//! the lag at the start of the sweep.
 
 use crate::driver::ModuleDriver;
 use crate::error::{Error, ErrorKind, HwError, non_negative, positive};

@@ -76,6 +76,13 @@
 //!   length error): the real module's errors came from effects the model does not have
 //!   (friction, hysteresis of the folds, unmodelled disturbances). See [`control`].
 //!
+//! # Speed
+//! Criterion medians (`cargo bench --bench cc -- hw/`, release, this project's 2-core
+//! machine): a Targets frame encodes in 23 ns and decodes in 14 ns; one 100 Hz host tick
+//! (a command through the driver and the simulated bus, then 10 ms of physics and PID at
+//! 1 kHz) takes 4.6 µs, so the simulation runs about 2000× faster than real time; the
+//! section 2.4.4 arc measurement takes 82 ns; the whole scalability table 0.36 µs.
+//!
 //! # Features
 //! None in this crate. The root package's `linux-i2c` feature adds `linux-embedded-hal` for
 //! `cctk hw scan --device /dev/i2c-N`.

@@ -229,3 +229,17 @@ fn broadcast_stop_goes_to_the_general_call_address() {
     BusMaster::new(&mut bus).broadcast_stop().unwrap();
     bus.done();
 }
+
+proptest::proptest! {
+    /// Lengths → counts → lengths lands within half a count of cable (the rounding).
+    #[test]
+    fn calibration_round_trips_to_half_a_count(l in proptest::array::uniform3(0.02f64..0.2), zero in 0.05f64..0.2, mpc in 1e-6f64..1e-4) {
+        let cal = CableCalibration { length_at_zero: [zero; 3], metres_per_count: mpc };
+        let counts = cal.counts::<()>(l).unwrap();
+        let back = cal.lengths(counts);
+        for i in 0..3 {
+            proptest::prop_assert!((back[i] - l[i]).abs() <= 0.5 * mpc * (1.0 + 1e-9));
+        }
+        proptest::prop_assert_eq!(cal.counts::<()>(back).unwrap(), counts);
+    }
+}
