@@ -19,7 +19,7 @@ use crate::protocol::{
     self, FaultCode, FrameError, MAGIC, MAX_FRAME, Register, Reply, decode_i32x3, encode_i32x3,
 };
 use cc_kinematics::Real;
-use embedded_hal::i2c::{I2c, NoAcknowledgeSource};
+use embedded_hal::i2c::I2c;
 use serde::{Deserialize, Serialize};
 
 /// How often an exchange is tried before it is reported as failed.
@@ -467,6 +467,62 @@ impl<I2C: I2c> BusMaster<I2C> {
     pub fn release(self) -> I2C {
         self.i2c
     }
+
+    /// Probes every usable address like [`ModuleBus::discover`], but records the addresses
+    /// that failed with anything other than a NACK instead of stopping at the first (some
+    /// Linux adapters report an empty address as `EREMOTEIO`, which embedded-hal sees as
+    /// `Other`).
+    pub fn scan(&mut self) -> ScanReport {
+        let mut report = ScanReport::default();
+        for address in protocol::FIRST_ADDRESS..=protocol::LAST_ADDRESS {
+            match self.probe(address) {
+                Ok(Some(info)) => report.modules.push(info),
+                Ok(None) => {}
+                Err(e) => report.failed.push((address, e.to_string())),
+            }
+        }
+        report
+    }
+
+    /// `Ok(None)` for an empty address (NACK on every attempt, or not a module).
+    fn probe(&mut self, address: u8) -> Result<Option<ModuleInfo>, DriverError<I2C::Error>> {
+        let mut probe = ModuleDriver::new(
+            &mut self.i2c,
+            address,
+            CableCalibration {
+                length_at_zero: [0.0; 3],
+                metres_per_count: 1.0,
+            },
+        )
+        .with_retry(self.retry);
+        match probe.identify() {
+            Ok(info) => Ok(Some(info)),
+            Err(DriverError {
+                cause: Cause::Bus(e),
+                ..
+            }) if matches!(
+                embedded_hal::i2c::Error::kind(&e),
+                embedded_hal::i2c::ErrorKind::NoAcknowledge(_)
+            ) =>
+            {
+                Ok(None)
+            }
+            Err(DriverError {
+                cause: Cause::NotAModule { .. },
+                ..
+            }) => Ok(None),
+            Err(e) => Err(e),
+        }
+    }
+}
+
+/// Result of [`BusMaster::scan`].
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct ScanReport {
+    /// Modules that identified themselves.
+    pub modules: Vec<ModuleInfo>,
+    /// Addresses that failed with something other than a NACK, and why.
+    pub failed: Vec<(u8, String)>,
 }
 
 impl<I2C: I2c> ErrorType for BusMaster<I2C> {
@@ -479,33 +535,8 @@ impl<I2C: I2c> ModuleBus for BusMaster<I2C> {
     fn discover(&mut self) -> Result<Vec<ModuleInfo>, Self::Error> {
         let mut found = Vec::new();
         for address in protocol::FIRST_ADDRESS..=protocol::LAST_ADDRESS {
-            let mut probe = ModuleDriver::new(
-                &mut self.i2c,
-                address,
-                CableCalibration {
-                    length_at_zero: [0.0; 3],
-                    metres_per_count: 1.0,
-                },
-            )
-            .with_retry(self.retry);
-            match probe.identify() {
-                Ok(info) => found.push(info),
-                Err(DriverError {
-                    cause: Cause::Bus(e),
-                    ..
-                }) if embedded_hal::i2c::Error::kind(&e)
-                    == embedded_hal::i2c::ErrorKind::NoAcknowledge(
-                        NoAcknowledgeSource::Address,
-                    )
-                    || embedded_hal::i2c::Error::kind(&e)
-                        == embedded_hal::i2c::ErrorKind::NoAcknowledge(
-                            NoAcknowledgeSource::Unknown,
-                        ) => {}
-                Err(DriverError {
-                    cause: Cause::NotAModule { .. },
-                    ..
-                }) => {}
-                Err(e) => return Err(e),
+            if let Some(info) = self.probe(address)? {
+                found.push(info);
             }
         }
         Ok(found)

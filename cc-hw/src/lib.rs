@@ -108,6 +108,7 @@ pub use arm::{Arm, ArmError, ArmSettings, SoakReport, SoakSettings, soak};
 pub use control::{ControlSettings, LoopKind};
 pub use driver::{
     BusMaster, CableCalibration, Cause, DriverError, LinkStats, ModuleDriver, RetryPolicy,
+    ScanReport,
 };
 pub use error::{Error, ErrorKind, ErrorType, HwError};
 pub use hardware::{Deployment, DutyCycle, ModuleHardware, MotorParams};

@@ -270,3 +270,29 @@ fn bad_settings_are_typed_errors() {
     let e = cc_hw::HwError::ReservedAddress { address: 3 };
     assert_eq!(e.kind(), ErrorKind::Other);
 }
+
+#[test]
+fn scan_reports_a_module_that_answers_garbage_instead_of_hiding_it() {
+    let secs = vec![Section::origami_gen2(); 2];
+    let mut bus = SimBus::chain(
+        &secs,
+        &ModuleHardware::origami_gen2(),
+        &SimSettings::default(),
+    )
+    .unwrap();
+    // The first present module's three identify attempts all come back corrupted.
+    bus.inject_next(&[TransferFault::CorruptResponse; 3]);
+    let mut master = BusMaster::new(bus);
+    let r = master.scan();
+    assert_eq!(
+        r.modules.iter().map(|m| m.address).collect::<Vec<_>>(),
+        vec![0x11]
+    );
+    assert_eq!(r.failed.len(), 1);
+    assert_eq!(r.failed[0].0, 0x10);
+    assert!(r.failed[0].1.contains("checksum"), "{}", r.failed[0].1);
+    // Strict discovery stops with the error.
+    let mut bus = master.release();
+    bus.inject_next(&[TransferFault::CorruptResponse; 3]);
+    assert!(BusMaster::new(bus).discover().is_err());
+}

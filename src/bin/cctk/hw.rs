@@ -6,9 +6,7 @@ use cc_hw::control::{
     fig_2_10_target, step_response,
 };
 use cc_hw::scalability::{ScalabilityTable, scalability};
-use cc_hw::{
-    BusMaster, FaultSettings, ModuleBus, ModuleHardware, SimBus, SimSettings, SoakSettings, soak,
-};
+use cc_hw::{BusMaster, FaultSettings, ModuleHardware, SimBus, SimSettings, SoakSettings, soak};
 use cc_kinematics::Robot;
 use serde::Serialize;
 use serde_json::json;
@@ -167,11 +165,9 @@ pub(crate) fn run(robot: &Robot, hw_file: Option<&Path>, command: &HwCommand) ->
         HwCommand::Scan { device } => match device {
             None => {
                 let bus = SimBus::chain(robot.sections(), &hw, &sim)?;
-                let found = BusMaster::new(bus)
-                    .discover()
-                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+                let r = BusMaster::new(bus).scan();
                 Ok(serde_json::to_string(
-                    &json!({"bus": "simulated", "modules": found}),
+                    &json!({"bus": "simulated", "modules": r.modules, "failed": r.failed}),
                 )?)
             }
             Some(path) => scan_device(path),
@@ -183,11 +179,9 @@ pub(crate) fn run(robot: &Robot, hw_file: Option<&Path>, command: &HwCommand) ->
 fn scan_device(path: &Path) -> Result<String> {
     let dev = linux_embedded_hal::I2cdev::new(path)
         .with_context(|| format!("opening {}", path.display()))?;
-    let found = BusMaster::new(dev)
-        .discover()
-        .map_err(|e| anyhow::anyhow!("{e}"))?;
+    let r = BusMaster::new(dev).scan();
     Ok(serde_json::to_string(
-        &json!({"bus": path.display().to_string(), "modules": found}),
+        &json!({"bus": path.display().to_string(), "modules": r.modules, "failed": r.failed}),
     )?)
 }
 
