@@ -12,7 +12,8 @@
 //! `√(l² / 2(1 − cos θ))`), `s = ρ θ`, `φ = atan2(Δy, Δx)`, with a dead zone that reads
 //! `φ = 0` while `θ` is below [`ControlSettings::phi_dead_zone`].
 //!
-//! Both loops run through the generic [`Module`] trait at [`ControlSettings::rate`]; the
+//! [`CableController`] implements both over the generic [`Module`] trait, one tick at
+//! [`ControlSettings::rate`]; the
 //! experiments here put a [`SimModule`] behind a [`SimBus`] and the I2C driver, so the same
 //! driver code as on hardware carries every command. The closed loop holds its correction
 //! while any tendon error exceeds [`ControlSettings::gate`] (during a slew the error is the
@@ -183,11 +184,143 @@ pub fn arc_from_plates(base: &Pose, tip: &Pose, phi_dead_zone: Real) -> Measured
     }
 }
 
+/// Why a controller tick did not command the module.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TickError<E: core::fmt::Debug> {
+    /// The desired arc is outside the section's limits; nothing was sent.
+    #[error("desired arc refused before the bus: {0}")]
+    Refused(#[source] HwError),
+    /// The module did not acknowledge (after the driver's retries).
+    #[error("module: {0:?}")]
+    Module(E),
+}
+
+impl<E: Error> Error for TickError<E> {
+    fn kind(&self) -> ErrorKind {
+        match self {
+            Self::Refused(_) => ErrorKind::OutOfRange,
+            Self::Module(e) => e.kind(),
+        }
+    }
+}
+
+/// The cable controller of Fig. 2.9 for one module, over any [`Module`].
+///
+/// ```
+/// use cc_hw::control::{CableController, LoopKind, ControlSettings};
+/// use cc_hw::{ModuleHardware, SimModule, SimSettings};
+/// use cc_kinematics::{ArcParams, Section};
+/// let sec = Section::origami_gen1();
+/// let mut module = SimModule::new(0x10, &sec, &ModuleHardware::origami_gen1(), &SimSettings::default())?;
+/// let mut ctl = CableController::new(&sec, LoopKind::Open, &ControlSettings::default())?;
+/// let target = ArcParams::from_bend_angle(0.05, 0.3, 0.0);
+/// for _ in 0..100 {
+///     ctl.tick(&mut module, &target, None)?; // the module trait, no bus
+///     module.advance(0.01);
+/// }
+/// assert!((module.true_config().length - 0.05).abs() < 3e-3);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Clone, Debug)]
+pub struct CableController {
+    section: Section,
+    map: TendonMap,
+    kind: LoopKind,
+    settings: ControlSettings,
+    integral: [Real; 3],
+}
+
+impl CableController {
+    /// A controller for a module of geometry `section` (the model).
+    ///
+    /// # Errors
+    /// [`HwError::InvalidParameter`] for invalid settings.
+    pub fn new(
+        section: &Section,
+        kind: LoopKind,
+        settings: &ControlSettings,
+    ) -> Result<Self, HwError> {
+        settings.validate()?;
+        Ok(Self {
+            section: section.clone(),
+            map: TendonMap::new(section),
+            kind,
+            settings: settings.clone(),
+            integral: [0.0; 3],
+        })
+    }
+
+    /// Forgets the integral of the closed loop.
+    pub fn reset(&mut self) {
+        self.integral = [0.0; 3];
+    }
+
+    /// The tendon command `l_c` (m) for a desired arc and, closed loop, the measured one.
+    /// Open loop (or closed loop without a measurement) it is the feed-forward `l_d`.
+    ///
+    /// # Errors
+    /// [`HwError::Kinematics`] when the desired arc is outside the limits.
+    pub fn command(
+        &mut self,
+        desired: &ArcParams,
+        measured: Option<&MeasuredArc>,
+    ) -> Result<[Real; 3], HwError> {
+        self.section.check_arc(desired)?;
+        let ld = self.map.lengths(desired);
+        let (LoopKind::Closed, Some(m)) = (self.kind, measured) else {
+            return Ok(ld);
+        };
+        let s = &self.settings;
+        let dt = 1.0 / s.rate;
+        let lm = self.map.lengths(&m.to_exp());
+        let cmax = s.max_correction;
+        // During a slew the error is the feed-forward's lag, not a model error: hold the
+        // correction until every tendon is within the gate.
+        let settled = (0..3).all(|i| (ld[i] - lm[i]).abs() < s.gate);
+        let mut lc = ld;
+        for i in 0..3 {
+            let e = if settled { ld[i] - lm[i] } else { 0.0 };
+            let candidate = self.integral[i] + e * dt;
+            // Anti-windup: the integral alone may not exceed the correction bound.
+            if (s.ki * candidate).abs() <= cmax {
+                self.integral[i] = candidate;
+            }
+            lc[i] = ld[i] + (s.kp * e + s.ki * self.integral[i]).clamp(-cmax, cmax);
+        }
+        // Never command outside the limits: fall back to the feed-forward.
+        if self
+            .map
+            .arc(lc)
+            .is_ok_and(|q| self.section.check_arc(&q).is_ok())
+        {
+            Ok(lc)
+        } else {
+            Ok(ld)
+        }
+    }
+
+    /// One control tick: computes the command and sends it to `module`.
+    ///
+    /// # Errors
+    /// [`TickError::Refused`] (nothing sent) or [`TickError::Module`].
+    pub fn tick<M: Module>(
+        &mut self,
+        module: &mut M,
+        desired: &ArcParams,
+        measured: Option<&MeasuredArc>,
+    ) -> Result<crate::Ack, TickError<M::Error>> {
+        let l = self
+            .command(desired, measured)
+            .map_err(TickError::Refused)?;
+        module.set_cable_lengths(l).map_err(TickError::Module)
+    }
+}
+
 /// One module on the simulated bus, driven through the I2C driver, with motion capture.
 #[derive(Debug)]
 pub struct Rig {
     section: Section,
-    map: TendonMap,
     bus: RefCell<SimBus>,
     settings: ControlSettings,
     rng: StdRng,
@@ -225,7 +358,6 @@ impl Rig {
         let module = SimModule::new(0x10, section, hw, sim)?;
         Ok(Self {
             section: section.clone(),
-            map: TendonMap::new(section),
             bus: RefCell::new(SimBus::new(vec![module])?),
             settings: settings.clone(),
             rng: StdRng::seed_from_u64(settings.seed),
@@ -265,10 +397,10 @@ impl Rig {
     ) -> Result<Vec<Sample>, ErrorKind> {
         let Self {
             section,
-            map,
             bus,
             settings,
             rng,
+            ..
         } = self;
         let dt = 1.0 / settings.rate;
         let steps = (duration / dt).round() as usize;
@@ -278,42 +410,18 @@ impl Rig {
         };
         let bus = &*bus;
         let mut driver = ModuleDriver::new(RefCellDevice::new(bus), address, cal);
-        let mut integral = [0.0; 3];
+        let mut ctl =
+            CableController::new(section, controller, settings).map_err(|_| ErrorKind::Other)?;
         let mut out = Vec::with_capacity(steps + 1);
         for k in 0..=steps {
             let t = k as Real * dt;
             let d = desired(t);
-            section.check_arc(&d).map_err(|_| ErrorKind::OutOfRange)?;
             let (m, tip) = Self::measure(bus, rng, settings);
             let truth = {
                 let q = bus.borrow().modules()[0].true_config();
                 arc_from_plates(&Pose::identity(), &q.transform(), settings.phi_dead_zone)
             };
-            let ld = map.lengths(&d);
-            let mut lc = ld;
-            if controller == LoopKind::Closed {
-                let lm = map.lengths(&m.to_exp());
-                let cmax = settings.max_correction;
-                // During a slew the error is the feed-forward's lag, not a model error:
-                // hold the correction until every tendon is within the gate.
-                let settled = (0..3).all(|i| (ld[i] - lm[i]).abs() < settings.gate);
-                for i in 0..3 {
-                    let e = if settled { ld[i] - lm[i] } else { 0.0 };
-                    let candidate = integral[i] + e * dt;
-                    // Anti-windup: the integral alone may not exceed the correction bound.
-                    if (settings.ki * candidate).abs() <= cmax {
-                        integral[i] = candidate;
-                    }
-                    let c = (settings.kp * e + settings.ki * integral[i]).clamp(-cmax, cmax);
-                    lc[i] = ld[i] + c;
-                }
-                // Never command outside the limits: fall back to the feed-forward.
-                let ok = map.arc(lc).is_ok_and(|q| section.check_arc(&q).is_ok());
-                if !ok {
-                    lc = ld;
-                }
-            }
-            driver.set_cable_lengths(lc).map_err(|e| e.kind())?;
+            ctl.tick(&mut driver, &d, Some(&m)).map_err(|e| e.kind())?;
             let dtip = d.to_exp().transform().translation.vector;
             out.push(Sample {
                 t,
