@@ -296,3 +296,31 @@ fn scan_reports_a_module_that_answers_garbage_instead_of_hiding_it() {
     bus.inject_next(&[TransferFault::CorruptResponse; 3]);
     assert!(BusMaster::new(bus).discover().is_err());
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
+    /// On an ideal plant (model geometry, rigid cables, no slack or offset) the module's PID
+    /// brings the true tendons to any in-limit command, to the encoder quantization, and the
+    /// true arc is the commanded one (the tendon map inverted independently of the command).
+    #[test]
+    fn ideal_plant_realises_any_in_limit_command(f in proptest::array::uniform3(0.0f64..1.0)) {
+        let sec = Section::origami_gen1();
+        let hw = ModuleHardware::origami_gen1();
+        let robot = cc_kinematics::Robot::origami_gen1();
+        let a = robot.configuration_from_unit(&[[f[0], 0.9 * f[1], f[2]]]).unwrap()[0];
+        let l = TendonMap::new(&sec).lengths(&a);
+        let mut m = SimModule::new(0x10, &sec, &hw, &SimSettings::ideal()).unwrap();
+        for _ in 0..200 {
+            m.set_cable_lengths(l).unwrap();
+            m.advance(0.01);
+        }
+        let mpc = hw.metres_per_count();
+        let truth = m.true_tendons();
+        for i in 0..3 {
+            // Half a count of command rounding, one of encoder flooring, one of PID residual.
+            proptest::prop_assert!((truth[i] - l[i]).abs() <= 2.5 * mpc, "{i}: {} vs {}", truth[i], l[i]);
+        }
+        let q = m.true_config().to_arc();
+        proptest::prop_assert!((q.length - a.length).abs() < 5.0 * mpc);
+    }
+}
