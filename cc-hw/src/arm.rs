@@ -321,6 +321,9 @@ pub struct SoakReport {
     pub safe_state_verified: bool,
     /// How the final stop went.
     pub stop: StopReport,
+    /// Simulation steps (1 ms) in which a motor drove a body against its limits (a stuck
+    /// encoder runs its motor blind until the module notices), summed over modules.
+    pub body_limit_steps: u64,
     /// Simulated duration, s.
     pub duration_s: Real,
 }
@@ -380,6 +383,7 @@ pub fn soak(
             let sec = &robot.sections()[0];
             tendons[0] = [sec.length_max * 1.2; 3];
         }
+        // The outcome is in the arm's counters and ledger, which the report accounts for.
         let _ = arm.command(&tendons);
         arm.recover();
         bus.borrow_mut().advance(dt);
@@ -443,6 +447,7 @@ pub fn soak(
         safe_state,
         safe_state_verified,
         stop,
+        body_limit_steps: b.modules().iter().map(|m| m.limit_steps()).sum(),
         duration_s: b.time(),
     })
 }

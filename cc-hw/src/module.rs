@@ -74,6 +74,10 @@ pub struct ModuleInfo {
 /// Cable lengths are tendon lengths in metres (eq. 2.4's `l_i`); encoder counts are the
 /// module's own units (12 counts per motor revolution × 150:1 gearbox on the first
 /// generation). Every command is numbered and acknowledged ([`Ack`]) or fails with an error.
+///
+/// A module knows its travel, not the robot's tendon limits: callers that hold a
+/// [`cc_kinematics::Robot`] go through [`crate::Arm`] or [`crate::control::CableController`],
+/// which refuse out-of-limit commands before anything is sent.
 pub trait Module: ErrorType {
     /// Sets the three motor position targets, encoder counts (positive reels cable in).
     fn set_motor_targets(&mut self, counts: [i32; 3]) -> Result<Ack, Self::Error>;

@@ -210,6 +210,7 @@ pub struct SimModule {
     dropped_until: Option<Real>,
     pending_clear: Vec<(Real, ModuleFault, usize)>,
     excess: Real,
+    limit_steps: u64,
     rng: StdRng,
     // Host-side numbering for the direct (bus-less) `Module` impl.
     direct_seq: u8,
@@ -288,6 +289,7 @@ impl SimModule {
             dropped_until: None,
             pending_clear: Vec::new(),
             excess: 0.0,
+            limit_steps: 0,
             rng: StdRng::seed_from_u64(settings.seed ^ u64::from(address)),
             direct_seq: 0,
         };
@@ -358,6 +360,13 @@ impl SimModule {
             } else {
                 0
             }
+    }
+
+    /// Integration steps (of `dt`) in which a motor pushed the body against its compression
+    /// or bend limit and stalled there: 0 when the host only ever commanded in-limit arcs
+    /// and no fault drove a motor blind.
+    pub fn limit_steps(&self) -> u64 {
+        self.limit_steps
     }
 
     /// The latched fault.
@@ -515,6 +524,7 @@ impl SimModule {
             }
         }
         if !self.update_plant(false) {
+            self.limit_steps += 1;
             // The body is at a limit: the motors reeling in stall there.
             for (m, old) in self.motors.iter_mut().zip(old_theta) {
                 if m.theta > old {

@@ -155,3 +155,21 @@ fn soak_with_a_hostile_bus_still_ends_safe() {
     assert_eq!((r.lost, r.duplicated), (0, 0), "{r:?}");
     assert!(r.safe_state_verified, "{r:?}");
 }
+
+#[test]
+fn in_limit_commands_never_push_a_body_against_its_limits() {
+    // Without faults, the trajectory stays inside the limits and so does every body.
+    let robot = Robot::origami_arm();
+    let s = SoakSettings {
+        commands: 300,
+        ..SoakSettings::default()
+    };
+    let r = soak(
+        &robot,
+        &ModuleHardware::origami_gen2(),
+        &SimSettings::default(),
+        &s,
+    )
+    .unwrap();
+    assert_eq!(r.body_limit_steps, 0);
+}

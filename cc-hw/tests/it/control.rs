@@ -212,3 +212,49 @@ fn the_controller_refuses_out_of_limit_arcs_before_the_module() {
         assert!((l[i] - ff[i]).abs() < 1e-12);
     }
 }
+
+#[test]
+fn step_metrics_match_textbook_responses() {
+    let dt = 1e-3;
+    // First order, τ = 0.2 s: 10→90 % rise = τ ln 9, no overshoot, 5 % settling = τ ln 20.
+    let tau = 0.2;
+    let first: Vec<(f64, f64)> = (0..6000)
+        .map(|k| {
+            let t = k as f64 * dt;
+            (t, 2.0 * (1.0 - (-t / tau).exp()))
+        })
+        .collect();
+    let m = step_metrics(&first, 2.0);
+    assert!(
+        (m.rise_time_s.unwrap() - tau * 9f64.ln()).abs() <= 2.0 * dt,
+        "{m:?}"
+    );
+    assert!(m.overshoot < 1e-9, "{m:?}");
+    assert!(
+        (m.settling_time_s.unwrap() - tau * 20f64.ln()).abs() <= 2.0 * dt,
+        "{m:?}"
+    );
+    // Second order, ζ = 0.5, ω_n = 10: overshoot exp(−ζπ/√(1−ζ²)) = 16.3 %.
+    let (z, w) = (0.5f64, 10.0f64);
+    let wd = w * (1.0 - z * z).sqrt();
+    let second: Vec<(f64, f64)> = (0..6000)
+        .map(|k| {
+            let t = k as f64 * dt;
+            let y = 1.0
+                - (-z * w * t).exp() * ((wd * t).cos() + z / (1.0 - z * z).sqrt() * (wd * t).sin());
+            (t, y)
+        })
+        .collect();
+    let m = step_metrics(&second, 1.0);
+    let expect = (-z * std::f64::consts::PI / (1.0 - z * z).sqrt()).exp();
+    assert!(
+        (m.overshoot - expect).abs() < 1e-4,
+        "{} vs {expect}",
+        m.overshoot
+    );
+    // A falling step is measured the same way.
+    let down: Vec<(f64, f64)> = first.iter().map(|&(t, y)| (t, 5.0 - y)).collect();
+    let md = step_metrics(&down, 3.0);
+    assert!((md.rise_time_s.unwrap() - tau * 9f64.ln()).abs() <= 2.0 * dt);
+    assert!(md.steady_state_error.abs() < 1e-6);
+}
