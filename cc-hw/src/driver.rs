@@ -339,6 +339,29 @@ impl<I2C: I2c> ModuleDriver<I2C> {
         Ok(self.exchange(register, 0, &[])?.0.payload)
     }
 
+    /// Moves the module to `new_address` (after checking it is a usable 7-bit address); the
+    /// driver follows it. Check first that nothing answers there ([`BusMaster::scan`]).
+    ///
+    /// # Errors
+    /// [`Cause::InvalidInput`] for a reserved address (nothing sent), or the exchange's error
+    /// (the driver then keeps the old address).
+    pub fn set_address(&mut self, new_address: u8) -> Result<Ack, DriverError<I2C::Error>> {
+        if !protocol::is_usable_address(new_address) {
+            return Err(DriverError {
+                address: self.address,
+                register: Register::SetAddress,
+                attempts: 0,
+                cause: Cause::InvalidInput {
+                    what: "7-bit address (0x08..=0x77)",
+                    value: Real::from(new_address),
+                },
+            });
+        }
+        let ack = self.command(Register::SetAddress, &[new_address])?;
+        self.address = new_address;
+        Ok(ack)
+    }
+
     /// Reads the identify register.
     ///
     /// # Errors

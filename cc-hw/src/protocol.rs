@@ -43,6 +43,7 @@
 //! | `0x11` | [`Register::Stop`] | – | – | command, broadcast |
 //! | `0x12` | [`Register::ClearFaults`] | – | – | command |
 //! | `0x13` | [`Register::Watchdog`] | u16 timeout, ms (0 = off) | – | command |
+//! | `0x14` | [`Register::SetAddress`] | new 7-bit address | – | command; answered at the old address, in force after |
 //! | `0x20` | [`Register::Encoders`] | – | 3 × i32 counts | read |
 //! | `0x21` | [`Register::Magnetometer`] | – | 3 × i32 field, nT | read |
 //!
@@ -105,6 +106,9 @@ pub enum Register {
     ClearFaults = 0x12,
     /// Set the watchdog timeout.
     Watchdog = 0x13,
+    /// Move the module to another address (identical boards leave the factory at one
+    /// address; the host gives each its own, one at a time).
+    SetAddress = 0x14,
     /// Encoder counts.
     Encoders = 0x20,
     /// Magnetometer field, nT.
@@ -113,13 +117,14 @@ pub enum Register {
 
 impl Register {
     /// Every register.
-    pub const ALL: [Self; 8] = [
+    pub const ALL: [Self; 9] = [
         Self::Identify,
         Self::Status,
         Self::Targets,
         Self::Stop,
         Self::ClearFaults,
         Self::Watchdog,
+        Self::SetAddress,
         Self::Encoders,
         Self::Magnetometer,
     ];
@@ -134,6 +139,7 @@ impl Register {
         match self {
             Self::Targets => 12,
             Self::Watchdog => 2,
+            Self::SetAddress => 1,
             _ => 0,
         }
     }
@@ -152,7 +158,7 @@ impl Register {
     pub const fn is_command(self) -> bool {
         matches!(
             self,
-            Self::Targets | Self::Stop | Self::ClearFaults | Self::Watchdog
+            Self::Targets | Self::Stop | Self::ClearFaults | Self::Watchdog | Self::SetAddress
         )
     }
 }
@@ -173,7 +179,7 @@ pub enum Reply {
     BadLength = 0x82,
     /// A fault is latched; motion commands are refused until `ClearFaults`.
     Faulted = 0x83,
-    /// Targets outside the module's travel.
+    /// Targets outside the module's travel, or a reserved address.
     OutOfTravel = 0x84,
 }
 

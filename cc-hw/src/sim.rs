@@ -211,6 +211,7 @@ pub struct SimModule {
     pending_clear: Vec<(Real, ModuleFault, usize)>,
     excess: Real,
     limit_steps: u64,
+    new_address: Option<u8>,
     rng: StdRng,
     // Host-side numbering for the direct (bus-less) `Module` impl.
     direct_seq: u8,
@@ -290,6 +291,7 @@ impl SimModule {
             pending_clear: Vec::new(),
             excess: 0.0,
             limit_steps: 0,
+            new_address: None,
             rng: StdRng::seed_from_u64(settings.seed ^ u64::from(address)),
             direct_seq: 0,
         };
@@ -681,7 +683,12 @@ impl SimModule {
             }
             self.last_seq = req.seq;
             self.last_reply = reply;
-            return respond(self, req.seq, reply, Some(register), &[]);
+            let frame = respond(self, req.seq, reply, Some(register), &[]);
+            // A new address takes effect after the answer, which still comes from the old one.
+            if let Some(a) = self.new_address.take() {
+                self.address = a;
+            }
+            return frame;
         }
         let payload: [u8; 12] = match register {
             Register::Identify => {
@@ -746,6 +753,14 @@ impl SimModule {
                 self.watchdog = Real::from(ms) * 1e-3;
                 self.since_command = 0.0;
                 Reply::Ok
+            }
+            Register::SetAddress => {
+                if protocol::is_usable_address(payload[0]) {
+                    self.new_address = Some(payload[0]);
+                    Reply::Ok
+                } else {
+                    Reply::OutOfTravel
+                }
             }
             _ => Reply::UnknownRegister,
         };

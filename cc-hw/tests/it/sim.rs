@@ -324,3 +324,21 @@ proptest::proptest! {
         proptest::prop_assert!((q.length - a.length).abs() < 5.0 * mpc);
     }
 }
+
+#[test]
+fn identical_modules_are_given_their_own_addresses() {
+    let bus = RefCell::new(one_module_bus(&SimSettings::default()));
+    let mut m = driver(&bus);
+    assert!(m.set_address(0x78).is_err(), "reserved");
+    assert!(m.set_address(0x03).is_err(), "reserved");
+    let ack = m.set_address(0x42).unwrap();
+    assert_eq!(ack.seq, 1);
+    assert_eq!(m.address(), 0x42);
+    assert_eq!(bus.borrow().modules()[0].address(), 0x42);
+    let found = BusMaster::new(RefCellDevice::new(&bus)).discover().unwrap();
+    assert_eq!(
+        found.iter().map(|i| i.address).collect::<Vec<_>>(),
+        vec![0x42]
+    );
+    m.stop().unwrap();
+}

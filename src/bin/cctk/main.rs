@@ -54,7 +54,8 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                \"failed_reported\":f,\"refused_before_bus\":r,\"lost\":0,\"duplicated\":0,\"safe_state\":true,
                \"safe_state_verified\":true,\"injected\":{..},\"stop\":{..},..}
   hw scan      [--device /dev/i2c-N] -> {\"bus\":..,\"modules\":[{\"address\":n,\"protocol_version\":n,
-               \"tendons\":3,\"generation\":g},..],\"failed\":[[address,reason],..]} (simulated bus, one module per section, by default)
+               \"tendons\":3,\"generation\":g},..],\"failed\":[[address,reason],..]}
+               (by default the simulated bus, one module per section of --robot)
   scalability  [--table] -> {\"axial\":{\"modules\":n,..},\"transverse_passive\":{\"modules\":n,..},
                \"transverse_actuated\":{\"modules\":n,\"extra_payload_kg\":x,..},\"torsion\":{\"modules\":n,..},
                \"motor_torque\":{\"modules\":n,..},\"bus_addresses\":{\"modules\":n,..},
