@@ -382,12 +382,16 @@ impl SimModule {
     }
 
     /// True when the module is not driving toward a host target: holding (stopped,
-    /// watchdog, fault), every motor within 20 counts (0.24 mm of cable, below the slack) of
-    /// its hold target,
+    /// watchdog, fault); its motors de-energized (fault latched) or every motor slower than
+    /// 1 rad/s and within 20 counts (0.24 mm of cable, below the slack) of its hold target;
     /// and the body inside its limits.
     pub fn is_safe(&self) -> bool {
         let holding = self.flags() & flags::HOLDING != 0;
-        let at_rest = (0..3).all(|i| (self.raw_counts(i) - self.motors[i].target).abs() <= 20);
+        let at_rest = self.fault != FaultCode::None
+            || (0..3).all(|i| {
+                let m = &self.motors[i];
+                (self.raw_counts(i) - m.target).abs() <= 20 && m.omega.abs() < 1.0
+            });
         let in_limits = self.plant.check_arc(&self.config).is_ok();
         holding && at_rest && in_limits
     }
