@@ -172,30 +172,35 @@ pub struct LinkStats {
     pub duplicates: u64,
 }
 
-/// The driver of one module at a 7-bit address.
-#[derive(Debug)]
-pub struct ModuleDriver<I2C> {
-    i2c: I2C,
-    address: u8,
-    calibration: CableCalibration,
-    retry: RetryPolicy,
-    last_seq: u8,
-    last_flags: u8,
-    stats: LinkStats,
+/// The protocol state of one module, shared by the blocking and the async driver: address,
+/// calibration, numbering, retry policy and counters, and the judgement of each transfer.
+#[derive(Debug, Clone)]
+pub(crate) struct Link {
+    pub(crate) address: u8,
+    pub(crate) calibration: CableCalibration,
+    pub(crate) retry: RetryPolicy,
+    pub(crate) last_seq: u8,
+    pub(crate) last_flags: u8,
+    pub(crate) stats: LinkStats,
 }
 
-struct Reply3 {
-    seq: u8,
-    reply: Reply,
-    payload: [u8; protocol::MAX_PAYLOAD],
+/// An acknowledged or answered exchange.
+pub(crate) struct Reply3 {
+    pub(crate) seq: u8,
+    pub(crate) reply: Reply,
+    pub(crate) payload: [u8; protocol::MAX_PAYLOAD],
 }
 
-impl<I2C: I2c> ModuleDriver<I2C> {
-    /// A driver for the module at `address`; takes the bus by value (pass `&mut bus` or an
-    /// `embedded_hal_bus` device to share it). The first command gets number 1.
-    pub fn new(i2c: I2C, address: u8, calibration: CableCalibration) -> Self {
+/// What to do after one transfer.
+pub(crate) enum Judgement<E> {
+    Done(Reply3),
+    Retry(Cause<E>),
+    Fail(DriverError<E>),
+}
+
+impl Link {
+    pub(crate) fn new(address: u8, calibration: CableCalibration) -> Self {
         Self {
-            i2c,
             address,
             calibration,
             retry: RetryPolicy::default(),
@@ -205,9 +210,189 @@ impl<I2C: I2c> ModuleDriver<I2C> {
         }
     }
 
+    pub(crate) fn attempts(&self) -> u32 {
+        self.retry.max_attempts.max(1)
+    }
+
+    pub(crate) fn error<E>(
+        &self,
+        register: Register,
+        attempts: u32,
+        cause: Cause<E>,
+    ) -> DriverError<E> {
+        DriverError {
+            address: self.address,
+            register,
+            attempts,
+            cause,
+        }
+    }
+
+    /// The request frame and the response length to read.
+    pub(crate) fn request<E>(
+        &self,
+        register: Register,
+        seq: u8,
+        payload: &[u8],
+    ) -> Result<(protocol::Frame, usize), DriverError<E>> {
+        let frame = protocol::encode_request(self.address, register as u8, seq, payload)
+            .map_err(|e| self.error(register, 0, Cause::Frame(e)))?;
+        Ok((frame, protocol::HEADER + register.response_len() + 1))
+    }
+
+    /// Counts a transfer about to start.
+    pub(crate) fn start(&mut self, attempt: u32) {
+        self.stats.transfers += 1;
+        if attempt > 1 {
+            self.stats.retries += 1;
+        }
+    }
+
+    /// Judges one transfer: its bus result and the bytes read.
+    pub(crate) fn judge<E>(
+        &mut self,
+        register: Register,
+        seq: u8,
+        attempt: u32,
+        transfer: Result<(), E>,
+        bytes: &[u8],
+    ) -> Judgement<E> {
+        if let Err(e) = transfer {
+            return Judgement::Retry(Cause::Bus(e));
+        }
+        let resp = match protocol::decode_response(self.address, bytes, register.response_len()) {
+            Ok(r) => r,
+            Err(e) => return Judgement::Retry(Cause::Frame(e)),
+        };
+        if resp.seq != seq {
+            return Judgement::Retry(Cause::SeqMismatch {
+                expected: seq,
+                got: resp.seq,
+            });
+        }
+        self.last_flags = resp.flags;
+        let Some(reply) = Reply::from_code(resp.reply) else {
+            return Judgement::Retry(Cause::UnknownReply(resp.reply));
+        };
+        match reply {
+            Reply::Ok | Reply::Duplicate => {
+                let mut payload = [0u8; protocol::MAX_PAYLOAD];
+                payload[..resp.payload.len()].copy_from_slice(resp.payload);
+                if reply == Reply::Duplicate {
+                    self.stats.duplicates += 1;
+                }
+                Judgement::Done(Reply3 {
+                    seq: resp.seq,
+                    reply,
+                    payload,
+                })
+            }
+            // Corrupted on the way in: nothing executed, safe to resend.
+            Reply::BadChecksum => Judgement::Retry(Cause::Refused(reply)),
+            _ => {
+                self.stats.failures += 1;
+                Judgement::Fail(self.error(register, attempt, Cause::Refused(reply)))
+            }
+        }
+    }
+
+    /// The error after the last attempt.
+    pub(crate) fn exhausted<E>(
+        &mut self,
+        register: Register,
+        last: Option<Cause<E>>,
+    ) -> DriverError<E> {
+        self.stats.failures += 1;
+        let cause = last.unwrap_or(Cause::Frame(FrameError::Truncated { need: 1, got: 0 }));
+        self.error(register, self.attempts(), cause)
+    }
+
+    /// The number for a new command.
+    pub(crate) fn next_command(&mut self) -> u8 {
+        self.last_seq = protocol::next_seq(self.last_seq);
+        self.last_seq
+    }
+
+    pub(crate) fn ack(r: &Reply3, attempts: u32) -> Ack {
+        Ack {
+            seq: r.seq,
+            attempts,
+            duplicate: r.reply == Reply::Duplicate,
+        }
+    }
+
+    pub(crate) fn counts<E>(&self, lengths: [Real; 3]) -> Result<[i32; 3], DriverError<E>> {
+        self.calibration
+            .counts(lengths)
+            .map_err(|cause| self.error(Register::Targets, 0, cause))
+    }
+
+    pub(crate) fn watchdog_payload<E>(&self, timeout_s: Real) -> Result<[u8; 2], DriverError<E>> {
+        let ms = (timeout_s * 1e3).round();
+        if !(ms.is_finite() && (0.0..=65535.0).contains(&ms)) {
+            return Err(self.error(
+                Register::Watchdog,
+                0,
+                Cause::InvalidInput {
+                    what: "watchdog timeout [s] (0 to 65.535)",
+                    value: timeout_s,
+                },
+            ));
+        }
+        // In range, checked above.
+        Ok((ms as u16).to_le_bytes())
+    }
+
+    pub(crate) fn check_address<E>(&self, new_address: u8) -> Result<(), DriverError<E>> {
+        if protocol::is_usable_address(new_address) {
+            Ok(())
+        } else {
+            Err(self.error(
+                Register::SetAddress,
+                0,
+                Cause::InvalidInput {
+                    what: "7-bit address (0x08..=0x77)",
+                    value: Real::from(new_address),
+                },
+            ))
+        }
+    }
+
+    pub(crate) fn status(&self, p: &[u8; 12]) -> ModuleStatus {
+        ModuleStatus {
+            flags: self.last_flags,
+            fault: FaultCode::from_code(p[0]).unwrap_or(FaultCode::None),
+            last_seq: p[1],
+            touch: p[2],
+            commands_executed: u16::from_le_bytes([p[4], p[5]]),
+        }
+    }
+
+    pub(crate) fn identify<E>(&self, p: &[u8; 12]) -> Result<ModuleInfo, DriverError<E>> {
+        identify_from(self.address, p).map_err(|cause| self.error(Register::Identify, 1, cause))
+    }
+}
+
+/// The driver of one module at a 7-bit address.
+#[derive(Debug)]
+pub struct ModuleDriver<I2C> {
+    i2c: I2C,
+    link: Link,
+}
+
+impl<I2C: I2c> ModuleDriver<I2C> {
+    /// A driver for the module at `address`; takes the bus by value (pass `&mut bus` or an
+    /// `embedded_hal_bus` device to share it). The first command gets number 1.
+    pub fn new(i2c: I2C, address: u8, calibration: CableCalibration) -> Self {
+        Self {
+            i2c,
+            link: Link::new(address, calibration),
+        }
+    }
+
     /// With a retry policy (`max_attempts` is raised to at least 1).
     pub fn with_retry(mut self, retry: RetryPolicy) -> Self {
-        self.retry = RetryPolicy {
+        self.link.retry = RetryPolicy {
             max_attempts: retry.max_attempts.max(1),
         };
         self
@@ -220,27 +405,27 @@ impl<I2C: I2c> ModuleDriver<I2C> {
 
     /// The module's address.
     pub fn address(&self) -> u8 {
-        self.address
+        self.link.address
     }
 
     /// The cable calibration in use.
     pub fn calibration(&self) -> &CableCalibration {
-        &self.calibration
+        &self.link.calibration
     }
 
     /// Sequence number of the last command sent (0 before the first).
     pub fn last_seq(&self) -> u8 {
-        self.last_seq
+        self.link.last_seq
     }
 
     /// Status flags of the last response received.
     pub fn last_flags(&self) -> u8 {
-        self.last_flags
+        self.link.last_flags
     }
 
     /// Transfer counters.
     pub fn stats(&self) -> LinkStats {
-        self.stats
+        self.link.stats
     }
 
     fn exchange(
@@ -249,75 +434,21 @@ impl<I2C: I2c> ModuleDriver<I2C> {
         seq: u8,
         payload: &[u8],
     ) -> Result<(Reply3, u32), DriverError<I2C::Error>> {
-        let fail = |attempts, cause| DriverError {
-            address: self.address,
-            register,
-            attempts,
-            cause,
-        };
-        let request = protocol::encode_request(self.address, register as u8, seq, payload)
-            .map_err(|e| fail(0, Cause::Frame(e)))?;
-        let n = protocol::HEADER + register.response_len() + 1;
+        let (request, n) = self.link.request(register, seq, payload)?;
         let mut buf = [0u8; MAX_FRAME];
-        let mut last = Cause::Frame(FrameError::Truncated { need: n, got: 0 });
-        for attempt in 1..=self.retry.max_attempts.max(1) {
-            self.stats.transfers += 1;
-            if attempt > 1 {
-                self.stats.retries += 1;
-            }
-            if let Err(e) = self
+        let mut last = None;
+        for attempt in 1..=self.link.attempts() {
+            self.link.start(attempt);
+            let r = self
                 .i2c
-                .write_read(self.address, request.as_bytes(), &mut buf[..n])
-            {
-                last = Cause::Bus(e);
-                continue;
-            }
-            let resp =
-                match protocol::decode_response(self.address, &buf[..n], register.response_len()) {
-                    Ok(r) => r,
-                    Err(e) => {
-                        last = Cause::Frame(e);
-                        continue;
-                    }
-                };
-            if resp.seq != seq {
-                last = Cause::SeqMismatch {
-                    expected: seq,
-                    got: resp.seq,
-                };
-                continue;
-            }
-            self.last_flags = resp.flags;
-            let Some(reply) = Reply::from_code(resp.reply) else {
-                last = Cause::UnknownReply(resp.reply);
-                continue;
-            };
-            match reply {
-                Reply::Ok | Reply::Duplicate => {
-                    let mut payload = [0u8; protocol::MAX_PAYLOAD];
-                    payload[..resp.payload.len()].copy_from_slice(resp.payload);
-                    if reply == Reply::Duplicate {
-                        self.stats.duplicates += 1;
-                    }
-                    return Ok((
-                        Reply3 {
-                            seq: resp.seq,
-                            reply,
-                            payload,
-                        },
-                        attempt,
-                    ));
-                }
-                // Corrupted on the way in: nothing executed, safe to resend.
-                Reply::BadChecksum => last = Cause::Refused(reply),
-                _ => {
-                    self.stats.failures += 1;
-                    return Err(fail(attempt, Cause::Refused(reply)));
-                }
+                .write_read(self.link.address, request.as_bytes(), &mut buf[..n]);
+            match self.link.judge(register, seq, attempt, r, &buf[..n]) {
+                Judgement::Done(x) => return Ok((x, attempt)),
+                Judgement::Retry(c) => last = Some(c),
+                Judgement::Fail(e) => return Err(e),
             }
         }
-        self.stats.failures += 1;
-        Err(fail(self.retry.max_attempts.max(1), last))
+        Err(self.link.exhausted(register, last))
     }
 
     fn command(
@@ -325,14 +456,9 @@ impl<I2C: I2c> ModuleDriver<I2C> {
         register: Register,
         payload: &[u8],
     ) -> Result<Ack, DriverError<I2C::Error>> {
-        let seq = protocol::next_seq(self.last_seq);
-        self.last_seq = seq;
+        let seq = self.link.next_command();
         let (r, attempts) = self.exchange(register, seq, payload)?;
-        Ok(Ack {
-            seq: r.seq,
-            attempts,
-            duplicate: r.reply == Reply::Duplicate,
-        })
+        Ok(Link::ack(&r, attempts))
     }
 
     fn read(&mut self, register: Register) -> Result<[u8; 12], DriverError<I2C::Error>> {
@@ -346,19 +472,9 @@ impl<I2C: I2c> ModuleDriver<I2C> {
     /// [`Cause::InvalidInput`] for a reserved address (nothing sent), or the exchange's error
     /// (the driver then keeps the old address).
     pub fn set_address(&mut self, new_address: u8) -> Result<Ack, DriverError<I2C::Error>> {
-        if !protocol::is_usable_address(new_address) {
-            return Err(DriverError {
-                address: self.address,
-                register: Register::SetAddress,
-                attempts: 0,
-                cause: Cause::InvalidInput {
-                    what: "7-bit address (0x08..=0x77)",
-                    value: Real::from(new_address),
-                },
-            });
-        }
+        self.link.check_address(new_address)?;
         let ack = self.command(Register::SetAddress, &[new_address])?;
-        self.address = new_address;
+        self.link.address = new_address;
         Ok(ack)
     }
 
@@ -368,12 +484,7 @@ impl<I2C: I2c> ModuleDriver<I2C> {
     /// A [`DriverError`], with [`Cause::NotAModule`] when the magic byte is wrong.
     pub fn identify(&mut self) -> Result<ModuleInfo, DriverError<I2C::Error>> {
         let p = self.read(Register::Identify)?;
-        identify_from(self.address, &p).map_err(|cause| DriverError {
-            address: self.address,
-            register: Register::Identify,
-            attempts: 1,
-            cause,
-        })
+        self.link.identify(&p)
     }
 }
 
@@ -399,15 +510,7 @@ impl<I2C: I2c> Module for ModuleDriver<I2C> {
     }
 
     fn set_cable_lengths(&mut self, lengths: [Real; 3]) -> Result<Ack, Self::Error> {
-        let counts = self
-            .calibration
-            .counts(lengths)
-            .map_err(|cause| DriverError {
-                address: self.address,
-                register: Register::Targets,
-                attempts: 0,
-                cause,
-            })?;
+        let counts = self.link.counts(lengths)?;
         self.set_motor_targets(counts)
     }
 
@@ -417,7 +520,7 @@ impl<I2C: I2c> Module for ModuleDriver<I2C> {
 
     fn cable_lengths(&mut self) -> Result<[Real; 3], Self::Error> {
         let c = self.encoders()?;
-        Ok(self.calibration.lengths(c))
+        Ok(self.link.calibration.lengths(c))
     }
 
     fn magnetometer(&mut self) -> Result<[Real; 3], Self::Error> {
@@ -427,13 +530,7 @@ impl<I2C: I2c> Module for ModuleDriver<I2C> {
 
     fn status(&mut self) -> Result<ModuleStatus, Self::Error> {
         let p = self.read(Register::Status)?;
-        Ok(ModuleStatus {
-            flags: self.last_flags,
-            fault: FaultCode::from_code(p[0]).unwrap_or(FaultCode::None),
-            last_seq: p[1],
-            touch: p[2],
-            commands_executed: u16::from_le_bytes([p[4], p[5]]),
-        })
+        Ok(self.link.status(&p))
     }
 
     fn stop(&mut self) -> Result<Ack, Self::Error> {
@@ -445,20 +542,8 @@ impl<I2C: I2c> Module for ModuleDriver<I2C> {
     }
 
     fn set_watchdog(&mut self, timeout_s: Real) -> Result<Ack, Self::Error> {
-        let ms = (timeout_s * 1e3).round();
-        if !(ms.is_finite() && (0.0..=65535.0).contains(&ms)) {
-            return Err(DriverError {
-                address: self.address,
-                register: Register::Watchdog,
-                attempts: 0,
-                cause: Cause::InvalidInput {
-                    what: "watchdog timeout [s] (0 to 65.535)",
-                    value: timeout_s,
-                },
-            });
-        }
-        // In range, checked above.
-        self.command(Register::Watchdog, &(ms as u16).to_le_bytes())
+        let p = self.link.watchdog_payload(timeout_s)?;
+        self.command(Register::Watchdog, &p)
     }
 }
 
