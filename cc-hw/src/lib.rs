@@ -18,6 +18,7 @@
 //! | type | what it is |
 //! | --- | --- |
 //! | [`Module`], [`ModuleBus`] | capability traits: one module; discovery and broadcast stop |
+//! | [`asynch`] | the async mirror of [`Module`] and [`ModuleDriver`] (embedded-hal-async) |
 //! | [`Error`], [`ErrorKind`], [`ErrorType`] | the embedded-hal-shaped error traits |
 //! | [`protocol`] | addresses (112 usable of 128), register map, frames, CRC-8, sequence numbers |
 //! | [`ModuleDriver`], [`BusMaster`] | the driver, generic over [`embedded_hal::i2c::I2c`], with bounded retries |
@@ -88,12 +89,14 @@
 //! `cctk hw scan --device /dev/i2c-N`.
 //!
 //! # Limitations
-//! * Blocking only; no async mirror yet.
+//! * The async mirror ([`asynch`]) covers the module trait and driver; the supervisor,
+//!   controllers and bus discovery are blocking.
 //! * The simulated body is quasi-static (no body dynamics, no gravity sag); the tension is the
 //!   axial spring shared equally by the three tendons.
 //! * Module faults are detected by the module only as "driven without encoder motion".
 
 pub mod arm;
+pub mod asynch;
 pub mod control;
 pub mod driver;
 mod error;

@@ -2,6 +2,7 @@
 //! controllers and the scalability calculator.
 
 mod arm;
+mod asynch;
 mod control;
 mod driver;
 mod protocol;
