@@ -78,11 +78,12 @@
 //!   (friction, hysteresis of the folds, unmodelled disturbances). See [`control`].
 //!
 //! # Speed
-//! Criterion medians (`cargo bench --bench cc -- hw/`, release, this project's 2-core
-//! machine): a Targets frame encodes in 23 ns and decodes in 14 ns; one 100 Hz host tick
-//! (a command through the driver and the simulated bus, then 10 ms of physics and PID at
-//! 1 kHz) takes 4.6 µs, so the simulation runs about 2000× faster than real time; the
-//! section 2.4.4 arc measurement takes 82 ns; the whole scalability table 0.36 µs.
+//! Criterion medians (`cargo bench --bench cc -- hw/`, release, this project's shared 2-core
+//! machine; an earlier run under more load measured about 1.5× these): a Targets frame
+//! encodes in 15 ns and decodes in 10 ns; one 100 Hz host tick (a command through the driver
+//! and the simulated bus, then 10 ms of physics and PID at 1 kHz) takes 3.2 µs, so the
+//! simulation runs about 3000× faster than real time; the section 2.4.4 arc measurement
+//! takes 78 ns; the whole scalability table 0.32 µs.
 //!
 //! # Features
 //! None in this crate. The root package's `linux-i2c` feature adds `linux-embedded-hal` for
