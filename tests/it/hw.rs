@@ -57,6 +57,32 @@ fn circle_prints_table_2_4_in_metres() {
     }
     assert_eq!(v["dissertation"]["open_loop"]["max_horizontal_m"], 0.001237);
     refused(&["hw", "circle", "--period", "-1"], "");
+    // Simulation settings from a file: a plant equal to the model leaves open loop only
+    // the tracking lag, far below the default plant's millimetre of vertical error.
+    let path = std::env::temp_dir().join(format!("cctk-sim-{}.json", std::process::id()));
+    std::fs::write(
+        &path,
+        r#"{"plant_radius_scale":1.0,"zero_offset":0.0,"slack":0.0,"cable_stiffness":1e12}"#,
+    )
+    .unwrap();
+    let ideal = ok_json(
+        &[
+            "hw",
+            "circle",
+            "--robot",
+            "origami-gen1",
+            "--period",
+            "6",
+            "--sim",
+            path.to_str().unwrap(),
+        ],
+        "",
+    );
+    let rms_v = |x: &serde_json::Value| x["open_loop"]["rms_vertical_m"].as_f64().unwrap();
+    assert!(rms_v(&ideal) < 0.2 * rms_v(&v), "{ideal} vs {v}");
+    std::fs::write(&path, r#"{"dt": 1}"#).unwrap();
+    assert!(refused(&["hw", "circle", "--sim", path.to_str().unwrap()], "").contains("dt"));
+    std::fs::remove_file(&path).unwrap();
 }
 
 #[test]

@@ -56,16 +56,18 @@ pub(crate) enum HwCommand {
     },
 }
 
+/// Parses a JSON file, naming the offending field on failure.
+fn json_file<T: serde::de::DeserializeOwned>(p: &Path) -> Result<T> {
+    let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+    let de = &mut serde_json::Deserializer::from_str(&text);
+    serde_path_to_error::deserialize(de)
+        .map_err(|e| anyhow::anyhow!("{}: `{}`: {}", p.display(), e.path(), e.inner()))
+}
+
 /// The hardware of `robot`'s modules: a JSON file, or the preset that goes with its name.
 pub(crate) fn hardware(robot: &Robot, file: Option<&Path>) -> Result<ModuleHardware> {
     let hw = match file {
-        Some(p) => {
-            let text =
-                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-            let de = &mut serde_json::Deserializer::from_str(&text);
-            serde_path_to_error::deserialize(de)
-                .map_err(|e| anyhow::anyhow!("{}: `{}`: {}", p.display(), e.path(), e.inner()))?
-        }
+        Some(p) => json_file(p)?,
         None => ModuleHardware::for_robot_name(robot.name()),
     };
     hw.validate().context("--hardware")?;
@@ -104,9 +106,18 @@ fn table_2_4(row: usize) -> serde_json::Value {
 }
 
 /// Runs one `hw` subcommand; returns its JSON.
-pub(crate) fn run(robot: &Robot, hw_file: Option<&Path>, command: &HwCommand) -> Result<String> {
+pub(crate) fn run(
+    robot: &Robot,
+    hw_file: Option<&Path>,
+    sim_file: Option<&Path>,
+    command: &HwCommand,
+) -> Result<String> {
     let hw = hardware(robot, hw_file)?;
-    let sim = SimSettings::default();
+    let sim: SimSettings = match sim_file {
+        Some(p) => json_file(p)?,
+        None => SimSettings::default(),
+    };
+    sim.validate().context("--sim")?;
     let ctl = ControlSettings::default();
     let section = &robot.sections()[0];
     match command {

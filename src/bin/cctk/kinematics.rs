@@ -216,8 +216,12 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
             &crate::planning::gait(&robot, *kind, *modules, *duration, *rate)?,
             pretty,
         ),
-        Command::Hw { hardware, command } => print_json(
-            &crate::hw::run(&robot, hardware.as_deref(), command)?,
+        Command::Hw {
+            hardware,
+            sim,
+            command,
+        } => print_json(
+            &crate::hw::run(&robot, hardware.as_deref(), sim.as_deref(), command)?,
             pretty,
         ),
         Command::Scalability { table, hardware } => {

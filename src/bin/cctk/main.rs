@@ -61,7 +61,9 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                \"motor_torque\":{\"modules\":n,..},\"bus_addresses\":{\"modules\":n,..},
                \"interconnect_current\":{\"modules\":n,..},\"battery_minutes\":x,
                \"dissertation\":{same},\"printed_equations\":{same},\"hardware\":{..}}
-               --hardware FILE.json overrides the module parameters (cc_hw::ModuleHardware).
+               --hardware FILE.json overrides the module parameters (cc_hw::ModuleHardware);
+               hw subcommands also take --sim FILE.json (cc_hw::SimSettings: gains, slack,
+               cable stiffness, plant mismatch, noise; missing fields keep their defaults).
 
   A NaN, a missing field or an out-of-limits value is refused with a message naming it,
   on stderr, with exit status 1 (2 for command-line usage errors).";
@@ -153,6 +155,9 @@ enum Command {
         /// Module hardware parameters (JSON of cc_hw::ModuleHardware); default from --robot.
         #[arg(long, global = true)]
         hardware: Option<std::path::PathBuf>,
+        /// Simulation settings (JSON of cc_hw::SimSettings); default: cc_hw::SimSettings::default().
+        #[arg(long, global = true)]
+        sim: Option<std::path::PathBuf>,
         #[command(subcommand)]
         command: hw::HwCommand,
     },
