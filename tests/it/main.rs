@@ -1,5 +1,6 @@
 //! Integration tests of the root package: the `cctk` JSON contract and the plots.
 
 mod cli;
+mod hw;
 mod plot;
 mod wrap;
