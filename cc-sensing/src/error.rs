@@ -1,0 +1,112 @@
+//! What can go wrong in cc-sensing.
+
+use thiserror::Error;
+
+/// Input errors of cc-sensing. Every variant names the offending quantity.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum SensingError {
+    /// A parameter is NaN, infinite, or outside its documented range. Fix the input.
+    #[error("invalid {field}: {value} ({reason})")]
+    Invalid {
+        /// Which parameter.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+        /// Why it is refused.
+        reason: &'static str,
+    },
+    /// The field point lies on the magnet's edge circle (`ρ = a`, `z = ±h/2`), where the
+    /// field of a uniformly magnetized cylinder is infinite.
+    #[error("field point on the magnet's edge circle (rho = {rho} m, z = {z} m): the field is singular there")]
+    OnEdge {
+        /// Radial distance of the point from the magnet axis, m.
+        rho: f64,
+        /// Axial coordinate of the point, m.
+        z: f64,
+    },
+    /// The field point lies on the magnet's side wall (`ρ = a`, `|z| < h/2`), where the axial
+    /// field jumps by the remanence (the surface current sheet). Move the point off the wall.
+    #[error("field point on the magnet's side wall (rho = {rho} m, z = {z} m): B_z is discontinuous there")]
+    OnSideWall {
+        /// Radial distance of the point from the magnet axis, m.
+        rho: f64,
+        /// Axial coordinate of the point, m.
+        z: f64,
+    },
+    /// Two arrays that must have the same length do not.
+    #[error("{what}: expected {expected}, got {got}")]
+    DimensionMismatch {
+        /// What was being matched.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Length given.
+        got: usize,
+    },
+    /// A dataset or model has no samples where at least one is needed.
+    #[error("{what} is empty")]
+    Empty {
+        /// What is empty.
+        what: &'static str,
+    },
+    /// A kinematics call refused the configuration (e.g. out of the section's limits).
+    #[error(transparent)]
+    Kinematics(#[from] cc_kinematics::KinematicsError),
+    /// A dataset file could not be read or written, or a row is malformed.
+    #[error("dataset file: {0}")]
+    Csv(String),
+    /// A model file could not be parsed.
+    #[error("model file: {0}")]
+    Model(String),
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// Checks that `value` is finite, or returns [`SensingError::Invalid`].
+pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, SensingError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(SensingError::Invalid {
+            field,
+            value,
+            reason: "must be finite",
+        })
+    }
+}
+
+/// Checks that `value` is finite and `> 0`.
+pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64, SensingError> {
+    finite(field, value)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err(SensingError::Invalid {
+            field,
+            value,
+            reason: "must be > 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite and `>= 0`.
+pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, SensingError> {
+    finite(field, value)?;
+    if value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(SensingError::Invalid {
+            field,
+            value,
+            reason: "must be >= 0",
+        })
+    }
+}

@@ -1,0 +1,3 @@
+//! Integration tests of cc-sensing.
+
+mod magnet;
