@@ -1,0 +1,361 @@
+//! K-nearest-neighbour regression on a k-d tree ([`kiddo`]'s immutable tree, exact search).
+//!
+//! Defaults as Table 4.1: one neighbour, Euclidean distance. Features are standardized with
+//! the training set's means and standard deviations by default
+//! ([`KnnSettings::standardize`]): encoder counts (hundreds to thousands) and fields (mT)
+//! would otherwise make the combined set an encoder-only search. The dissertation does
+//! not say whether it standardized (MATLAB's `knnsearch` does not by default). With `k > 1`
+//! the prediction is the mean of the neighbours' `(s, u, v)` targets ([`crate::model`]).
+//!
+//! The tree is rebuilt when a model is loaded; the file stores the standardized training
+//! points and their targets.
+
+use crate::dataset::{Dataset, FeatureSet};
+use crate::error::SensingError;
+use crate::model::{Scaler, ShapeEstimator, design};
+use cc_kinematics::Real;
+use kiddo::immutable::float::kdtree::ImmutableKdTree;
+use kiddo::{Chebyshev, Manhattan, SquaredEuclidean};
+use serde::{Deserialize, Serialize};
+use std::num::NonZeroUsize;
+
+/// Distance of the neighbour search.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Distance {
+    /// `√Σ(xᵢ − yᵢ)²` (Table 4.1).
+    #[default]
+    Euclidean,
+    /// `Σ|xᵢ − yᵢ|`.
+    Manhattan,
+    /// `max |xᵢ − yᵢ|`.
+    Chebyshev,
+}
+
+/// KNN hyper-parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct KnnSettings {
+    /// Number of neighbours `k ≥ 1` (default: 1, Table 4.1).
+    pub k: usize,
+    /// Distance (default: Euclidean, Table 4.1).
+    pub distance: Distance,
+    /// Standardize features with the training statistics (default: true).
+    pub standardize: bool,
+}
+
+impl Default for KnnSettings {
+    fn default() -> Self {
+        Self::table_4_1()
+    }
+}
+
+impl KnnSettings {
+    /// Table 4.1: one neighbour, Euclidean.
+    pub fn table_4_1() -> Self {
+        Self {
+            k: 1,
+            distance: Distance::Euclidean,
+            standardize: true,
+        }
+    }
+}
+
+type Tree<const K: usize> = ImmutableKdTree<f64, u32, K, 32>;
+
+#[derive(Clone, Debug)]
+enum Index {
+    D3(Box<Tree<3>>),
+    D6(Box<Tree<6>>),
+}
+
+/// A trained KNN regressor. Serialised as its settings, scaler, points and targets.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(try_from = "KnnFile", into = "KnnFile")]
+pub struct Knn {
+    settings: KnnSettings,
+    features: FeatureSet,
+    scaler: Scaler,
+    points: Vec<[Real; 6]>,
+    targets: Vec<[Real; 3]>,
+    index: Index,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct KnnFile {
+    settings: KnnSettings,
+    features: FeatureSet,
+    scaler: Scaler,
+    /// Standardized training points, `features.len()` values each.
+    points: Vec<Vec<Real>>,
+    /// Targets `(s, u, v)`.
+    targets: Vec<[Real; 3]>,
+}
+
+impl From<Knn> for KnnFile {
+    fn from(k: Knn) -> Self {
+        let n = k.features.len();
+        Self {
+            settings: k.settings,
+            features: k.features,
+            scaler: k.scaler,
+            points: k.points.iter().map(|p| p[..n].to_vec()).collect(),
+            targets: k.targets,
+        }
+    }
+}
+
+impl TryFrom<KnnFile> for Knn {
+    type Error = SensingError;
+    fn try_from(f: KnnFile) -> Result<Self, SensingError> {
+        let n = f.features.len();
+        f.scaler.check(n)?;
+        if f.points.len() != f.targets.len() {
+            return Err(SensingError::DimensionMismatch {
+                what: "KNN targets",
+                expected: f.points.len(),
+                got: f.targets.len(),
+            });
+        }
+        let mut points = Vec::with_capacity(f.points.len());
+        for p in &f.points {
+            if p.len() != n {
+                return Err(SensingError::DimensionMismatch {
+                    what: "KNN point length",
+                    expected: n,
+                    got: p.len(),
+                });
+            }
+            let mut q = [0.0; 6];
+            q[..n].copy_from_slice(p);
+            points.push(q);
+        }
+        Self::build(f.settings, f.features, f.scaler, points, f.targets)
+    }
+}
+
+impl Knn {
+    /// Builds the regressor from training samples.
+    pub fn train(
+        data: &Dataset,
+        features: FeatureSet,
+        settings: KnnSettings,
+    ) -> Result<Self, SensingError> {
+        let (mut x, y) = design(&data.samples, features);
+        let n = features.len();
+        let scaler = if settings.standardize {
+            Scaler::fit(&x, n)
+        } else {
+            Scaler::identity(n)
+        };
+        for p in &mut x {
+            scaler.apply(p);
+        }
+        Self::build(settings, features, scaler, x, y)
+    }
+
+    fn build(
+        settings: KnnSettings,
+        features: FeatureSet,
+        scaler: Scaler,
+        points: Vec<[Real; 6]>,
+        targets: Vec<[Real; 3]>,
+    ) -> Result<Self, SensingError> {
+        if points.is_empty() {
+            return Err(SensingError::Empty {
+                what: "KNN training set",
+            });
+        }
+        if settings.k == 0 || settings.k > points.len() {
+            return Err(SensingError::Invalid {
+                field: "knn.k",
+                value: settings.k as Real,
+                reason: "must be between 1 and the number of training samples",
+            });
+        }
+        if u32::try_from(points.len()).is_err() {
+            return Err(SensingError::Invalid {
+                field: "KNN training set size",
+                value: points.len() as Real,
+                reason: "at most 2^32 - 1 samples",
+            });
+        }
+        if points.iter().flatten().chain(targets.iter().flatten()).any(|v| !v.is_finite()) {
+            return Err(SensingError::Model("KNN points and targets must be finite".into()));
+        }
+        let index = match features.len() {
+            3 => {
+                let p: Vec<[Real; 3]> = points.iter().map(|p| [p[0], p[1], p[2]]).collect();
+                Index::D3(Box::new(Tree::<3>::new_from_slice(&p)))
+            }
+            _ => Index::D6(Box::new(Tree::<6>::new_from_slice(&points))),
+        };
+        Ok(Self {
+            settings,
+            features,
+            scaler,
+            points,
+            targets,
+            index,
+        })
+    }
+
+    /// The settings it was trained with.
+    pub fn settings(&self) -> &KnnSettings {
+        &self.settings
+    }
+
+    /// Number of stored samples.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// True when no samples are stored (never, for a built model).
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    fn query<const K: usize>(&self, tree: &Tree<K>, q: &[Real; K]) -> [Real; 3] {
+        let k = self.settings.k;
+        if k == 1 {
+            let item = match self.settings.distance {
+                Distance::Euclidean => tree.nearest_one::<SquaredEuclidean>(q).item,
+                Distance::Manhattan => tree.nearest_one::<Manhattan>(q).item,
+                Distance::Chebyshev => tree.nearest_one::<Chebyshev>(q).item,
+            };
+            return self.targets[item as usize];
+        }
+        let qty = NonZeroUsize::new(k).unwrap_or(NonZeroUsize::MIN);
+        let found = match self.settings.distance {
+            Distance::Euclidean => tree.nearest_n::<SquaredEuclidean>(q, qty),
+            Distance::Manhattan => tree.nearest_n::<Manhattan>(q, qty),
+            Distance::Chebyshev => tree.nearest_n::<Chebyshev>(q, qty),
+        };
+        let mut y = [0.0; 3];
+        for nb in &found {
+            let t = self.targets[nb.item as usize];
+            for j in 0..3 {
+                y[j] += t[j];
+            }
+        }
+        let m = found.len().max(1) as Real;
+        y.map(|v| v / m)
+    }
+}
+
+impl ShapeEstimator for Knn {
+    fn features(&self) -> FeatureSet {
+        self.features
+    }
+
+    #[inline]
+    fn predict_target(&self, x: &[Real; 6]) -> [Real; 3] {
+        let mut q = *x;
+        self.scaler.apply(&mut q);
+        match &self.index {
+            Index::D3(t) => self.query(t, &[q[0], q[1], q[2]]),
+            Index::D6(t) => self.query(t, &q),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::{DatasetSettings, SpiralSweep};
+    use crate::model::{ShapeModel, target};
+    use proptest::prelude::*;
+
+    fn data() -> Dataset {
+        DatasetSettings {
+            sweep: SpiralSweep {
+                s_levels: 3,
+                turns_per_level: 2,
+                points_per_turn: 50,
+                passes: 1,
+                ..SpiralSweep::default()
+            },
+            ..DatasetSettings::default()
+        }
+        .generate()
+        .unwrap()
+    }
+
+    /// Brute-force neighbours, independent of the tree.
+    fn brute(knn: &Knn, x: &[Real; 6]) -> [Real; 3] {
+        let n = knn.features.len();
+        let mut q = *x;
+        knn.scaler.apply(&mut q);
+        let dist = |p: &[Real; 6]| -> Real {
+            let d = (0..n).map(|j| (p[j] - q[j]).abs());
+            match knn.settings.distance {
+                Distance::Euclidean => d.map(|v| v * v).sum(),
+                Distance::Manhattan => d.sum(),
+                Distance::Chebyshev => d.fold(0.0, Real::max),
+            }
+        };
+        let mut idx: Vec<usize> = (0..knn.points.len()).collect();
+        idx.sort_by(|&a, &b| dist(&knn.points[a]).total_cmp(&dist(&knn.points[b])));
+        let mut y = [0.0; 3];
+        for &i in &idx[..knn.settings.k] {
+            for j in 0..3 {
+                y[j] += knn.targets[i][j] / knn.settings.k as Real;
+            }
+        }
+        y
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        #[test]
+        fn tree_search_equals_brute_force(
+            k in 1usize..6,
+            d in 0usize..3,
+            f in 0usize..3,
+            q in prop::array::uniform6(-2.0..2.0f64),
+        ) {
+            let data = data();
+            let distance = [Distance::Euclidean, Distance::Manhattan, Distance::Chebyshev][d];
+            let features = FeatureSet::ALL[f];
+            let settings = KnnSettings { k, distance, standardize: true };
+            let knn = Knn::train(&data, features, settings).unwrap();
+            // A query near the data: a training sample's features, perturbed in scaled units.
+            let mut x = [0.0; 6];
+            features.extract(&data.samples[(k * 37) % data.len()], &mut x);
+            for j in 0..features.len() {
+                x[j] += 0.3 * q[j] * knn.scaler.scale[j];
+            }
+            let got = knn.predict_target(&x);
+            let want = brute(&knn, &x);
+            for j in 0..3 {
+                // The same neighbours (ties have measure zero): equal up to summation order.
+                prop_assert!((got[j] - want[j]).abs() < 1e-12, "{got:?} vs {want:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn recalls_training_labels_and_round_trips() {
+        let data = data();
+        let knn = Knn::train(&data, FeatureSet::Both, KnnSettings::table_4_1()).unwrap();
+        for s in data.samples.iter().step_by(7) {
+            let mut x = [0.0; 6];
+            FeatureSet::Both.extract(s, &mut x);
+            assert_eq!(knn.predict_target(&x), target(s));
+        }
+        let model = ShapeModel::Knn(knn.clone());
+        let back = ShapeModel::from_json(&model.to_json().unwrap()).unwrap();
+        for s in data.samples.iter().step_by(13) {
+            assert_eq!(back.estimate(s), model.estimate(s));
+        }
+        let k0 = KnnSettings {
+            k: 0,
+            ..KnnSettings::default()
+        };
+        assert!(Knn::train(&data, FeatureSet::Both, k0).is_err());
+        assert!(Knn::train(&Dataset::default(), FeatureSet::Both, KnnSettings::default()).is_err());
+        let truncated = r#"{"model":"knn","settings":{},"features":"both"}"#;
+        assert!(ShapeModel::from_json(truncated).is_err());
+    }
+}

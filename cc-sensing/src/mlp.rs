@@ -1,0 +1,644 @@
+//! A multilayer perceptron with radial-basis hidden units, trained by Levenberg–Marquardt
+//! with Bayesian regularization (MATLAB's `trainbr`).
+//!
+//! # Network
+//! `x → standardize → [W₁, b₁, radbas] → … → [W_L, b_L, linear] → unstandardize → (s, u, v)`
+//! with `radbas(n) = exp(−n²)` on every hidden layer (section 4.2.3) and a linear output layer
+//! (`feedforwardnet`'s default). Targets are standardized too (MATLAB maps them to [−1, 1]
+//! with `mapminmax`; standardizing serves the same purpose). Hidden sizes default to
+//! Table 4.1 per feature set ([`MlpSettings::table_4_1`]).
+//!
+//! # Training (Foresee & Hagan 1997; MacKay 1992)
+//! Minimize `F(w) = β E_D + α E_W`, `E_D = Σ e²` over all samples and outputs,
+//! `E_W = Σ w²`. Each epoch:
+//! 1. Gauss–Newton pieces at `w`: `JᵀJ`, `Jᵀe` (J accumulated in blocks, never stored whole);
+//! 2. Levenberg–Marquardt: solve `(β JᵀJ + (α + μ) I) Δ = −(β Jᵀe + α w)`; accept when `F`
+//!    drops (then `μ ← μ · 0.1`), else `μ ← μ · 10` and retry, up to `μ_max = 1e10`
+//!    (`trainbr`'s `mu`, `mu_dec`, `mu_inc`, `mu_max`);
+//! 3. Bayesian update: effective number of parameters `γ = N − α tr((β JᵀJ + α I)⁻¹)`,
+//!    then `α = γ / (2 E_W)`, `β = (n − γ) / (2 E_D)` with `n` the number of error terms.
+//!
+//! Starting from `α = 0`, `β = 1` as Foresee & Hagan do. Training stops at the epoch limit,
+//! when `μ` exceeds `μ_max`, or when the gradient norm falls below `min_gradient`; the
+//! outcome is a [`TrainStatus`] inside the [`TrainingReport`], never an error.
+//!
+//! # Why not the `levenberg-marquardt` crate
+//! That crate minimizes a fixed least-squares objective with its own (MINPACK) trust-region
+//! control; `trainbr` changes the objective (α, β) between steps from the Hessian's trace, and
+//! needs the Gauss–Newton matrix itself, which the crate does not expose. The loop here is
+//! short, on nalgebra's Cholesky, and `JᵀJ` is accumulated in blocks through nalgebra's
+//! `gemm` (matrixmultiply) so the full `n × N` Jacobian is never held.
+
+use crate::dataset::{Dataset, FeatureSet};
+use crate::error::SensingError;
+use crate::model::{Scaler, ShapeEstimator, design};
+use cc_kinematics::Real;
+use nalgebra::{DMatrix, DVector};
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use serde::{Deserialize, Serialize};
+
+/// MLP and training settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MlpSettings {
+    /// Hidden-layer widths (default: Table 4.1 for the encoder set, `[30, 15]`).
+    pub hidden: Vec<usize>,
+    /// Epoch limit (default: 100; `trainbr`'s is 1000).
+    pub epochs: usize,
+    /// Initial Marquardt parameter (default: 0.005).
+    pub mu: Real,
+    /// Factor on success (default: 0.1).
+    pub mu_decrease: Real,
+    /// Factor on failure (default: 10).
+    pub mu_increase: Real,
+    /// Give up above this `μ` (default: 1e10).
+    pub mu_max: Real,
+    /// Stop when `‖∇F‖` falls below this (default: 1e-7).
+    pub min_gradient: Real,
+    /// Train on at most this many samples, evenly spaced (default: none = all). The cost of
+    /// an epoch is `O(n N²)` for `n` samples and `N` weights.
+    pub max_samples: Option<usize>,
+    /// Seed of the initial weights (default: 1).
+    pub seed: u64,
+    /// Show a progress bar on stderr when it is a terminal (default: false).
+    pub progress: bool,
+}
+
+impl Default for MlpSettings {
+    fn default() -> Self {
+        Self::table_4_1(FeatureSet::Encoder)
+    }
+}
+
+impl MlpSettings {
+    /// Table 4.1: `[30, 15]` (encoder), `[30, 30]` (magnet), `[36, 18, 9]` (both).
+    pub fn table_4_1(features: FeatureSet) -> Self {
+        let hidden = match features {
+            FeatureSet::Encoder => vec![30, 15],
+            FeatureSet::Magnet => vec![30, 30],
+            FeatureSet::Both => vec![36, 18, 9],
+        };
+        Self {
+            hidden,
+            epochs: 100,
+            mu: 0.005,
+            mu_decrease: 0.1,
+            mu_increase: 10.0,
+            mu_max: 1e10,
+            min_gradient: 1e-7,
+            max_samples: None,
+            seed: 1,
+            progress: false,
+        }
+    }
+
+    fn validate(&self) -> Result<(), SensingError> {
+        if self.hidden.is_empty() || self.hidden.contains(&0) {
+            return Err(SensingError::Invalid {
+                field: "mlp.hidden",
+                value: 0.0,
+                reason: "at least one hidden layer, each with >= 1 neuron",
+            });
+        }
+        let pos = crate::error::positive;
+        pos("mlp.mu", self.mu)?;
+        pos("mlp.mu_decrease", self.mu_decrease)?;
+        pos("mlp.mu_increase", self.mu_increase)?;
+        pos("mlp.mu_max", self.mu_max)?;
+        crate::error::non_negative("mlp.min_gradient", self.min_gradient)?;
+        if self.mu_decrease >= 1.0 || self.mu_increase <= 1.0 {
+            return Err(SensingError::Invalid {
+                field: "mlp.mu_decrease / mu_increase",
+                value: self.mu_decrease,
+                reason: "need mu_decrease < 1 < mu_increase",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Why training stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrainStatus {
+    /// The epoch limit was reached.
+    EpochLimit,
+    /// No step lowered `F` even at `μ_max`: a (regularized) minimum, to the step's resolution.
+    MuLimit,
+    /// The gradient fell below `min_gradient`.
+    SmallGradient,
+}
+
+/// What training did.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainingReport {
+    /// Why it stopped.
+    pub status: TrainStatus,
+    /// Epochs run.
+    pub epochs: usize,
+    /// Number of weights and biases `N`.
+    pub parameters: usize,
+    /// Effective number of parameters `γ` at the end.
+    pub effective_parameters: Real,
+    /// Final `α` (weight-decay coefficient).
+    pub alpha: Real,
+    /// Final `β` (inverse noise variance of the standardized targets).
+    pub beta: Real,
+    /// Final mean squared error over the standardized targets of the training samples.
+    pub mse: Real,
+    /// Number of training samples used.
+    pub samples: usize,
+}
+
+/// One layer, `out × in` weights row-major, then biases.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+struct Layer {
+    inputs: usize,
+    outputs: usize,
+    weights: Vec<Real>,
+    biases: Vec<Real>,
+}
+
+/// A trained MLP. Serialised with its scalers, layers and training report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mlp {
+    features: FeatureSet,
+    input_scaler: Scaler,
+    output_scaler: Scaler,
+    layers: Vec<Layer>,
+    report: TrainingReport,
+}
+
+#[inline]
+fn radbas(n: Real) -> Real {
+    (-n * n).exp()
+}
+
+/// Widths of the layer outputs `[h₁, …, 3]`.
+fn widths(layers: &[Layer]) -> usize {
+    layers.iter().map(|l| l.outputs).max().unwrap_or(0)
+}
+
+impl Mlp {
+    /// The training report.
+    pub fn report(&self) -> &TrainingReport {
+        &self.report
+    }
+
+    /// Number of weights and biases.
+    pub fn parameters(&self) -> usize {
+        self.layers.iter().map(|l| l.weights.len() + l.biases.len()).sum()
+    }
+
+    /// Checks a deserialized network (shapes chain, values finite).
+    pub fn validate(&self) -> Result<(), SensingError> {
+        let n = self.features.len();
+        self.input_scaler.check(n)?;
+        self.output_scaler.check(3)?;
+        let mut inputs = n;
+        for l in &self.layers {
+            if l.inputs != inputs
+                || l.weights.len() != l.inputs * l.outputs
+                || l.biases.len() != l.outputs
+            {
+                return Err(SensingError::Model("MLP layer shapes do not chain".into()));
+            }
+            if l.weights.iter().chain(&l.biases).any(|v| !v.is_finite()) {
+                return Err(SensingError::Model("MLP weights must be finite".into()));
+            }
+            inputs = l.outputs;
+        }
+        if inputs != 3 || self.layers.len() < 2 {
+            return Err(SensingError::Model("MLP must end in 3 outputs after a hidden layer".into()));
+        }
+        Ok(())
+    }
+
+    /// Parses and validates a network from JSON.
+    pub fn from_json(text: &str) -> Result<Self, SensingError> {
+        let m: Self = serde_json::from_str(text).map_err(|e| SensingError::Model(e.to_string()))?;
+        m.validate()?;
+        Ok(m)
+    }
+
+    /// Predicts standardized outputs for standardized inputs, using `buf` (two buffers of
+    /// the widest layer) as scratch.
+    #[inline]
+    fn forward(&self, x: &[Real], a: &mut Vec<Real>, b: &mut Vec<Real>) -> [Real; 3] {
+        a.clear();
+        a.extend_from_slice(x);
+        let last = self.layers.len() - 1;
+        for (li, l) in self.layers.iter().enumerate() {
+            b.clear();
+            for o in 0..l.outputs {
+                let row = &l.weights[o * l.inputs..(o + 1) * l.inputs];
+                let mut n = l.biases[o];
+                for (w, v) in row.iter().zip(a.iter()) {
+                    n += w * v;
+                }
+                b.push(if li == last { n } else { radbas(n) });
+            }
+            std::mem::swap(a, b);
+        }
+        [a[0], a[1], a[2]]
+    }
+
+    /// Trains a network on `data` (module docs).
+    pub fn train(
+        data: &Dataset,
+        features: FeatureSet,
+        settings: &MlpSettings,
+    ) -> Result<Self, SensingError> {
+        settings.validate()?;
+        let samples: Vec<_> = match settings.max_samples {
+            Some(m) if m > 0 && m < data.len() => {
+                let step = data.len() as Real / m as Real;
+                (0..m)
+                    .map(|i| data.samples[(i as Real * step) as usize])
+                    .collect()
+            }
+            _ => data.samples.clone(),
+        };
+        if samples.is_empty() {
+            return Err(SensingError::Empty {
+                what: "MLP training set",
+            });
+        }
+        let nin = features.len();
+        let (mut x, y) = design(&samples, features);
+        let input_scaler = Scaler::fit(&x, nin);
+        for p in &mut x {
+            input_scaler.apply(p);
+        }
+        let y6: Vec<[Real; 6]> = y.iter().map(|t| [t[0], t[1], t[2], 0.0, 0.0, 0.0]).collect();
+        let output_scaler = Scaler::fit(&y6, 3);
+        let t: Vec<[Real; 3]> = y6
+            .iter()
+            .map(|r| {
+                let mut r = *r;
+                output_scaler.apply(&mut r);
+                [r[0], r[1], r[2]]
+            })
+            .collect();
+        if x.iter().flatten().chain(t.iter().flatten()).any(|v| !v.is_finite()) {
+            return Err(SensingError::Model("training features or labels are not finite".into()));
+        }
+
+        // Initial weights: uniform in ±1/√fan_in (radbas units then start in their active
+        // range for standardized inputs), biases uniform in ±1 to spread the centres.
+        let mut rng = StdRng::seed_from_u64(settings.seed);
+        let mut sizes = vec![nin];
+        sizes.extend(&settings.hidden);
+        sizes.push(3);
+        let mut layers = Vec::new();
+        for w in sizes.windows(2) {
+            let (i, o) = (w[0], w[1]);
+            let lim = 2.0 / (i as Real).sqrt();
+            layers.push(Layer {
+                inputs: i,
+                outputs: o,
+                weights: (0..i * o).map(|_| rng.random_range(-lim..lim)).collect(),
+                biases: (0..o).map(|_| rng.random_range(-1.0..1.0)).collect(),
+            });
+        }
+        let mut net = Self {
+            features,
+            input_scaler,
+            output_scaler,
+            layers,
+            report: TrainingReport {
+                status: TrainStatus::EpochLimit,
+                epochs: 0,
+                parameters: 0,
+                effective_parameters: 0.0,
+                alpha: 0.0,
+                beta: 1.0,
+                mse: 0.0,
+                samples: samples.len(),
+            },
+        };
+        let np = net.parameters();
+        net.report.parameters = np;
+        let n_err = 3 * samples.len();
+        let mut w = DVector::from_vec(net.flat());
+        let (mut alpha, mut beta) = (0.0, 1.0);
+        let mut mu = settings.mu;
+        let mut gamma = np as Real;
+        let mut status = TrainStatus::EpochLimit;
+        let bar = crate::progress::bar(settings.epochs as u64, settings.progress, "mlp");
+        let mut epoch = 0;
+        let mut ed = net.sse(&x, &t);
+        while epoch < settings.epochs {
+            let (jtj, jte) = net.gauss_newton(&x, &t);
+            let ew = w.norm_squared();
+            let f = beta * ed + alpha * ew;
+            let grad = &jte * beta + &w * alpha;
+            if grad.norm() < settings.min_gradient {
+                status = TrainStatus::SmallGradient;
+                break;
+            }
+            let mut accepted = None;
+            while mu <= settings.mu_max {
+                let mut a = &jtj * beta;
+                for i in 0..np {
+                    a[(i, i)] += alpha + mu;
+                }
+                if let Some(ch) = a.cholesky() {
+                    let dw = ch.solve(&(-&grad));
+                    let w_new = &w + dw;
+                    net.set_flat(w_new.as_slice());
+                    let ed_new = net.sse(&x, &t);
+                    let f_new = beta * ed_new + alpha * w_new.norm_squared();
+                    if f_new.is_finite() && f_new < f {
+                        accepted = Some((w_new, ed_new));
+                        mu *= settings.mu_decrease;
+                        break;
+                    }
+                }
+                mu *= settings.mu_increase;
+            }
+            let Some((w_new, ed_new)) = accepted else {
+                net.set_flat(w.as_slice());
+                status = TrainStatus::MuLimit;
+                break;
+            };
+            w = w_new;
+            ed = ed_new;
+            // Bayesian update with the Gauss–Newton Hessian of this epoch.
+            let mut h = &jtj * beta;
+            for i in 0..np {
+                h[(i, i)] += alpha;
+            }
+            if alpha > 0.0 {
+                if let Some(ch) = h.cholesky() {
+                    gamma = np as Real - alpha * ch.inverse().trace();
+                }
+            } else {
+                gamma = np as Real;
+            }
+            gamma = gamma.clamp(1.0, np as Real);
+            let ew = w.norm_squared();
+            alpha = gamma / (2.0 * ew);
+            beta = ((n_err as Real - gamma).max(1.0)) / (2.0 * ed.max(Real::MIN_POSITIVE));
+            epoch += 1;
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        net.set_flat(w.as_slice());
+        net.report = TrainingReport {
+            status,
+            epochs: epoch,
+            parameters: np,
+            effective_parameters: gamma,
+            alpha,
+            beta,
+            mse: ed / n_err as Real,
+            samples: samples.len(),
+        };
+        Ok(net)
+    }
+
+    fn flat(&self) -> Vec<Real> {
+        let mut v = Vec::with_capacity(self.parameters());
+        for l in &self.layers {
+            v.extend(&l.weights);
+            v.extend(&l.biases);
+        }
+        v
+    }
+
+    fn set_flat(&mut self, w: &[Real]) {
+        let mut k = 0;
+        for l in &mut self.layers {
+            let nw = l.weights.len();
+            l.weights.copy_from_slice(&w[k..k + nw]);
+            k += nw;
+            let nb = l.biases.len();
+            l.biases.copy_from_slice(&w[k..k + nb]);
+            k += nb;
+        }
+    }
+
+    /// `Σ‖y(x) − t‖²` over the standardized training set.
+    fn sse(&self, x: &[[Real; 6]], t: &[[Real; 3]]) -> Real {
+        let n = self.features.len();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        x.iter()
+            .zip(t)
+            .map(|(xi, ti)| {
+                let y = self.forward(&xi[..n], &mut a, &mut b);
+                (0..3).map(|j| (y[j] - ti[j]).powi(2)).sum::<Real>()
+            })
+            .sum()
+    }
+
+    /// `(JᵀJ, Jᵀe)` with `e = y − t`, accumulated over blocks of samples.
+    fn gauss_newton(&self, x: &[[Real; 6]], t: &[[Real; 3]]) -> (DMatrix<Real>, DVector<Real>) {
+        let np = self.parameters();
+        let n = self.features.len();
+        let mut jtj = DMatrix::<Real>::zeros(np, np);
+        let mut jte = DVector::<Real>::zeros(np);
+        const BLOCK: usize = 128;
+        let nl = self.layers.len();
+        // Activations per layer for one sample; pre-activations for the derivative.
+        let mut acts: Vec<Vec<Real>> = Vec::with_capacity(nl + 1);
+        let mut pre: Vec<Vec<Real>> = Vec::with_capacity(nl);
+        let mut delta = vec![0.0; widths(&self.layers).max(n)];
+        let mut next = delta.clone();
+        for chunk in x.chunks(BLOCK).zip(t.chunks(BLOCK)) {
+            let (xc, tc) = chunk;
+            // G: one column per (sample, output): the gradient of that output.
+            let mut g = DMatrix::<Real>::zeros(np, 3 * xc.len());
+            let mut e = DVector::<Real>::zeros(3 * xc.len());
+            for (si, (xi, ti)) in xc.iter().zip(tc).enumerate() {
+                acts.clear();
+                pre.clear();
+                acts.push(xi[..n].to_vec());
+                for (li, l) in self.layers.iter().enumerate() {
+                    let inp = &acts[li];
+                    let mut z = Vec::with_capacity(l.outputs);
+                    for o in 0..l.outputs {
+                        let row = &l.weights[o * l.inputs..(o + 1) * l.inputs];
+                        z.push(l.biases[o] + row.iter().zip(inp).map(|(w, v)| w * v).sum::<Real>());
+                    }
+                    let out = if li == nl - 1 {
+                        z.clone()
+                    } else {
+                        z.iter().map(|&v| radbas(v)).collect()
+                    };
+                    pre.push(z);
+                    acts.push(out);
+                }
+                for o in 0..3 {
+                    let col = 3 * si + o;
+                    e[col] = acts[nl][o] - ti[o];
+                    let mut gc = g.column_mut(col);
+                    // Backward pass for output o.
+                    delta[..3].fill(0.0);
+                    delta[o] = 1.0;
+                    let mut offset = np;
+                    for li in (0..nl).rev() {
+                        let l = &self.layers[li];
+                        let inp = &acts[li];
+                        offset -= l.weights.len() + l.biases.len();
+                        for r in 0..l.outputs {
+                            let d = delta[r];
+                            let base = offset + r * l.inputs;
+                            for c in 0..l.inputs {
+                                gc[base + c] = d * inp[c];
+                            }
+                            gc[offset + l.weights.len() + r] = d;
+                        }
+                        if li > 0 {
+                            let z = &pre[li - 1];
+                            for c in 0..l.inputs {
+                                let mut s = 0.0;
+                                for r in 0..l.outputs {
+                                    s += l.weights[r * l.inputs + c] * delta[r];
+                                }
+                                // radbas'(z) = −2 z exp(−z²)
+                                next[c] = s * (-2.0 * z[c] * radbas(z[c]));
+                            }
+                            delta[..l.inputs].copy_from_slice(&next[..l.inputs]);
+                        }
+                    }
+                }
+            }
+            let gt = g.transpose();
+            jtj.gemm(1.0, &g, &gt, 1.0);
+            jte.gemv(1.0, &g, &e, 1.0);
+        }
+        (jtj, jte)
+    }
+}
+
+/// Scratch space for allocation-free MLP predictions.
+#[derive(Clone, Debug, Default)]
+pub struct MlpWorkspace {
+    a: Vec<Real>,
+    b: Vec<Real>,
+}
+
+impl Mlp {
+    /// Predicted target `(s, u, v)` for raw features, reusing `ws` (no allocation once warm).
+    #[inline]
+    pub fn predict_target_with(&self, ws: &mut MlpWorkspace, x: &[Real; 6]) -> [Real; 3] {
+        let mut q = *x;
+        self.input_scaler.apply(&mut q);
+        let mut y = self.forward(&q[..self.features.len()], &mut ws.a, &mut ws.b);
+        self.output_scaler.invert(&mut y);
+        y
+    }
+}
+
+impl ShapeEstimator for Mlp {
+    fn features(&self) -> FeatureSet {
+        self.features
+    }
+
+    fn predict_target(&self, x: &[Real; 6]) -> [Real; 3] {
+        self.predict_target_with(&mut MlpWorkspace::default(), x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::{DatasetSettings, SpiralSweep};
+
+    fn small_data() -> Dataset {
+        DatasetSettings {
+            sweep: SpiralSweep {
+                s_levels: 3,
+                turns_per_level: 1,
+                points_per_turn: 40,
+                passes: 1,
+                ..SpiralSweep::default()
+            },
+            ..DatasetSettings::default()
+        }
+        .generate()
+        .unwrap()
+    }
+
+    /// Backpropagation against central differences: Jᵀe = ∇(½ Σ e²).
+    #[test]
+    fn gauss_newton_gradient_matches_finite_differences() {
+        let data = small_data();
+        let settings = MlpSettings {
+            hidden: vec![4, 3],
+            epochs: 0,
+            ..MlpSettings::default()
+        };
+        let net = Mlp::train(&data, FeatureSet::Both, &settings).unwrap();
+        let (mut x, y) = design(&data.samples[..20], FeatureSet::Both);
+        for p in &mut x {
+            net.input_scaler.apply(p);
+        }
+        let t: Vec<[Real; 3]> = y
+            .iter()
+            .map(|r| {
+                let mut r6 = [r[0], r[1], r[2], 0.0, 0.0, 0.0];
+                net.output_scaler.apply(&mut r6);
+                [r6[0], r6[1], r6[2]]
+            })
+            .collect();
+        let (jtj, jte) = net.gauss_newton(&x, &t);
+        let w0 = net.flat();
+        let mut probe = net.clone();
+        let h = 1e-6;
+        for i in 0..w0.len() {
+            let mut w = w0.clone();
+            w[i] += h;
+            probe.set_flat(&w);
+            let fp = probe.sse(&x, &t);
+            w[i] -= 2.0 * h;
+            probe.set_flat(&w);
+            let fm = probe.sse(&x, &t);
+            let fd = 0.25 * (fp - fm) / h;
+            // Truncation O(h²) and rounding O(ε Σe² / h) ≈ 1e-9 for Σe² ~ 10: far below 1e-6.
+            assert!(
+                (fd - jte[i]).abs() < 1e-6 * (1.0 + jte[i].abs()),
+                "w{i}: {fd} vs {}",
+                jte[i]
+            );
+            assert!(jtj[(i, i)] >= 0.0);
+        }
+    }
+
+    #[test]
+    fn training_lowers_the_error_and_round_trips() {
+        let data = small_data();
+        let settings = MlpSettings {
+            hidden: vec![8, 4],
+            epochs: 100,
+            ..MlpSettings::default()
+        };
+        let zero = MlpSettings {
+            epochs: 0,
+            ..settings.clone()
+        };
+        let untrained = Mlp::train(&data, FeatureSet::Encoder, &zero).unwrap();
+        let net = Mlp::train(&data, FeatureSet::Encoder, &settings).unwrap();
+        let r = net.report();
+        assert!(r.epochs > 0 && r.parameters == 3 * 8 + 8 + 8 * 4 + 4 + 4 * 3 + 3);
+        assert!(r.effective_parameters > 0.0 && r.effective_parameters <= r.parameters as Real);
+        let e0 = crate::eval::evaluate(&untrained, &data.samples);
+        let e1 = crate::eval::evaluate(&net, &data.samples);
+        assert!(
+            e1.s_m < 0.2 * e0.s_m && e1.theta_rad < 0.2 * e0.theta_rad,
+            "{e0:?} -> {e1:?}"
+        );
+        let json = serde_json::to_string(&net).unwrap();
+        let back = Mlp::from_json(&json).unwrap();
+        assert_eq!(back, net);
+        assert!(Mlp::from_json(&json.replacen("\"inputs\":3", "\"inputs\":4", 1)).is_err());
+        let bad = MlpSettings {
+            hidden: vec![],
+            ..settings
+        };
+        assert!(Mlp::train(&data, FeatureSet::Encoder, &bad).is_err());
+    }
+}
