@@ -159,16 +159,16 @@ pub struct SpiralSweep {
     pub s_min: Real,
     /// Longest arc length, m (default: 0.15).
     pub s_max: Real,
-    /// Number of length levels from `s_min` to `s_max` (default: 7).
+    /// Number of length levels from `s_min` to `s_max` (default: 4).
     pub s_levels: usize,
     /// Smallest bending angle, rad (default: π/9).
     pub theta_min: Real,
     /// Largest bending angle, rad (default: π/4).
     pub theta_max: Real,
     /// Turns of `φ` per length level, over which `θ` spirals once between its bounds
-    /// (default: 5).
+    /// (default: 9).
     pub turns_per_level: usize,
-    /// Points per turn of `φ` (default: 240, a 1.5° step).
+    /// Points per turn of `φ` (default: 239, a prime near a 1.5° step; see the module docs).
     pub points_per_turn: usize,
     /// Passes over all levels (default: 2).
     pub passes: usize,
@@ -199,16 +199,16 @@ pub struct SweepPoint {
 }
 
 impl SpiralSweep {
-    /// The training sweep of section 4.2.2 (module docs): 16 800 points, 14.2 min.
+    /// The training sweep of section 4.2.2 (module docs): 17 208 points, 14.5 min.
     pub fn dissertation_training() -> Self {
         Self {
             s_min: 0.12,
             s_max: 0.15,
-            s_levels: 7,
+            s_levels: 4,
             theta_min: PI / 9.0,
             theta_max: FRAC_PI_4,
-            turns_per_level: 5,
-            points_per_turn: 240,
+            turns_per_level: 9,
+            points_per_turn: 239,
             passes: 2,
             point_period: 0.05,
             reset_wait: 5.0,
@@ -217,12 +217,16 @@ impl SpiralSweep {
     }
 
     /// A test sweep "with coarser increments … within the range of the training data"
-    /// (section 4.2.4): four length levels inside the training range, two turns per level,
-    /// 72 points per turn, one pass, offset by half a step. 576 points.
+    /// (section 4.2.4): four length levels (0.12, 0.13, 0.14, 0.15 m, a subset of the
+    /// training levels), two turns per level, 72 points per turn (5°), one pass, `φ` offset
+    /// by half a step. 576 points.
+    ///
+    /// The length levels coincide with training levels on purpose: the dissertation's KNN
+    /// length error of 0.18 mm is impossible with a one-neighbour search if test lengths
+    /// fell between training levels 5 mm apart (the error would be up to 2.5 mm), so its test
+    /// lengths must have been commanded on the training grid.
     pub fn dissertation_test() -> Self {
         Self {
-            s_min: 0.1225,
-            s_max: 0.1475,
             s_levels: 4,
             turns_per_level: 2,
             points_per_turn: 72,
@@ -777,9 +781,9 @@ mod tests {
     fn default_sweep_has_the_dissertations_range_and_timing() {
         let sweep = SpiralSweep::dissertation_training();
         let pts = sweep.points().unwrap();
-        assert_eq!(pts.len(), 16_800);
+        assert_eq!(pts.len(), 17_208);
         let total = pts.last().unwrap().time + sweep.point_period;
-        assert!((total - (16_800.0 * 0.05 + 10.0)).abs() < 1e-6, "{total}");
+        assert!((total - (17_208.0 * 0.05 + 10.0)).abs() < 1e-6, "{total}");
         assert!((800.0..=960.0).contains(&total), "about 15 minutes: {total}");
         for p in &pts {
             let (s, t, f) = (p.arc.length, p.arc.bend_angle(), p.arc.bend_direction);

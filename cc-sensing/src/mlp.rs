@@ -59,6 +59,11 @@ pub struct MlpSettings {
     /// Train on at most this many samples, evenly spaced (default: none = all). The cost of
     /// an epoch is `O(n N²)` for `n` samples and `N` weights.
     pub max_samples: Option<usize>,
+    /// Initial weight-decay coefficient `α` (default: 0, Foresee & Hagan). With `α = 0` the
+    /// first Bayesian update counts every weight as well determined (`γ = N`), which
+    /// collapses the network when the number of error terms is not well above `N`; a small
+    /// positive value lets the first `γ` come from the Hessian.
+    pub initial_alpha: Real,
     /// Seed of the initial weights (default: 1).
     pub seed: u64,
     /// Show a progress bar on stderr when it is a terminal (default: false).
@@ -88,6 +93,7 @@ impl MlpSettings {
             mu_max: 1e10,
             min_gradient: 1e-7,
             max_samples: None,
+            initial_alpha: 0.0,
             seed: 1,
             progress: false,
         }
@@ -107,6 +113,7 @@ impl MlpSettings {
         pos("mlp.mu_increase", self.mu_increase)?;
         pos("mlp.mu_max", self.mu_max)?;
         crate::error::non_negative("mlp.min_gradient", self.min_gradient)?;
+        crate::error::non_negative("mlp.initial_alpha", self.initial_alpha)?;
         if self.mu_decrease >= 1.0 || self.mu_increase <= 1.0 {
             return Err(SensingError::Invalid {
                 field: "mlp.mu_decrease / mu_increase",
@@ -323,7 +330,7 @@ impl Mlp {
         net.report.parameters = np;
         let n_err = 3 * samples.len();
         let mut w = DVector::from_vec(net.flat());
-        let (mut alpha, mut beta) = (0.0, 1.0);
+        let (mut alpha, mut beta) = (settings.initial_alpha, 1.0);
         let mut mu = settings.mu;
         let mut gamma = np as Real;
         let mut status = TrainStatus::EpochLimit;

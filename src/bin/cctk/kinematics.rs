@@ -37,7 +37,7 @@ impl Wrt {
 }
 
 /// Reads and parses stdin, naming the offending element on failure (`[0][1].kappa`).
-fn read_stdin<T: DeserializeOwned>(what: &str) -> Result<T> {
+pub(crate) fn read_stdin<T: DeserializeOwned>(what: &str) -> Result<T> {
     let mut text = String::new();
     std::io::stdin()
         .read_to_string(&mut text)
@@ -54,7 +54,7 @@ fn read_stdin<T: DeserializeOwned>(what: &str) -> Result<T> {
     })
 }
 
-fn write<T: Serialize>(value: &T, pretty: bool) -> Result<()> {
+pub(crate) fn write<T: Serialize>(value: &T, pretty: bool) -> Result<()> {
     let text = if pretty {
         serde_json::to_string_pretty(value)?
     } else {
@@ -216,6 +216,8 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
             &crate::planning::gait(&robot, *kind, *modules, *duration, *rate)?,
             pretty,
         ),
+        Command::Sense { command } => crate::sensing::sense(&robot, command, pretty),
+        Command::MagnetField { dipole } => crate::sensing::magnet_field(*dipole, pretty),
         Command::UrdfJoints { links_per_section } => {
             if *links_per_section == 0 {
                 bail!("--links-per-section must be at least 1");

@@ -3,6 +3,7 @@
 mod ik;
 mod kinematics;
 mod planning;
+mod sensing;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -41,6 +42,21 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                A colliding plan is refused with the step and obstacle named.
   gait         --kind serpentine|sidewinding --modules N --duration T --rate HZ
                -> [{\"t\":s,\"config\":CONFIG,\"tendon_lengths\":[..]},..]
+
+  sense dataset  -o FILE.csv [--seed N] [--noise X] [--load] [--test-sweep] [--module M] [--nominal]
+               [--section I]: simulates section 4.2.2's spiral sweep on section I of --robot (default 0;
+               the default origami-arm is three origami-gen2 modules, so the defaults reproduce the
+               dissertation's sweep on origami-gen2) -> {\"file\":..,\"samples\":n,\"sweep_samples\":n,
+               \"load_samples\":n,\"duration_s\":t,\"section\":i,\"module\":m}
+               CSV columns: module,kind,time_s,s_m,theta_rad,phi_rad,enc1,enc2,enc3,bx_t,by_t,bz_t
+  sense train  --model knn|mlp --features encoder|magnet|both --data FILE.csv -o MODEL.json
+               -> {\"file\":..,\"model\":..,\"features\":..,\"samples\":n,\"training\":{..} (mlp)}
+  sense eval   --model MODEL.json --data FILE.csv [--samples sweep|load|all] [--plot FILE.svg]
+               -> {\"rms\":{\"s_m\":m,\"theta_rad\":rad,\"phi_rad\":rad,\"kappa_per_m\":1/m},
+                   \"samples\":n,\"model\":..,\"features\":..}   (phi errors wrapped to (-pi, pi])
+  magnet-field {\"magnet\":{\"diameter\":m,\"thickness\":m,\"remanence\":T},\"points\":[[x,y,z],..]}
+               -> {\"field\":[[bx,by,bz],..]} in tesla; magnet centred at the origin, magnetized +z;
+               exact (Derby & Olbert) unless --dipole. Points on the edge circle or side wall are refused.
 
   A NaN, a missing field or an out-of-limits value is refused with a message naming it,
   on stderr, with exit status 1 (2 for command-line usage errors).";
@@ -113,6 +129,18 @@ enum Command {
         /// Samples per second.
         #[arg(long, default_value_t = 20.0)]
         rate: f64,
+    },
+    /// Shape sensing: simulate datasets, train and evaluate regressors (chapter 4).
+    Sense {
+        /// What to do.
+        #[command(subcommand)]
+        command: sensing::SenseCommand,
+    },
+    /// Field of a cylinder magnet at points read from stdin.
+    MagnetField {
+        /// Point-dipole approximation instead of the exact field.
+        #[arg(long)]
+        dipole: bool,
     },
     /// Inverse kinematics of targets read from stdin.
     Ik {
