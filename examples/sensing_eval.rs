@@ -78,7 +78,7 @@ fn mocap_study() -> anyhow::Result<()> {
             for _ in 0..n {
                 let s = rng.random_range(section.length_min..section.length_max);
                 let theta = rng.random_range(lo..hi as Real).to_radians();
-                let phi = rng.random_range(-3.14..3.14);
+                let phi = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
                 let truth = ArcParams::from_bend_angle(s, theta, phi);
                 let tip = base * truth.to_exp().transform();
                 let (b, t) = (noisy(&base, &mut rng), noisy(&tip, &mut rng));
@@ -123,8 +123,9 @@ fn main() -> anyhow::Result<()> {
         .position(|a| a == "--features")
         .and_then(|i| args.get(i + 1))
         .and_then(|v| FeatureSet::ALL.into_iter().find(|f| f.name() == v));
-    let out_dir = PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into()))
-        .join("sensing");
+    let out_dir =
+        PathBuf::from(std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into()))
+            .join("sensing");
     std::fs::create_dir_all(&out_dir)?;
     let t0 = Instant::now();
 
@@ -172,7 +173,11 @@ fn main() -> anyhow::Result<()> {
     println!("\n## Test RMS per model, feature set and module (Fig. 4.9, Table 4.2)");
     println!(
         "MLP: Table 4.1 layers, radbas, LM + Bayesian regularization, {} training samples, ≤ {epochs} epochs",
-        if mlp_samples == 0 { data[0].0.len() } else { mlp_samples }
+        if mlp_samples == 0 {
+            data[0].0.len()
+        } else {
+            mlp_samples
+        }
     );
     println!("| model / features / module | s (mm) | θ (°) | φ (°) |");
     println!("| --- | --- | --- | --- |");
@@ -225,7 +230,10 @@ fn main() -> anyhow::Result<()> {
                 train_s
             );
             if m == 0 && features == FeatureSet::Encoder {
-                fig_4_8 = Some((knn.estimate_batch(&test.samples), mlp.estimate_batch(&test.samples)));
+                fig_4_8 = Some((
+                    knn.estimate_batch(&test.samples),
+                    mlp.estimate_batch(&test.samples),
+                ));
             }
         }
     }
@@ -234,7 +242,13 @@ fn main() -> anyhow::Result<()> {
     let dis_best = ["KNN-CM 0.18 mm", "KNN-C 0.29°", "KNN-C 1.87°"];
     let dis_worst = ["MLP-M 15.48 mm", "MLP-M 13.37°", "MLP-M 110.2°"];
     for (i, p) in ["s", "θ", "φ"].iter().enumerate() {
-        let f = |v: Real| if i == 0 { format!("{:.2} mm", 1e3 * v) } else { format!("{:.2}°", v.to_degrees()) };
+        let f = |v: Real| {
+            if i == 0 {
+                format!("{:.2} mm", 1e3 * v)
+            } else {
+                format!("{:.2}°", v.to_degrees())
+            }
+        };
         println!(
             "| {p} | {} ({}) | {} | {} ({}) | {} |",
             f(best[i].0),
@@ -281,7 +295,9 @@ fn main() -> anyhow::Result<()> {
             pct(f.phi_rad, last.phi_rad),
         ));
     }
-    println!("\n## Percent change of KNN RMS, densest → every 50th sample (Table 4.3; the dissertation's in brackets)");
+    println!(
+        "\n## Percent change of KNN RMS, densest → every 50th sample (Table 4.3; the dissertation's in brackets)"
+    );
     println!("| parameter | encoder | magnet | both |");
     println!("| --- | --- | --- | --- |");
     let dis = [[87.2, 16.8, 84.2], [94.9, -1.0, 90.4], [84.4, 17.8, 86.2]];
@@ -312,25 +328,49 @@ fn main() -> anyhow::Result<()> {
             .find(|r| r.0 == l)
             .map_or(Real::NAN, |r| r.1)
     };
-    let knn_enc = evaluate(&Knn::train(train, FeatureSet::Encoder, KnnSettings::table_4_1())?, &test.samples);
-    assert!(knn_enc.s_m < 1e-3 && knn_enc.theta_rad < 1f64.to_radians() && knn_enc.phi_rad < 5f64.to_radians(),
-        "KNN on encoders should be sub-mm and sub-degree: {knn_enc:?}");
-    assert!(get("KNN / encoder / 0") > 4.0, "encoders cannot see the load");
-    assert!(get("KNN / magnet / 0") < get("KNN / encoder / 0"), "the magnet sees the load");
+    let knn_enc = evaluate(
+        &Knn::train(train, FeatureSet::Encoder, KnnSettings::table_4_1())?,
+        &test.samples,
+    );
+    assert!(
+        knn_enc.s_m < 1e-3
+            && knn_enc.theta_rad < 1f64.to_radians()
+            && knn_enc.phi_rad < 5f64.to_radians(),
+        "KNN on encoders should be sub-mm and sub-degree: {knn_enc:?}"
+    );
+    assert!(
+        get("KNN / encoder / 0") > 4.0,
+        "encoders cannot see the load"
+    );
+    assert!(
+        get("KNN / magnet / 0") < get("KNN / encoder / 0"),
+        "the magnet sees the load"
+    );
     assert!(get("MLP / both / 0") < get("MLP / encoder / 0"));
 
     // Fig. 4.8: predictions against truth, encoder features, module 0.
     if let Some((knn_p, mlp_p)) = fig_4_8 {
         let truth = &test.samples;
         let series = |f: &dyn Fn(&ArcParams) -> Real, pred: &[ArcParams]| -> Vec<(Real, Real)> {
-            pred.iter().enumerate().map(|(i, a)| (i as Real, f(&a.canonical()))).collect()
+            pred.iter()
+                .enumerate()
+                .map(|(i, a)| (i as Real, f(&a.canonical())))
+                .collect()
         };
         let label = |f: &dyn Fn(&ArcParams) -> Real| -> Vec<(Real, Real)> {
-            truth.iter().enumerate().map(|(i, s)| (i as Real, f(&s.arc()))).collect()
+            truth
+                .iter()
+                .enumerate()
+                .map(|(i, s)| (i as Real, f(&s.arc())))
+                .collect()
         };
         let s_mm = |a: &ArcParams| 1e3 * a.length;
         let th = |a: &ArcParams| a.bend_angle().to_degrees();
-        let ph = |a: &ArcParams| a.bend_direction.rem_euclid(std::f64::consts::TAU).to_degrees();
+        let ph = |a: &ArcParams| {
+            a.bend_direction
+                .rem_euclid(std::f64::consts::TAU)
+                .to_degrees()
+        };
         let mut panels = Vec::new();
         for (name, model) in [("KNN", &knn_p), ("MLP", &mlp_p)] {
             for (title, unit, f) in [
@@ -342,7 +382,10 @@ fn main() -> anyhow::Result<()> {
                     title: format!("{name}, encoder features: {title}"),
                     x_label: "test sample".into(),
                     y_label: unit.into(),
-                    series: vec![("truth".into(), label(f)), ("predicted".into(), series(f, model))],
+                    series: vec![
+                        ("truth".into(), label(f)),
+                        ("predicted".into(), series(f, model)),
+                    ],
                 });
             }
         }

@@ -9,7 +9,7 @@
 //! | [`kinematics`] | `cc-kinematics` | arc and tendon maps, forward kinematics, Jacobians, robot descriptions, URDF export | base tier |
 //! | [`ik`] | `cc-ik` | inverse kinematics (planned) | experimental |
 //! | [`planning`] | `cc-planning` | grow-to-shape, wrapping, gaits (planned) | experimental |
-//! | [`sensing`] | `cc-sensing` | shape sensing (planned) | experimental |
+//! | [`sensing`] | `cc-sensing` | shape sensing: motion capture, magnet/magnetometer and encoder models, datasets, KNN and MLP regressors | experimental |
 //! | [`hw`] | `cc-hw` | hardware abstraction (planned) | experimental |
 //! | [`plot`] | this crate | SVG pictures of backbones | experimental |
 //!

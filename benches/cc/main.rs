@@ -7,5 +7,11 @@ mod fk;
 mod ik;
 mod kcompare;
 mod planning;
+mod sensing;
 
-criterion::criterion_main!(fk::benches, ik::benches, planning::benches);
+criterion::criterion_main!(
+    fk::benches,
+    ik::benches,
+    planning::benches,
+    sensing::benches
+);

@@ -91,7 +91,11 @@ impl FeatureSet {
     /// The features of `sample` (counts, then tesla), written into `out[..self.len()]`.
     #[inline]
     pub fn extract(self, sample: &Sample, out: &mut [Real; 6]) {
-        let e = [sample.enc1 as Real, sample.enc2 as Real, sample.enc3 as Real];
+        let e = [
+            sample.enc1 as Real,
+            sample.enc2 as Real,
+            sample.enc3 as Real,
+        ];
         let b = [sample.bx_t, sample.by_t, sample.bz_t];
         match self {
             Self::Encoder => out[..3].copy_from_slice(&e),
@@ -306,8 +310,8 @@ impl SpiralSweep {
                     };
                     let f = if outward { f } else { 1.0 - f };
                     let theta = self.theta_min + (self.theta_max - self.theta_min) * f;
-                    let phi = (TAU * (i as Real + shift) / self.points_per_turn as Real)
-                        .rem_euclid(TAU);
+                    let phi =
+                        (TAU * (i as Real + shift) / self.points_per_turn as Real).rem_euclid(TAU);
                     out.push(SweepPoint {
                         time: t,
                         arc: ArcParams::from_bend_angle(s, theta, phi),
@@ -721,7 +725,8 @@ impl Dataset {
     pub fn write_csv<W: std::io::Write>(&self, writer: W) -> Result<(), SensingError> {
         let mut w = csv::Writer::from_writer(writer);
         for s in &self.samples {
-            w.serialize(s).map_err(|e| SensingError::Csv(e.to_string()))?;
+            w.serialize(s)
+                .map_err(|e| SensingError::Csv(e.to_string()))?;
         }
         w.flush().map_err(|e| SensingError::Csv(e.to_string()))?;
         Ok(())
@@ -784,7 +789,10 @@ mod tests {
         assert_eq!(pts.len(), 17_208);
         let total = pts.last().unwrap().time + sweep.point_period;
         assert!((total - (17_208.0 * 0.05 + 10.0)).abs() < 1e-6, "{total}");
-        assert!((800.0..=960.0).contains(&total), "about 15 minutes: {total}");
+        assert!(
+            (800.0..=960.0).contains(&total),
+            "about 15 minutes: {total}"
+        );
         for p in &pts {
             let (s, t, f) = (p.arc.length, p.arc.bend_angle(), p.arc.bend_direction);
             assert!((0.12 - 1e-12..=0.15 + 1e-12).contains(&s));
@@ -794,7 +802,10 @@ mod tests {
         let test = SpiralSweep::dissertation_test().points().unwrap();
         assert_eq!(test.len(), 576);
         let curv = LoadCases::default().template_curvatures();
-        assert!((curv[0] - 3.74).abs() < 0.005 && (curv[4] - 11.22).abs() < 0.005, "{curv:?}");
+        assert!(
+            (curv[0] - 3.74).abs() < 0.005 && (curv[4] - 11.22).abs() < 0.005,
+            "{curv:?}"
+        );
     }
 
     #[test]

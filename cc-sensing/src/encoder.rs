@@ -134,6 +134,9 @@ mod tests {
 
     #[test]
     fn slack_is_one_sided() {
-        assert_eq!(cable_slack([0.1, 0.2, 0.3], [0.09, 0.21, 0.3]), [0.1 - 0.09, 0.0, 0.0]);
+        assert_eq!(
+            cable_slack([0.1, 0.2, 0.3], [0.09, 0.21, 0.3]),
+            [0.1 - 0.09, 0.0, 0.0]
+        );
     }
 }

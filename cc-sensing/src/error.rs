@@ -18,7 +18,9 @@ pub enum SensingError {
     },
     /// The field point lies on the magnet's edge circle (`ρ = a`, `z = ±h/2`), where the
     /// field of a uniformly magnetized cylinder is infinite.
-    #[error("field point on the magnet's edge circle (rho = {rho} m, z = {z} m): the field is singular there")]
+    #[error(
+        "field point on the magnet's edge circle (rho = {rho} m, z = {z} m): the field is singular there"
+    )]
     OnEdge {
         /// Radial distance of the point from the magnet axis, m.
         rho: f64,
@@ -27,7 +29,9 @@ pub enum SensingError {
     },
     /// The field point lies on the magnet's side wall (`ρ = a`, `|z| < h/2`), where the axial
     /// field jumps by the remanence (the surface current sheet). Move the point off the wall.
-    #[error("field point on the magnet's side wall (rho = {rho} m, z = {z} m): B_z is discontinuous there")]
+    #[error(
+        "field point on the magnet's side wall (rho = {rho} m, z = {z} m): B_z is discontinuous there"
+    )]
     OnSideWall {
         /// Radial distance of the point from the magnet axis, m.
         rho: f64,

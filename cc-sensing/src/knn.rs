@@ -181,8 +181,15 @@ impl Knn {
                 reason: "at most 2^32 - 1 samples",
             });
         }
-        if points.iter().flatten().chain(targets.iter().flatten()).any(|v| !v.is_finite()) {
-            return Err(SensingError::Model("KNN points and targets must be finite".into()));
+        if points
+            .iter()
+            .flatten()
+            .chain(targets.iter().flatten())
+            .any(|v| !v.is_finite())
+        {
+            return Err(SensingError::Model(
+                "KNN points and targets must be finite".into(),
+            ));
         }
         let index = match features.len() {
             3 => {
@@ -299,8 +306,8 @@ mod tests {
         idx.sort_by(|&a, &b| dist(&knn.points[a]).total_cmp(&dist(&knn.points[b])));
         let mut y = [0.0; 3];
         for &i in &idx[..knn.settings.k] {
-            for j in 0..3 {
-                y[j] += knn.targets[i][j] / knn.settings.k as Real;
+            for (acc, t) in y.iter_mut().zip(knn.targets[i]) {
+                *acc += t / knn.settings.k as Real;
             }
         }
         y
@@ -354,7 +361,14 @@ mod tests {
             ..KnnSettings::default()
         };
         assert!(Knn::train(&data, FeatureSet::Both, k0).is_err());
-        assert!(Knn::train(&Dataset::default(), FeatureSet::Both, KnnSettings::default()).is_err());
+        assert!(
+            Knn::train(
+                &Dataset::default(),
+                FeatureSet::Both,
+                KnnSettings::default()
+            )
+            .is_err()
+        );
         let truncated = r#"{"model":"knn","settings":{},"features":"both"}"#;
         assert!(ShapeModel::from_json(truncated).is_err());
     }

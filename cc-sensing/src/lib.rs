@@ -1,6 +1,77 @@
-//! Proprioceptive shape sensing for continuum robots (dissertation section 2.4.4 and chapter 4).
+//! Proprioceptive shape sensing for tendon-driven continuum robots: the configuration of a
+//! section from motion capture (dissertation section 2.4.4), models of its sensors (motor
+//! encoders, a cylinder magnet and a 3-axis magnetometer, chapter 4), simulated datasets of
+//! the dissertation's spiral sweep, and the two shape regressors it compares (KNN and a
+//! radial-basis MLP trained like MATLAB's `trainbr`).
 //!
-//! WIP crate docs (rewritten below once the crate is complete).
+//! **Not here:** real hardware I/O (`cc-hw`), kinematics (`cc-kinematics`, re-exported as
+//! [`kinematics`]), model-based magnet fitting (an inverse of the field model; the
+//! regressors learn that map instead), multi-section sensing (one module at a time, as in
+//! chapter 4).
+//!
+//! # Main types
+//! | type / function | what it is |
+//! | --- | --- |
+//! | [`from_plates_dissertation`], [`from_plates_exact`] | `(s, κ, φ)` from base and tip plate poses ([`mocap`]) |
+//! | [`CylinderMagnet`] | exact field of an axially magnetized cylinder, and a dipole ([`magnet`]) |
+//! | [`Magnetometer`], [`MovingAverage`] | MLX90393-like sensor (range, LSB, noise) and the robot's filter |
+//! | [`SensorPlacement`] | where magnet and sensor sit in a module; the field in the sensor frame |
+//! | [`Encoder`], [`cable_slack`] | counts ↔ cable length, quantization, slack under load |
+//! | [`DatasetSettings`], [`SpiralSweep`], [`LoadCases`], [`Dataset`] | section 4.2.2's data, CSV ([`dataset`]) |
+//! | [`Knn`], [`Mlp`], [`ShapeModel`], [`ShapeEstimator`] | regressors, saved as JSON ([`knn`], [`mlp`], [`model`]) |
+//! | [`evaluate`], [`Rms`] | RMS per arc parameter, φ on the circle ([`eval`]) |
+//! | [`SensingError`] | every input error |
+//!
+//! # Example
+//! ```
+//! use cc_sensing::dataset::{DatasetSettings, FeatureSet, SpiralSweep};
+//! use cc_sensing::{Knn, KnnSettings, evaluate};
+//!
+//! // A small sweep (the default one is 17 208 points) and a test sweep of the same module.
+//! let sweep = SpiralSweep { turns_per_level: 2, ..SpiralSweep::dissertation_training() };
+//! let train = DatasetSettings { sweep, ..DatasetSettings::default() }.generate()?;
+//! let test = DatasetSettings {
+//!     sweep: SpiralSweep::dissertation_test(),
+//!     seed: 2,
+//!     ..DatasetSettings::default()
+//! }
+//! .generate()?;
+//! let knn = Knn::train(&train, FeatureSet::Encoder, KnnSettings::table_4_1())?;
+//! let rms = evaluate(&knn, &test.samples);
+//! assert!(rms.s_m < 1e-3 && rms.theta_rad < 3f64.to_radians());
+//! # Ok::<(), cc_sensing::SensingError>(())
+//! ```
+//!
+//! # Units and frames
+//! SI throughout: metres, radians, tesla, seconds; encoder readings are integer counts.
+//! A section's base frame is cc-kinematics' (`z` along the backbone, `φ = 0` toward `+x`).
+//! The magnet frame has its origin at the magnet centre and `z` along its magnetization; the
+//! sensor frame is the backbone frame at the sensor turned half a turn about `x`, facing the
+//! magnet ([`SensorPlacement`] explains the geometry chosen from section 4.2.1).
+//! Regressors predict `(s, θ cos φ, θ sin φ)` and report `φ ∈ (−π, π]`; dataset labels store
+//! `θ ≥ 0` and `φ ∈ [0, 2π)` ([`model`] explains why).
+//!
+//! # Measured (release build, this machine)
+//! MEASURED_TBD
+//!
+//! # Where this differs from the dissertation
+//! * Section 2.4.4's formulas read `φ` in the world frame; [`mocap`] gives the exact inverse
+//!   and measures where the printed version loses accuracy.
+//! * Section 4.2.1 says the magnet and sensor sit on the two ends of the module 15 mm apart;
+//!   with a 0.10 m stroke they must ride on the body, and that is how they are modelled
+//!   ([`SensorPlacement`]).
+//! * The sweep's levels and turns, the test sweep, the number of curvature templates and all
+//!   noise levels are not given; the choices are documented in [`dataset`]. The dissertation's
+//!   "Table 4.3" is the density study (its Fig. 4.10); the external-load result is Fig. 4.11.
+//! * The MLP standardizes targets where MATLAB uses `mapminmax`, and the number of samples
+//!   and epochs used for training is an option (the full problem costs minutes per epoch on
+//!   two cores).
+//!
+//! # Limitations
+//! * Simulation only: labels are exact forward-model shapes plus a Gaussian disturbance,
+//!   not motion-capture data; no magnetic interference or ferromagnetic objects.
+//! * One module at a time; the magnets of neighbouring modules are not modelled.
+//! * KNN models store their training set (≈ 2 MB of JSON for the default sweep).
 
 pub mod dataset;
 mod encoder;
@@ -15,7 +86,9 @@ pub mod model;
 mod placement;
 mod progress;
 
-pub use dataset::{Dataset, DatasetSettings, FeatureSet, LoadCases, Sample, SampleKind, SpiralSweep};
+pub use dataset::{
+    Dataset, DatasetSettings, FeatureSet, LoadCases, Sample, SampleKind, SpiralSweep,
+};
 pub use encoder::{Encoder, cable_slack};
 pub use error::SensingError;
 pub use eval::{Rms, evaluate};

@@ -184,8 +184,8 @@ fn cylinder_field_rz(a: Real, b: Real, br: Real, rho: Real, z: Real) -> (Real, R
     let gamma = amr / apr;
     let b_rho = b0 * (alpha_p * cel(k_p, 1.0, 1.0, -1.0) - alpha_m * cel(k_m, 1.0, 1.0, -1.0));
     let g2 = gamma * gamma;
-    let b_z = b0 * a / apr
-        * (beta_p * cel(k_p, g2, 1.0, gamma) - beta_m * cel(k_m, g2, 1.0, gamma));
+    let b_z =
+        b0 * a / apr * (beta_p * cel(k_p, g2, 1.0, gamma) - beta_m * cel(k_m, g2, 1.0, gamma));
     (b_rho, b_z)
 }
 
@@ -262,7 +262,10 @@ mod tests {
                 a = an;
             }
             let big_k = FRAC_PI_2 / a;
-            assert!((cel(kc, 1.0, 1.0, 1.0) - big_k).abs() <= 1e-14 * big_k, "K at {kc}");
+            assert!(
+                (cel(kc, 1.0, 1.0, 1.0) - big_k).abs() <= 1e-14 * big_k,
+                "K at {kc}"
+            );
         }
         // E(k) with k² = 0.5 (k_c² = 0.5): 1.350643881047675 (A&S table 17.1).
         let e = cel(0.5_f64.sqrt(), 1.0, 1.0, 0.5);
@@ -281,8 +284,8 @@ mod tests {
             let f = m.field(&Vec3::new(0.0, 0.0, z)).unwrap();
             let zp = z + b;
             let zm = z - b;
-            let want = m.remanence / 2.0
-                * (zp / (zp * zp + a * a).sqrt() - zm / (zm * zm + a * a).sqrt());
+            let want =
+                m.remanence / 2.0 * (zp / (zp * zp + a * a).sqrt() - zm / (zm * zm + a * a).sqrt());
             assert_eq!((f.x, f.y), (0.0, 0.0));
             // Both forms subtract two O(B_r) terms: absolute rounding of a few ε B_r.
             let tol = 1e-13 * want.abs() + 8.0 * Real::EPSILON * m.remanence;
@@ -294,8 +297,14 @@ mod tests {
     fn singular_points_are_refused() {
         let m = CylinderMagnet::dissertation();
         let (a, b) = (m.diameter / 2.0, m.thickness / 2.0);
-        assert!(matches!(m.field(&Vec3::new(a, 0.0, b)), Err(SensingError::OnEdge { .. })));
-        assert!(matches!(m.field(&Vec3::new(0.0, a, -b)), Err(SensingError::OnEdge { .. })));
+        assert!(matches!(
+            m.field(&Vec3::new(a, 0.0, b)),
+            Err(SensingError::OnEdge { .. })
+        ));
+        assert!(matches!(
+            m.field(&Vec3::new(0.0, a, -b)),
+            Err(SensingError::OnEdge { .. })
+        ));
         assert!(matches!(
             m.field(&Vec3::new(a, 0.0, 0.1 * b)),
             Err(SensingError::OnSideWall { .. })

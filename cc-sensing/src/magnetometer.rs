@@ -111,12 +111,37 @@ impl Magnetometer {
                 0.0
             };
             let x = (v + off + noise).clamp(-range, range);
-            if lsb > 0.0 { (x / lsb).round() * lsb } else { x }
+            if lsb > 0.0 {
+                (x / lsb).round() * lsb
+            } else {
+                x
+            }
         };
         Vec3::new(
-            axis(b.x, self.offset[0], self.noise_xy, self.range_xy, self.resolution_xy, rng),
-            axis(b.y, self.offset[1], self.noise_xy, self.range_xy, self.resolution_xy, rng),
-            axis(b.z, self.offset[2], self.noise_z, self.range_z, self.resolution_z, rng),
+            axis(
+                b.x,
+                self.offset[0],
+                self.noise_xy,
+                self.range_xy,
+                self.resolution_xy,
+                rng,
+            ),
+            axis(
+                b.y,
+                self.offset[1],
+                self.noise_xy,
+                self.range_xy,
+                self.resolution_xy,
+                rng,
+            ),
+            axis(
+                b.z,
+                self.offset[2],
+                self.noise_z,
+                self.range_z,
+                self.resolution_z,
+                rng,
+            ),
         )
     }
 }
@@ -130,7 +155,6 @@ impl Magnetometer {
 pub struct MovingAverage {
     window: usize,
     buffer: VecDeque<Vec3>,
-    sum: Vec3,
 }
 
 impl MovingAverage {
@@ -146,30 +170,22 @@ impl MovingAverage {
         Ok(Self {
             window,
             buffer: VecDeque::with_capacity(window),
-            sum: Vec3::zeros(),
         })
     }
 
     /// Adds a reading and returns the current average.
     pub fn push(&mut self, x: Vec3) -> Vec3 {
         if self.buffer.len() == self.window {
-            if let Some(old) = self.buffer.pop_front() {
-                self.sum -= old;
-            }
+            self.buffer.pop_front();
         }
         self.buffer.push_back(x);
-        self.sum += x;
-        // Recompute from the buffer now and then so rounding cannot accumulate.
-        if self.buffer.len() == self.window && self.window > 1 {
-            self.sum = self.buffer.iter().sum();
-        }
-        self.sum / self.buffer.len() as Real
+        // Summed afresh (the window is a handful of samples), so no rounding accumulates.
+        self.buffer.iter().sum::<Vec3>() / self.buffer.len() as Real
     }
 
     /// Forgets all readings.
     pub fn reset(&mut self) {
         self.buffer.clear();
-        self.sum = Vec3::zeros();
     }
 }
 

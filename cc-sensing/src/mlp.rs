@@ -178,6 +178,22 @@ pub struct Mlp {
     report: TrainingReport,
 }
 
+/// Dot product with four independent accumulators, so the additions do not form one long
+/// dependency chain (the 30 × 30 layer is 900 multiply-adds per inference).
+#[inline]
+fn dot(a: &[Real], b: &[Real]) -> Real {
+    let mut acc = [0.0; 4];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            acc[k] += x[k] * y[k];
+        }
+    }
+    let tail: Real = ra.iter().zip(rb).map(|(x, y)| x * y).sum();
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + tail
+}
+
 #[inline]
 fn radbas(n: Real) -> Real {
     (-n * n).exp()
@@ -196,7 +212,10 @@ impl Mlp {
 
     /// Number of weights and biases.
     pub fn parameters(&self) -> usize {
-        self.layers.iter().map(|l| l.weights.len() + l.biases.len()).sum()
+        self.layers
+            .iter()
+            .map(|l| l.weights.len() + l.biases.len())
+            .sum()
     }
 
     /// Checks a deserialized network (shapes chain, values finite).
@@ -218,7 +237,9 @@ impl Mlp {
             inputs = l.outputs;
         }
         if inputs != 3 || self.layers.len() < 2 {
-            return Err(SensingError::Model("MLP must end in 3 outputs after a hidden layer".into()));
+            return Err(SensingError::Model(
+                "MLP must end in 3 outputs after a hidden layer".into(),
+            ));
         }
         Ok(())
     }
@@ -230,22 +251,22 @@ impl Mlp {
         Ok(m)
     }
 
-    /// Predicts standardized outputs for standardized inputs, using `buf` (two buffers of
-    /// the widest layer) as scratch.
+    /// Predicts standardized outputs for standardized inputs, using `a` and `b` as scratch.
     #[inline]
     fn forward(&self, x: &[Real], a: &mut Vec<Real>, b: &mut Vec<Real>) -> [Real; 3] {
         a.clear();
         a.extend_from_slice(x);
         let last = self.layers.len() - 1;
         for (li, l) in self.layers.iter().enumerate() {
-            b.clear();
-            for o in 0..l.outputs {
-                let row = &l.weights[o * l.inputs..(o + 1) * l.inputs];
-                let mut n = l.biases[o];
-                for (w, v) in row.iter().zip(a.iter()) {
-                    n += w * v;
-                }
-                b.push(if li == last { n } else { radbas(n) });
+            b.resize(l.outputs, 0.0);
+            let input = &a[..l.inputs];
+            for ((out, row), bias) in b
+                .iter_mut()
+                .zip(l.weights.chunks_exact(l.inputs))
+                .zip(&l.biases)
+            {
+                let n = *bias + dot(row, input);
+                *out = if li == last { n } else { radbas(n) };
             }
             std::mem::swap(a, b);
         }
@@ -279,7 +300,10 @@ impl Mlp {
         for p in &mut x {
             input_scaler.apply(p);
         }
-        let y6: Vec<[Real; 6]> = y.iter().map(|t| [t[0], t[1], t[2], 0.0, 0.0, 0.0]).collect();
+        let y6: Vec<[Real; 6]> = y
+            .iter()
+            .map(|t| [t[0], t[1], t[2], 0.0, 0.0, 0.0])
+            .collect();
         let output_scaler = Scaler::fit(&y6, 3);
         let t: Vec<[Real; 3]> = y6
             .iter()
@@ -289,8 +313,14 @@ impl Mlp {
                 [r[0], r[1], r[2]]
             })
             .collect();
-        if x.iter().flatten().chain(t.iter().flatten()).any(|v| !v.is_finite()) {
-            return Err(SensingError::Model("training features or labels are not finite".into()));
+        if x.iter()
+            .flatten()
+            .chain(t.iter().flatten())
+            .any(|v| !v.is_finite())
+        {
+            return Err(SensingError::Model(
+                "training features or labels are not finite".into(),
+            ));
         }
 
         // Initial weights: uniform in ±1/√fan_in (radbas units then start in their active
@@ -501,10 +531,11 @@ impl Mlp {
                         if li > 0 {
                             let z = &pre[li - 1];
                             for c in 0..l.inputs {
-                                let mut s = 0.0;
-                                for r in 0..l.outputs {
-                                    s += l.weights[r * l.inputs + c] * delta[r];
-                                }
+                                let s: Real = delta[..l.outputs]
+                                    .iter()
+                                    .enumerate()
+                                    .map(|(r, d)| l.weights[r * l.inputs + c] * d)
+                                    .sum();
                                 // radbas'(z) = −2 z exp(−z²)
                                 next[c] = s * (-2.0 * z[c] * radbas(z[c]));
                             }

@@ -149,8 +149,8 @@ pub fn from_relative_transform(rel: &Pose) -> Result<MocapEstimate, SensingError
 #[cfg(test)]
 mod tests {
     use super::*;
-    use cc_kinematics::math::pose;
     use cc_kinematics::Section;
+    use cc_kinematics::math::pose;
     use cc_kinematics::proptest::section_arc;
     use nalgebra::Rotation3;
     use proptest::prelude::*;
@@ -202,7 +202,10 @@ mod tests {
     #[test]
     fn dissertation_phi_is_world_frame() {
         let a = ArcParams::new(0.14, 4.0, 0.3);
-        let base = pose(Vec3::zeros(), Rotation3::from_axis_angle(&Vec3::z_axis(), 0.7));
+        let base = pose(
+            Vec3::zeros(),
+            Rotation3::from_axis_angle(&Vec3::z_axis(), 0.7),
+        );
         let tip = base * a.to_exp().transform();
         let d = from_plates_dissertation(&base, &tip, &DissertationMocap::default()).unwrap();
         let x = from_plates_exact(&base, &tip).unwrap();

@@ -80,14 +80,12 @@ impl Scaler {
                 got: self.mean.len().min(self.scale.len()),
             });
         }
-        if self
-            .mean
-            .iter()
-            .chain(&self.scale)
-            .any(|v| !v.is_finite())
+        if self.mean.iter().chain(&self.scale).any(|v| !v.is_finite())
             || self.scale.iter().any(|s| *s <= 0.0)
         {
-            return Err(SensingError::Model("scaler values must be finite, scales > 0".into()));
+            return Err(SensingError::Model(
+                "scaler values must be finite, scales > 0".into(),
+            ));
         }
         Ok(())
     }
@@ -97,11 +95,7 @@ impl Scaler {
 #[inline]
 pub fn target(sample: &Sample) -> [Real; 3] {
     let (sin, cos) = sample.phi_rad.sin_cos();
-    [
-        sample.s_m,
-        sample.theta_rad * cos,
-        sample.theta_rad * sin,
-    ]
+    [sample.s_m, sample.theta_rad * cos, sample.theta_rad * sin]
 }
 
 /// Arc parameters from a predicted target `(s, u, v)`: `κ ≥ 0`, `φ ∈ (−π, π]`.

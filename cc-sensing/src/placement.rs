@@ -144,8 +144,17 @@ mod tests {
         let closer = p.field(&ArcParams::straight(0.12)).unwrap();
         assert!(closer.z < b.z);
         // Bending toward +x moves the sensor off the magnet axis: a transverse field appears.
-        let bent = p.field(&ArcParams::from_bend_angle(0.14, 0.6, 0.0)).unwrap();
+        let bent = p
+            .field(&ArcParams::from_bend_angle(0.14, 0.6, 0.0))
+            .unwrap();
         assert!(bent.x.abs() > 1e-5 && bent.y.abs() < 1e-12, "{bent}");
-        assert!(SensorPlacement { centre_fraction: 0.99, ..p }.validate().is_err());
+        assert!(
+            SensorPlacement {
+                centre_fraction: 0.99,
+                ..p
+            }
+            .validate()
+            .is_err()
+        );
     }
 }

@@ -3,9 +3,9 @@
 use cc_toolkit::sensing::CylinderMagnet;
 use cc_toolkit::sensing::kinematics::Vec3;
 use serde_json::Value;
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
-use std::io::Write;
 
 fn cctk(args: &[&str], stdin: &str) -> (bool, String, String) {
     let mut child = Command::new(env!("CARGO_BIN_EXE_cctk"))
@@ -55,24 +55,56 @@ fn dataset_train_eval_round_trip() {
     let d = out["duration_s"].as_f64().unwrap();
     assert!((800.0..960.0).contains(&d), "{d}");
     let out = ok_json(
-        &["sense", "dataset", "-o", test_s, "--seed", "4", "--test-sweep", "--load"],
+        &[
+            "sense",
+            "dataset",
+            "-o",
+            test_s,
+            "--seed",
+            "4",
+            "--test-sweep",
+            "--load",
+        ],
         "",
     );
     assert_eq!(out["load_samples"], 15);
     let header = std::fs::read_to_string(&test).unwrap();
-    assert!(header.starts_with("module,kind,time_s,s_m,theta_rad,phi_rad,enc1,enc2,enc3,bx_t,by_t,bz_t\n"));
+    assert!(
+        header.starts_with(
+            "module,kind,time_s,s_m,theta_rad,phi_rad,enc1,enc2,enc3,bx_t,by_t,bz_t\n"
+        )
+    );
 
     let knn = tmp("knn.json");
     let knn_s = knn.to_str().unwrap();
     let out = ok_json(
-        &["sense", "train", "--model", "knn", "--features", "encoder", "--data", train_s, "-o", knn_s],
+        &[
+            "sense",
+            "train",
+            "--model",
+            "knn",
+            "--features",
+            "encoder",
+            "--data",
+            train_s,
+            "-o",
+            knn_s,
+        ],
         "",
     );
     assert_eq!(out["model"], "knn");
     let svg = tmp("pred.svg");
     let ev = ok_json(
         &[
-            "sense", "eval", "--model", knn_s, "--data", test_s, "--samples", "sweep", "--plot",
+            "sense",
+            "eval",
+            "--model",
+            knn_s,
+            "--data",
+            test_s,
+            "--samples",
+            "sweep",
+            "--plot",
             svg.to_str().unwrap(),
         ],
         "",
@@ -86,29 +118,98 @@ fn dataset_train_eval_round_trip() {
     assert!(rms["theta_rad"].as_f64().unwrap() < 0.035, "{ev}");
     assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
     // Under load the encoders do not see the bend: a large curvature error.
-    let ev = ok_json(&["sense", "eval", "--model", knn_s, "--data", test_s, "--samples", "load"], "");
+    let ev = ok_json(
+        &[
+            "sense",
+            "eval",
+            "--model",
+            knn_s,
+            "--data",
+            test_s,
+            "--samples",
+            "load",
+        ],
+        "",
+    );
     assert!(ev["rms"]["kappa_per_m"].as_f64().unwrap() > 3.0, "{ev}");
 
     let mlp = tmp("mlp.json");
     let out = ok_json(
         &[
-            "sense", "train", "--model", "mlp", "--features", "both", "--data", train_s, "-o",
-            mlp.to_str().unwrap(), "--epochs", "3", "--max-samples", "150", "--hidden", "6,4",
+            "sense",
+            "train",
+            "--model",
+            "mlp",
+            "--features",
+            "both",
+            "--data",
+            train_s,
+            "-o",
+            mlp.to_str().unwrap(),
+            "--epochs",
+            "3",
+            "--max-samples",
+            "150",
+            "--hidden",
+            "6,4",
         ],
         "",
     );
     assert_eq!(out["training"]["samples"], 150);
-    assert_eq!(out["training"]["parameters"], 6 * 6 + 6 + 6 * 4 + 4 + 4 * 3 + 3);
-    let ev = ok_json(&["sense", "eval", "--model", mlp.to_str().unwrap(), "--data", test_s], "");
+    assert_eq!(
+        out["training"]["parameters"],
+        6 * 6 + 6 + 6 * 4 + 4 + 4 * 3 + 3
+    );
+    let ev = ok_json(
+        &[
+            "sense",
+            "eval",
+            "--model",
+            mlp.to_str().unwrap(),
+            "--data",
+            test_s,
+        ],
+        "",
+    );
     assert_eq!(ev["samples"], 591);
 
     // Refusals: a missing file, a malformed model, a bad section.
-    refused(&["sense", "eval", "--model", "/nonexistent.json", "--data", test_s], "");
+    refused(
+        &[
+            "sense",
+            "eval",
+            "--model",
+            "/nonexistent.json",
+            "--data",
+            test_s,
+        ],
+        "",
+    );
     let bad = tmp("bad.json");
     std::fs::write(&bad, "{\"model\":\"mlp\"}").unwrap();
-    refused(&["sense", "eval", "--model", bad.to_str().unwrap(), "--data", test_s], "");
+    refused(
+        &[
+            "sense",
+            "eval",
+            "--model",
+            bad.to_str().unwrap(),
+            "--data",
+            test_s,
+        ],
+        "",
+    );
     refused(&["sense", "dataset", "-o", train_s, "--section", "7"], "");
-    refused(&["sense", "eval", "--model", knn_s, "--data", bad.to_str().unwrap()], "");
+    refused(
+        &[
+            "sense",
+            "eval",
+            "--model",
+            knn_s,
+            "--data",
+            bad.to_str().unwrap(),
+        ],
+        "",
+    );
 }
 
 #[test]
@@ -121,7 +222,11 @@ fn magnet_field_matches_the_library() {
     let out = ok_json(&["magnet-field"], &input);
     let field = out["field"].as_array().unwrap();
     assert_eq!(field.len(), 3);
-    for (f, p) in field.iter().zip([[0.0, 0.0, 0.0157938], [0.004, -0.002, 0.01], [0.02, 0.01, -0.003]]) {
+    for (f, p) in field.iter().zip([
+        [0.0, 0.0, 0.0157938],
+        [0.004, -0.002, 0.01],
+        [0.02, 0.01, -0.003],
+    ]) {
         let want = m.field(&Vec3::from(p)).unwrap();
         for j in 0..3 {
             assert_eq!(f[j].as_f64().unwrap(), want[j]);
@@ -129,11 +234,18 @@ fn magnet_field_matches_the_library() {
     }
     let dip = ok_json(&["magnet-field", "--dipole"], &input);
     assert_ne!(dip["field"][0][2], out["field"][0][2]);
-    let edge = format!(
-        "{{\"magnet\":{{\"diameter\":0.01,\"thickness\":0.002,\"remanence\":1.3}},\"points\":[[0.005,0,0.001]]}}"
+    let edge = r#"{"magnet":{"diameter":0.01,"thickness":0.002,"remanence":1.3},"points":[[0.005,0,0.001]]}"#;
+    assert!(refused(&["magnet-field"], edge).contains("edge"));
+    refused(
+        &["magnet-field"],
+        "{\"magnet\":{\"diameter\":-0.01,\"thickness\":0.002,\"remanence\":1.3},\"points\":[]}",
     );
-    assert!(refused(&["magnet-field"], &edge).contains("edge"));
-    refused(&["magnet-field"], "{\"magnet\":{\"diameter\":-0.01,\"thickness\":0.002,\"remanence\":1.3},\"points\":[]}");
-    refused(&["magnet-field"], "{\"magnet\":{\"diameter\":0.01,\"thickness\":0.002},\"points\":[]}");
-    refused(&["magnet-field"], "{\"magnet\":{\"diameter\":0.01,\"thickness\":0.002,\"remanence\":1.3},\"points\":[[1,2]]}");
+    refused(
+        &["magnet-field"],
+        "{\"magnet\":{\"diameter\":0.01,\"thickness\":0.002},\"points\":[]}",
+    );
+    refused(
+        &["magnet-field"],
+        "{\"magnet\":{\"diameter\":0.01,\"thickness\":0.002,\"remanence\":1.3},\"points\":[[1,2]]}",
+    );
 }

@@ -45,7 +45,11 @@ fn cylinder_field_matches_magpylib() {
             let want = Vec3::from(*want);
             let err = (got - want).norm();
             let tol = 1e-12 * want.norm() + 32.0 * Real::EPSILON * case.remanence;
-            assert!(err <= tol, "{} at {p:?}: {got} vs {want} (err {err:e})", case.name);
+            assert!(
+                err <= tol,
+                "{} at {p:?}: {got} vs {want} (err {err:e})",
+                case.name
+            );
             worst = worst.max(err / want.norm().max(1e-12));
             count += 1;
         }
@@ -79,7 +83,10 @@ fn dipole_error_at_sensor_gap() {
     // expands as 1 + (3/2)(a/z)² − (b/z)² + …, i.e. +17 % here; bound both sides of it.
     let (a, b) = (m.diameter / 2.0, m.thickness / 2.0);
     let leading = 1.5 * (a / r).powi(2) - (b / r).powi(2);
-    assert!((axial - leading).abs() < 0.5 * leading, "{axial} vs {leading}");
+    assert!(
+        (axial - leading).abs() < 0.5 * leading,
+        "{axial} vs {leading}"
+    );
     // and it vanishes far away.
     let far = Vec3::new(0.0, 0.0, 1.0);
     assert!((m.dipole_field(&far).unwrap().z / m.field(&far).unwrap().z - 1.0).abs() < 1e-4);

@@ -8,7 +8,7 @@ use cc_sensing::{
     ShapeModel, evaluate,
 };
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// `cctk sense` subcommands.
 #[derive(Debug, clap::Subcommand)]
@@ -182,7 +182,7 @@ struct EvalOut {
     features: &'static str,
 }
 
-fn load_data(path: &PathBuf) -> Result<Dataset> {
+fn load_data(path: &Path) -> Result<Dataset> {
     Dataset::load(path).with_context(|| format!("reading dataset {}", path.display()))
 }
 
@@ -336,7 +336,7 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
 }
 
 /// Predictions against truth, three panels (s, θ, φ), like Fig. 4.8.
-fn plot_predictions(path: &PathBuf, m: &ShapeModel, data: &Dataset) -> Result<()> {
+fn plot_predictions(path: &Path, m: &ShapeModel, data: &Dataset) -> Result<()> {
     use cc_toolkit::plot::{Panel, line_panels};
     let est = m.estimate_batch(&data.samples);
     type Get = fn(&cc_kinematics::ArcParams) -> Real;
@@ -344,7 +344,9 @@ fn plot_predictions(path: &PathBuf, m: &ShapeModel, data: &Dataset) -> Result<()
         ("arc length", "s (mm)", |a| 1e3 * a.length),
         ("bending angle", "θ (°)", |a| a.bend_angle().to_degrees()),
         ("bending direction", "φ (°)", |a| {
-            a.bend_direction.rem_euclid(std::f64::consts::TAU).to_degrees()
+            a.bend_direction
+                .rem_euclid(std::f64::consts::TAU)
+                .to_degrees()
         }),
     ];
     let panels: Vec<Panel> = parts
