@@ -52,7 +52,33 @@
 //! `θ ≥ 0` and `φ ∈ [0, 2π)` ([`model`] explains why).
 //!
 //! # Measured (release build, this machine)
-//! MEASURED_TBD
+//! | what | median | command |
+//! | --- | --- | --- |
+//! | KNN query, 50 000 samples, encoder / magnet / both features | 0.25 / 0.42 / 1.86 µs | `cargo bench --bench cc -- sensing/knn` |
+//! | MLP inference, Table 4.1 sizes, encoder / magnet / both | 0.64 / 0.69 / 0.75 µs | `cargo bench --bench cc -- sensing/mlp` |
+//! | exact cylinder field, one point / dipole / in the sensor frame from `(s, κ, φ)` | 143 / 5.7 / 145 ns | `cargo bench --bench cc -- sensing/magnet` |
+//! | field vs magpylib 6.3.0, 90 points, two magnets | worst relative difference 7.1e-14 | `cargo test -p cc-sensing --test it -- --nocapture` |
+//! | dipole error at the 15 mm gap (on axis, the worst direction) | +18.7 % | same |
+//!
+//! Chapter 4 in simulation (`cargo run --release --example sensing_eval`, defaults: one
+//! module, MLPs on 1000 samples for at most 40 epochs, 105 s), test RMS of `(s, θ, φ)`:
+//!
+//! | model / features | s (mm) | θ (°) | φ (°) |
+//! | --- | --- | --- | --- |
+//! | KNN / encoder | 0.13 | 0.62 | 0.62 |
+//! | MLP / encoder | 0.11 | 0.19 | 0.33 |
+//! | KNN / magnet | 0.14 | 0.79 | 7.07 |
+//! | MLP / magnet | 0.67 | 0.52 | 7.02 |
+//! | KNN / both | 0.14 | 0.70 | 3.37 |
+//! | MLP / both | 0.13 | 0.29 | 1.45 |
+//! | dissertation's best (Table 4.2) | 0.18 (KNN-CM) | 0.29 (KNN-C) | 1.87 (KNN-C) |
+//!
+//! Under external load (five templates, κ = 3.74 … 11.22 1/m), curvature RMS in 1/m:
+//! encoder KNN 5.64, MLP 5.65 (the dissertation: 5.89, 5.86); magnet KNN 2.99, MLP 0.82
+//! (4.34, 3.01); both KNN 3.49, MLP 4.93 (5.52, 3.20). As in the dissertation, encoders
+//! cannot see a load and the magnet can; unlike it, the MLP beats the KNN without load
+//! here (the simulated body has no hysteresis or module-to-module stiffness scatter beyond
+//! [`dataset::FabricationSpread`]), and the combined MLP is not the best under load.
 //!
 //! # Where this differs from the dissertation
 //! * Section 2.4.4's formulas read `φ` in the world frame; [`mocap`] gives the exact inverse

@@ -24,13 +24,18 @@
 //!    is the world's. A rotated or tilted base (any section but the first of an arm, or a
 //!    tilted mount) biases it by the base's heading, without limit. The exact inverse uses
 //!    `B⁻¹T` and has no such bias (test `dissertation_phi_is_world_frame`).
-//! 2. **`φ` from the tip offset is noisy near straight.** The horizontal offset is
-//!    `s (1 − cos θ)/θ ≈ sθ/2`; position noise `σ_p` turns into `σ_φ ≈ σ_p / (sθ/2)`, so at
-//!    `s = 0.14 m`, `θ = 5°` and `σ_p = 0.2 mm` that is ≈ 1.9°; the dead-zone only hides the
-//!    last millimetre. The exact inverse takes `φ` from the rotation, `σ_φ ≈ σ_R / θ`.
-//!    Which is better depends on the tracker's position against orientation noise: a rigid
-//!    body of markers 50 mm apart with 0.2 mm noise has σ_R ≈ 0.2/50 rad ≈ 0.23°, so the two
-//!    are comparable; the `sensing_eval` example measures both.
+//! 2. **`φ` is noisy near straight, in both estimators.** The horizontal tip offset is
+//!    `s (1 − cos θ)/θ ≈ sθ/2`, so position noise `σ_p` on both plates gives
+//!    `σ_φ ≈ √2 σ_p / (sθ/2)` for the printed formula; the exact inverse takes `φ` from the
+//!    relative rotation, `σ_φ ≈ √2 σ_R / θ`. Which is better depends on the tracker. Measured
+//!    by the `sensing_eval` example (2000 pose pairs per row, 0.2 mm per axis on positions,
+//!    0.23° per axis on orientations, i.e. marker rigid bodies about 50 mm across), φ RMS on a
+//!    level base: 8.1° (printed) vs 9.6° (exact) for θ ∈ [1°, 5°], 0.52° vs 0.62° for
+//!    θ ∈ [20°, 45°], 0.27° vs 0.31° for θ ∈ [45°, 90°]; `s` and `θ` agree to the digit
+//!    (≈ 0.3 mm, 0.32°). So with this noise the printed `φ` is slightly better on a level,
+//!    unrotated base; the dead-zone (0.5 mm by default) only suppresses the smallest offsets.
+//!    On a base tilted 20° and turned 30°, the printed `φ` is off by 101°, 73° and 39° RMS in
+//!    the three bands, the exact one by 9.2°, 0.61° and 0.31° (item 1).
 //! 3. **Bending plane and tip offset can disagree.** Under noise, or when the section is not
 //!    exactly a constant-curvature arc (load, twist), the rotation axis (which gives `θ`) and
 //!    the tip offset (which gives `φ` and `l`) describe different arcs; the printed
