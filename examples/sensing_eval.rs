@@ -296,6 +296,9 @@ fn main() -> anyhow::Result<()> {
         ));
     }
     println!(
+        "(every 40th sample advances φ by 60.25°, clustering each length level's samples on six directions;\n every 50th by 75.3°, about 24 directions: hence the φ error's drop from 40 to 50)"
+    );
+    println!(
         "\n## Percent change of KNN RMS, densest → every 50th sample (Table 4.3; the dissertation's in brackets)"
     );
     println!("| parameter | encoder | magnet | both |");
