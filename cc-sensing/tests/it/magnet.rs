@@ -91,3 +91,91 @@ fn dipole_error_at_sensor_gap() {
     let far = Vec3::new(0.0, 0.0, 1.0);
     assert!((m.dipole_field(&far).unwrap().z / m.field(&far).unwrap().z - 1.0).abs() < 1e-4);
 }
+
+mod maxwell {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Central-difference Jacobian of B at p, step h (m).
+    fn grad(m: &CylinderMagnet, p: Vec3, h: Real) -> [[Real; 3]; 3] {
+        let mut g = [[0.0; 3]; 3];
+        for j in 0..3 {
+            let mut e = Vec3::zeros();
+            e[j] = h;
+            let d = (m.field(&(p + e)).unwrap() - m.field(&(p - e)).unwrap()) / (2.0 * h);
+            for i in 0..3 {
+                g[i][j] = d[i];
+            }
+        }
+        g
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+        /// Outside the magnet B is divergence- and curl-free (no currents, no poles): an
+        /// independent check of all three components and of their derivatives. With
+        /// h = 1e-6 × distance the central-difference error is O(h² |∇³B|) + O(ε |B| / h),
+        /// both below 1e-6 of |∇B| ~ |B| / r here.
+        #[test]
+        fn field_is_divergence_and_curl_free_outside(
+            dir in prop::array::uniform3(-1.0..1.0f64),
+            r in 0.009..0.05f64,
+            tall in any::<bool>(),
+        ) {
+            let m = if tall {
+                CylinderMagnet { diameter: 0.005, thickness: 0.010, remanence: 1.2 }
+            } else {
+                CylinderMagnet::dissertation()
+            };
+            let d = Vec3::from(dir);
+            prop_assume!(d.norm() > 0.1);
+            let p = d.normalize() * r; // r ≥ 9 mm: outside both magnets' circumscribed spheres
+            let h = 1e-6 * r;
+            let g = grad(&m, p, h);
+            let scale = m.field(&p).unwrap().norm() / r;
+            let div = g[0][0] + g[1][1] + g[2][2];
+            let curl = Vec3::new(g[2][1] - g[1][2], g[0][2] - g[2][0], g[1][0] - g[0][1]);
+            prop_assert!(div.abs() < 1e-6 * scale, "div {div:e} vs {scale:e}");
+            prop_assert!(curl.norm() < 1e-6 * scale, "curl {curl} vs {scale:e}");
+        }
+
+        /// Rotating the point about the axis rotates the field with it (axial symmetry), and
+        /// mirroring z flips B_x, B_y (B_z is even in z for an axially magnetized cylinder).
+        #[test]
+        fn field_symmetries(p in prop::array::uniform3(-0.03..0.03f64), a in -3.0..3.0f64) {
+            let m = CylinderMagnet::dissertation();
+            let p = Vec3::from(p);
+            let b = match m.field(&p) { Ok(b) => b, Err(_) => return Ok(()) };
+            let rot = nalgebra::Rotation3::from_axis_angle(&Vec3::z_axis(), a);
+            let br = m.field(&(rot * p)).unwrap();
+            prop_assert!((br - rot * b).norm() <= 1e-12 * b.norm() + 1e-15);
+            let bm = m.field(&Vec3::new(p.x, p.y, -p.z)).unwrap();
+            prop_assert!((bm - Vec3::new(-b.x, -b.y, b.z)).norm() <= 1e-12 * b.norm() + 1e-15);
+        }
+    }
+}
+
+/// In the module, the sensor's transverse field turns with the bending direction and keeps
+/// its magnitude (nominal placement: axisymmetric magnet, no mounting error).
+#[test]
+fn sensor_field_turns_with_the_bending_direction() {
+    use cc_sensing::SensorPlacement;
+    use cc_sensing::kinematics::ArcParams;
+    let p = SensorPlacement::origami_gen2();
+    let b0 = p
+        .field(&ArcParams::from_bend_angle(0.14, 0.6, 0.0))
+        .unwrap();
+    for k in 1..12 {
+        let phi = k as Real * 0.5;
+        let b = p
+            .field(&ArcParams::from_bend_angle(0.14, 0.6, phi))
+            .unwrap();
+        assert!((b.xy().norm() - b0.xy().norm()).abs() < 1e-12 * b0.norm());
+        assert!((b.z - b0.z).abs() < 1e-12 * b0.norm());
+        // The sensor frame is flipped about x: its (x, −y) turns by +φ.
+        let ang0 = (-b0.y).atan2(b0.x);
+        let ang = (-b.y).atan2(b.x);
+        let d = (ang - ang0 - phi).rem_euclid(std::f64::consts::TAU);
+        assert!(d.min(std::f64::consts::TAU - d) < 1e-9, "{phi}: {d}");
+    }
+}
