@@ -498,9 +498,7 @@ fn gauss(rng: &mut StdRng, sd: Real) -> Real {
 impl DatasetSettings {
     /// Checks every part.
     pub fn validate(&self) -> Result<(), SensingError> {
-        self.section
-            .validate("section")
-            .map_err(|e| SensingError::Model(e.to_string()))?;
+        self.section.validate("section")?;
         self.placement.validate()?;
         self.encoder.validate()?;
         self.magnetometer.validate()?;
@@ -753,6 +751,14 @@ impl Dataset {
                         i + 1
                     )));
                 }
+            }
+            if s.s_m <= 0.0 || s.theta_rad < 0.0 {
+                return Err(SensingError::Csv(format!(
+                    "row {}: need s_m > 0 and theta_rad >= 0 (got {}, {})",
+                    i + 1,
+                    s.s_m,
+                    s.theta_rad
+                )));
             }
             samples.push(s);
         }

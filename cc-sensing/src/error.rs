@@ -57,6 +57,9 @@ pub enum SensingError {
     /// A kinematics call refused the configuration (e.g. out of the section's limits).
     #[error(transparent)]
     Kinematics(#[from] cc_kinematics::KinematicsError),
+    /// The section description is invalid.
+    #[error(transparent)]
+    Description(#[from] cc_kinematics::DescriptionError),
     /// A dataset file could not be read or written, or a row is malformed.
     #[error("dataset file: {0}")]
     Csv(String),

@@ -579,6 +579,18 @@ impl ShapeEstimator for Mlp {
     fn predict_target(&self, x: &[Real; 6]) -> [Real; 3] {
         self.predict_target_with(&mut MlpWorkspace::default(), x)
     }
+
+    fn estimate_batch(&self, samples: &[crate::dataset::Sample]) -> Vec<cc_kinematics::ArcParams> {
+        let mut ws = MlpWorkspace::default();
+        samples
+            .iter()
+            .map(|s| {
+                let mut x = [0.0; 6];
+                self.features.extract(s, &mut x);
+                crate::model::arc_from_target(&self.predict_target_with(&mut ws, &x))
+            })
+            .collect()
+    }
 }
 
 #[cfg(test)]
