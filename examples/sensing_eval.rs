@@ -237,6 +237,18 @@ fn main() -> anyhow::Result<()> {
             }
         }
     }
+    if data.len() > 1 {
+        println!(
+            "\n## Fabrication variation: KNN trained on module 0, tested on module 1's test sweep"
+        );
+        println!("| model / features | s (mm) | θ (°) | φ (°) |");
+        println!("| --- | --- | --- | --- |");
+        for features in FeatureSet::ALL {
+            let knn = Knn::train(&data[0].0, features, KnnSettings::table_4_1())?;
+            let r = evaluate(&knn, &data[1].1.samples);
+            println!("{}", row(&format!("KNN / {} / 0 → 1", features.name()), &r));
+        }
+    }
     println!("\n| parameter | best here | dissertation best | worst here | dissertation worst |");
     println!("| --- | --- | --- | --- | --- |");
     let dis_best = ["KNN-CM 0.18 mm", "KNN-C 0.29°", "KNN-C 1.87°"];
@@ -341,15 +353,17 @@ fn main() -> anyhow::Result<()> {
             && knn_enc.phi_rad < 5f64.to_radians(),
         "KNN on encoders should be sub-mm and sub-degree: {knn_enc:?}"
     );
-    assert!(
-        get("KNN / encoder / 0") > 4.0,
-        "encoders cannot see the load"
-    );
-    assert!(
-        get("KNN / magnet / 0") < get("KNN / encoder / 0"),
-        "the magnet sees the load"
-    );
-    assert!(get("MLP / both / 0") < get("MLP / encoder / 0"));
+    if only.is_none() {
+        assert!(
+            get("KNN / encoder / 0") > 4.0,
+            "encoders cannot see the load"
+        );
+        assert!(
+            get("KNN / magnet / 0") < get("KNN / encoder / 0"),
+            "the magnet sees the load"
+        );
+        assert!(get("MLP / both / 0") < get("MLP / encoder / 0"));
+    }
 
     // Fig. 4.8: predictions against truth, encoder features, module 0.
     if let Some((knn_p, mlp_p)) = fig_4_8 {

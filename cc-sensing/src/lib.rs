@@ -80,6 +80,18 @@
 //! here (the simulated body has no hysteresis or module-to-module stiffness scatter beyond
 //! [`dataset::FabricationSpread`]), and the combined MLP is not the best under load.
 //!
+//! Across modules (KNN trained on module 0's sweep, tested on module 1's test sweep,
+//! `--modules 2`): encoder 0.15 mm, 1.25°, 0.64°; magnet 11.5 mm, 13.0°, 92°; both 7.8 mm,
+//! 12.5°, 72°. The magnet features do not transfer between modules with the default
+//! mounting scatter (0.3 mm, 1°, 2 % remanence): those errors are of the size of the
+//! dissertation's worst cases (MLP-M 15.48 mm, 13.37°, 110.2°).
+//!
+//! With larger MLP training (`--mlp-samples 3000 --epochs 100 --modules 2`, 605 s), module
+//! 0 / 1: MLP encoder 0.10 / 0.10 mm, 0.18 / 0.18°, 0.32 / 0.34°; MLP magnet 1.21 / 0.71 mm,
+//! 0.50 / 0.47°, 6.97 / 6.98°; MLP both 0.25 / 0.22 mm, 0.35 / 0.35°, 1.49 / 1.71°; under
+//! load MLP magnet 0.36 / 0.93 1/m, MLP both 4.92 / 4.34 1/m. Every MLP stopped at the epoch
+//! limit, so these are not converged `trainbr` runs.
+//!
 //! # Where this differs from the dissertation
 //! * Section 2.4.4's formulas read `φ` in the world frame; [`mocap`] gives the exact inverse
 //!   and measures where the printed version loses accuracy.
