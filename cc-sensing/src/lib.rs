@@ -52,16 +52,16 @@
 //! `θ ≥ 0` and `φ ∈ [0, 2π)` ([`model`] explains why).
 //!
 //! # Measured (release build, this machine)
-//! | what | median | command |
+//! | what | time (criterion's point estimate) | command |
 //! | --- | --- | --- |
-//! | KNN query, 50 000 samples, encoder / magnet / both features | 0.25 / 0.42 / 1.86 µs | `cargo bench --bench cc -- sensing/knn` |
-//! | MLP inference, Table 4.1 sizes, encoder / magnet / both | 0.64 / 0.69 / 0.75 µs | `cargo bench --bench cc -- sensing/mlp` |
-//! | exact cylinder field, one point / dipole / in the sensor frame from `(s, κ, φ)` | 143 / 5.7 / 145 ns | `cargo bench --bench cc -- sensing/magnet` |
+//! | KNN query, 50 000 samples, encoder / magnet / both features | 0.20 / 0.44 / 1.38 µs | `cargo bench --bench cc -- sensing/knn` |
+//! | MLP inference, Table 4.1 sizes, encoder / magnet / both | 0.48 / 0.70 / 0.67 µs | `cargo bench --bench cc -- sensing/mlp` |
+//! | exact cylinder field, one point / dipole / in the sensor frame from `(s, κ, φ)` | 109 / 4.9 / 156 ns | `cargo bench --bench cc -- sensing/magnet` |
 //! | field vs magpylib 6.3.0, 90 points, two magnets | worst relative difference 7.1e-14 | `cargo test -p cc-sensing --test it -- --nocapture` |
 //! | dipole error at the 15 mm gap (on axis, the worst direction) | +18.7 % | same |
 //!
 //! Chapter 4 in simulation (`cargo run --release --example sensing_eval`, defaults: one
-//! module, MLPs on 1000 samples for at most 40 epochs, 105 s), test RMS of `(s, θ, φ)`:
+//! module, MLPs on 1000 samples for at most 40 epochs, 100 s), test RMS of `(s, θ, φ)`:
 //!
 //! | model / features | s (mm) | θ (°) | φ (°) |
 //! | --- | --- | --- | --- |
