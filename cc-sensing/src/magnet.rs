@@ -293,6 +293,24 @@ mod tests {
         }
     }
 
+    /// Approaching the axis, B_x, B_y → 0 linearly and B_z → its on-axis value.
+    #[test]
+    fn near_axis_limit_is_continuous() {
+        let m = CylinderMagnet::dissertation();
+        for &z in &[0.0, 0.0005, 0.003, -0.0158] {
+            let on = m.field(&Vec3::new(0.0, 0.0, z)).unwrap();
+            for &r in &[1e-12, 1e-9, 1e-7] {
+                let near = m.field(&Vec3::new(r * 0.6, r * 0.8, z)).unwrap();
+                assert!(
+                    (near.z - on.z).abs() <= 1e-9 * on.z.abs().max(1e-3),
+                    "{z} {r}"
+                );
+                // |B_ρ| ≤ C ρ with C ~ |∂B_z/∂z| / 2 ≲ B_r / a.
+                assert!(near.xy().norm() <= 2.0 * m.remanence / (m.diameter / 2.0) * r);
+            }
+        }
+    }
+
     #[test]
     fn singular_points_are_refused() {
         let m = CylinderMagnet::dissertation();
