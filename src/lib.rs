@@ -9,9 +9,9 @@
 //! | [`kinematics`] | `cc-kinematics` | arc and tendon maps, forward kinematics, Jacobians, robot descriptions, URDF export | base tier |
 //! | [`ik`] | `cc-ik` | inverse kinematics (planned) | experimental |
 //! | [`planning`] | `cc-planning` | grow-to-shape, wrapping, gaits (planned) | experimental |
-//! | [`sensing`] | `cc-sensing` | shape sensing (planned) | experimental |
+//! | [`sensing`] | `cc-sensing` | shape sensing: motion capture, magnet/magnetometer and encoder models, datasets, KNN and MLP regressors | experimental |
 //! | [`hw`] | `cc-hw` | module protocol, I2C drivers, simulated module and bus, controllers, scalability | experimental |
-//! | [`plot`] | this crate | SVG pictures of backbones and of the cc-hw experiments | experimental |
+//! | [`plot`] | this crate | SVG pictures of backbones, wraps, the cc-hw experiments and the sensing predictions | experimental |
 //!
 //! ```
 //! use cc_toolkit::prelude::*;

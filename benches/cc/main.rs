@@ -8,5 +8,12 @@ mod hw;
 mod ik;
 mod kcompare;
 mod planning;
+mod sensing;
 
-criterion::criterion_main!(fk::benches, ik::benches, planning::benches, hw::benches);
+criterion::criterion_main!(
+    fk::benches,
+    ik::benches,
+    planning::benches,
+    hw::benches,
+    sensing::benches
+);

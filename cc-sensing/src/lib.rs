@@ -1,7 +1,142 @@
-//! Proprioceptive shape sensing for continuum robots (not implemented yet).
+//! Proprioceptive shape sensing for tendon-driven continuum robots: the configuration of a
+//! section from motion capture (dissertation section 2.4.4), models of its sensors (motor
+//! encoders, a cylinder magnet and a 3-axis magnetometer, chapter 4), simulated datasets of
+//! the dissertation's spiral sweep, and the two shape regressors it compares (KNN and a
+//! radial-basis MLP trained like MATLAB's `trainbr`).
 //!
-//! This crate will own motion-capture shape estimation, magnet/magnetometer and encoder
-//! models, and KNN and MLP shape regressors, built on [`cc_kinematics`]. Until then it only
-//! re-exports the kinematics it will build on.
+//! **Not here:** real hardware I/O (`cc-hw`), kinematics (`cc-kinematics`, re-exported as
+//! [`kinematics`]), model-based magnet fitting (an inverse of the field model; the
+//! regressors learn that map instead), multi-section sensing (one module at a time, as in
+//! chapter 4).
+//!
+//! # Main types
+//! | type / function | what it is |
+//! | --- | --- |
+//! | [`from_plates_dissertation`], [`from_plates_exact`] | `(s, κ, φ)` from base and tip plate poses ([`mocap`]) |
+//! | [`CylinderMagnet`] | exact field of an axially magnetized cylinder, and a dipole ([`magnet`]) |
+//! | [`Magnetometer`], [`MovingAverage`] | MLX90393-like sensor (range, LSB, noise) and the robot's filter |
+//! | [`SensorPlacement`] | where magnet and sensor sit in a module; the field in the sensor frame |
+//! | [`Encoder`], [`cable_slack`] | counts ↔ cable length, quantization, slack under load |
+//! | [`DatasetSettings`], [`SpiralSweep`], [`LoadCases`], [`Dataset`] | section 4.2.2's data, CSV ([`dataset`]) |
+//! | [`Knn`], [`Mlp`], [`ShapeModel`], [`ShapeEstimator`] | regressors, saved as JSON ([`knn`], [`mlp`], [`model`]) |
+//! | [`evaluate`], [`Rms`] | RMS per arc parameter, φ on the circle ([`eval`]) |
+//! | [`SensingError`] | every input error |
+//!
+//! # Example
+//! ```
+//! use cc_sensing::dataset::{DatasetSettings, FeatureSet, SpiralSweep};
+//! use cc_sensing::{Knn, KnnSettings, evaluate};
+//!
+//! // A small sweep (the default one is 17 208 points) and a test sweep of the same module.
+//! let sweep = SpiralSweep { turns_per_level: 2, ..SpiralSweep::dissertation_training() };
+//! let train = DatasetSettings { sweep, ..DatasetSettings::default() }.generate()?;
+//! let test = DatasetSettings {
+//!     sweep: SpiralSweep::dissertation_test(),
+//!     seed: 2,
+//!     ..DatasetSettings::default()
+//! }
+//! .generate()?;
+//! let knn = Knn::train(&train, FeatureSet::Encoder, KnnSettings::table_4_1())?;
+//! let rms = evaluate(&knn, &test.samples);
+//! assert!(rms.s_m < 1e-3 && rms.theta_rad < 3f64.to_radians());
+//! # Ok::<(), cc_sensing::SensingError>(())
+//! ```
+//!
+//! # Units and frames
+//! SI throughout: metres, radians, tesla, seconds; encoder readings are integer counts.
+//! A section's base frame is cc-kinematics' (`z` along the backbone, `φ = 0` toward `+x`).
+//! The magnet frame has its origin at the magnet centre and `z` along its magnetization; the
+//! sensor frame is the backbone frame at the sensor turned half a turn about `x`, facing the
+//! magnet ([`SensorPlacement`] explains the geometry chosen from section 4.2.1).
+//! Regressors predict `(s, θ cos φ, θ sin φ)` and report `φ ∈ (−π, π]`; dataset labels store
+//! `θ ≥ 0` and `φ ∈ [0, 2π)` ([`model`] explains why).
+//!
+//! # Measured (release build, this machine)
+//! | what | time (criterion's point estimate) | command |
+//! | --- | --- | --- |
+//! | KNN query, 50 000 samples, encoder / magnet / both features | 0.20 / 0.44 / 1.38 µs | `cargo bench --bench cc -- sensing/knn` |
+//! | MLP inference, Table 4.1 sizes, encoder / magnet / both | 0.48 / 0.70 / 0.67 µs | `cargo bench --bench cc -- sensing/mlp` |
+//! | exact cylinder field, one point / dipole / in the sensor frame from `(s, κ, φ)` | 109 / 4.9 / 156 ns | `cargo bench --bench cc -- sensing/magnet` |
+//! | field vs magpylib 6.3.0, 90 points, two magnets | worst relative difference 7.1e-14 | `cargo test -p cc-sensing --test it -- --nocapture` |
+//! | dipole error at the 15 mm gap (on axis, the worst direction) | +18.7 % | same |
+//!
+//! Chapter 4 in simulation (`cargo run --release --example sensing_eval`, defaults: one
+//! module, MLPs on 1000 samples for at most 40 epochs, 100 s), test RMS of `(s, θ, φ)`:
+//!
+//! | model / features | s (mm) | θ (°) | φ (°) |
+//! | --- | --- | --- | --- |
+//! | KNN / encoder | 0.13 | 0.62 | 0.62 |
+//! | MLP / encoder | 0.11 | 0.19 | 0.33 |
+//! | KNN / magnet | 0.14 | 0.79 | 7.07 |
+//! | MLP / magnet | 0.67 | 0.52 | 7.02 |
+//! | KNN / both | 0.14 | 0.70 | 3.37 |
+//! | MLP / both | 0.13 | 0.29 | 1.45 |
+//! | dissertation's best (Table 4.2) | 0.18 (KNN-CM) | 0.29 (KNN-C) | 1.87 (KNN-C) |
+//!
+//! Under external load (five templates, κ = 3.74 … 11.22 1/m), curvature RMS in 1/m:
+//! encoder KNN 5.64, MLP 5.65 (the dissertation: 5.89, 5.86); magnet KNN 2.99, MLP 0.82
+//! (4.34, 3.01); both KNN 3.49, MLP 4.93 (5.52, 3.20). As in the dissertation, encoders
+//! cannot see a load and the magnet can; unlike it, the MLP beats the KNN without load
+//! here (the simulated body has no hysteresis or module-to-module stiffness scatter beyond
+//! [`dataset::FabricationSpread`]), and the combined MLP is not the best under load.
+//!
+//! Across modules (KNN trained on module 0's sweep, tested on module 1's test sweep,
+//! `--modules 2`): encoder 0.15 mm, 1.25°, 0.64°; magnet 11.5 mm, 13.0°, 92°; both 7.8 mm,
+//! 12.5°, 72°. The magnet features do not transfer between modules with the default
+//! mounting scatter (0.3 mm, 1°, 2 % remanence): those errors are of the size of the
+//! dissertation's worst cases (MLP-M 15.48 mm, 13.37°, 110.2°).
+//!
+//! With larger MLP training (`--mlp-samples 3000 --epochs 100 --modules 2`, 605 s), module
+//! 0 / 1: MLP encoder 0.10 / 0.10 mm, 0.18 / 0.18°, 0.32 / 0.34°; MLP magnet 1.21 / 0.71 mm,
+//! 0.50 / 0.47°, 6.97 / 6.98°; MLP both 0.25 / 0.22 mm, 0.35 / 0.35°, 1.49 / 1.71°; under
+//! load MLP magnet 0.36 / 0.93 1/m, MLP both 4.92 / 4.34 1/m. Every MLP stopped at the epoch
+//! limit, so these are not converged `trainbr` runs.
+//!
+//! # Where this differs from the dissertation
+//! * Section 2.4.4's formulas read `φ` in the world frame; [`mocap`] gives the exact inverse
+//!   and measures where the printed version loses accuracy.
+//! * Section 4.2.1 says the magnet and sensor sit on the two ends of the module 15 mm apart;
+//!   with a 0.10 m stroke they must ride on the body, and that is how they are modelled
+//!   ([`SensorPlacement`]).
+//! * The sweep's levels and turns, the test sweep, the number of curvature templates and all
+//!   noise levels are not given; the choices are documented in [`dataset`]. The dissertation's
+//!   "Table 4.3" is the density study (its Fig. 4.10); the external-load result is Fig. 4.11.
+//! * The MLP standardizes targets where MATLAB uses `mapminmax`, and the number of samples
+//!   and epochs used for training is an option (the full problem costs minutes per epoch on
+//!   two cores).
+//!
+//! # Limitations
+//! * Simulation only: labels are exact forward-model shapes plus a Gaussian disturbance,
+//!   not motion-capture data; no magnetic interference or ferromagnetic objects.
+//! * One module at a time; the magnets of neighbouring modules are not modelled.
+//! * KNN models store their training set (≈ 2 MB of JSON for the default sweep).
 
+pub mod dataset;
+mod encoder;
+mod error;
+pub mod eval;
+pub mod knn;
+pub mod magnet;
+mod magnetometer;
+pub mod mlp;
+pub mod mocap;
+pub mod model;
+mod placement;
+mod progress;
+
+pub use dataset::{
+    Dataset, DatasetSettings, FeatureSet, LoadCases, Sample, SampleKind, SpiralSweep,
+};
+pub use encoder::{Encoder, cable_slack};
+pub use error::SensingError;
+pub use eval::{Rms, evaluate};
+pub use knn::{Distance, Knn, KnnSettings};
+pub use magnet::CylinderMagnet;
+pub use magnetometer::{Magnetometer, MovingAverage};
+pub use mlp::{Mlp, MlpSettings, TrainStatus};
+pub use mocap::{DissertationMocap, MocapEstimate, from_plates_dissertation, from_plates_exact};
+pub use model::{ShapeEstimator, ShapeModel};
+pub use placement::SensorPlacement;
+
+/// The kinematics this crate builds on.
 pub use cc_kinematics as kinematics;

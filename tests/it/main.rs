@@ -3,4 +3,5 @@
 mod cli;
 mod hw;
 mod plot;
+mod sensing;
 mod wrap;

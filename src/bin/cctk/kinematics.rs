@@ -54,7 +54,7 @@ pub(crate) fn read_stdin<T: DeserializeOwned>(what: &str) -> Result<T> {
     })
 }
 
-fn write<T: Serialize>(value: &T, pretty: bool) -> Result<()> {
+pub(crate) fn write<T: Serialize>(value: &T, pretty: bool) -> Result<()> {
     let text = if pretty {
         serde_json::to_string_pretty(value)?
     } else {
@@ -249,6 +249,8 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
                 print_json(&out, pretty)
             }
         }
+        Command::Sense { command } => crate::sensing::sense(&robot, command, pretty),
+        Command::MagnetField { dipole } => crate::sensing::magnet_field(*dipole, pretty),
         Command::UrdfJoints { links_per_section } => {
             if *links_per_section == 0 {
                 bail!("--links-per-section must be at least 1");
