@@ -358,17 +358,10 @@ pub fn soak(
     settings: &SoakSettings,
 ) -> Result<SoakReport, HwError> {
     positive("rate", settings.rate)?;
-    let bus = SimBus::chain(robot.sections(), hw, sim)?.with_faults(settings.faults.clone())?;
-    let cal: Vec<_> = bus
-        .modules()
-        .iter()
-        .map(|m| (m.address(), m.calibration()))
-        .collect();
-    let bus = RefCell::new(bus);
-    let drivers = cal
-        .iter()
-        .map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c))
-        .collect();
+    let bus = RefCell::new(
+        SimBus::chain(robot.sections(), hw, sim)?.with_faults(settings.faults.clone())?,
+    );
+    let drivers = crate::sim::sim_drivers(&bus);
     let mut arm = Arm::new(robot.clone(), drivers, settings.arm.clone())?;
     let dt = 1.0 / settings.rate;
     let maps: Vec<_> = (0..robot.section_count())

@@ -119,7 +119,7 @@ pub use hardware::{Deployment, DutyCycle, ModuleHardware, MotorParams};
 pub use module::{Ack, Module, ModuleBus, ModuleInfo, ModuleStatus};
 pub use sim::{
     FaultSettings, FaultTally, ModuleFault, SimBus, SimBusError, SimModule, SimSettings,
-    TransferFault,
+    TransferFault, sim_drivers,
 };
 
 pub use cc_kinematics as kinematics;

@@ -1012,6 +1012,24 @@ pub struct SimBus {
     forced: std::collections::VecDeque<TransferFault>,
 }
 
+/// One driver per module of a shared simulated bus, in chain order, each with the module's
+/// own address and cable calibration.
+pub fn sim_drivers(
+    bus: &std::cell::RefCell<SimBus>,
+) -> Vec<crate::driver::ModuleDriver<embedded_hal_bus::i2c::RefCellDevice<'_, SimBus>>> {
+    let cal: Vec<_> = bus
+        .borrow()
+        .modules()
+        .iter()
+        .map(|m| (m.address(), m.calibration()))
+        .collect();
+    cal.into_iter()
+        .map(|(a, c)| {
+            crate::driver::ModuleDriver::new(embedded_hal_bus::i2c::RefCellDevice::new(bus), a, c)
+        })
+        .collect()
+}
+
 impl SimBus {
     /// A bus with `modules` and no faults.
     ///

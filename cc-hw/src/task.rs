@@ -4,7 +4,6 @@
 //! whose true geometry differs from the model ([`SimSettings`]).
 
 use crate::arm::{Arm, ArmError, ArmSettings};
-use crate::driver::ModuleDriver;
 use crate::error::{HwError, non_negative, positive};
 use crate::hardware::ModuleHardware;
 use crate::sim::{SimBus, SimSettings};
@@ -12,7 +11,6 @@ use cc_ik::{DlsSettings, IkTarget, TaskSpaceFeedback, solve_dls};
 use cc_kinematics::math::pose_distance;
 use cc_kinematics::nalgebra::{Rotation3, Vector3};
 use cc_kinematics::{ExpCoords, Pose, Real, Robot};
-use embedded_hal_bus::i2c::RefCellDevice;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
@@ -148,16 +146,7 @@ pub fn task_space_tracking(
     let mut runs = Vec::new();
     for closed in [false, true] {
         let bus = RefCell::new(SimBus::chain(robot.sections(), hw, sim)?);
-        let cal: Vec<_> = bus
-            .borrow()
-            .modules()
-            .iter()
-            .map(|m| (m.address(), m.calibration()))
-            .collect();
-        let drivers = cal
-            .iter()
-            .map(|(addr, c)| ModuleDriver::new(RefCellDevice::new(&bus), *addr, *c))
-            .collect();
+        let drivers = crate::sim::sim_drivers(&bus);
         let mut arm = Arm::new(robot.clone(), drivers, ArmSettings::default())?;
         let mut fb = TaskSpaceFeedback::new(settings.gain);
         let mut rng = StdRng::seed_from_u64(settings.seed);

@@ -1,34 +1,9 @@
 //! `cctk sense` and `cctk magnet-field`: the JSON contract and agreement with the library.
 
+use crate::cli::{cctk, ok_json};
 use cc_toolkit::sensing::CylinderMagnet;
 use cc_toolkit::sensing::kinematics::Vec3;
-use serde_json::Value;
-use std::io::Write;
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
-
-fn cctk(args: &[&str], stdin: &str) -> (bool, String, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_cctk"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("cctk runs");
-    let _ = child.stdin.take().unwrap().write_all(stdin.as_bytes());
-    let out = child.wait_with_output().unwrap();
-    (
-        out.status.success(),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
-
-fn ok_json(args: &[&str], stdin: &str) -> Value {
-    let (ok, out, err) = cctk(args, stdin);
-    assert!(ok, "cctk {args:?} failed: {err}");
-    serde_json::from_str(&out).unwrap_or_else(|e| panic!("{e}: {out}"))
-}
 
 fn refused(args: &[&str], stdin: &str) -> String {
     let (ok, out, err) = cctk(args, stdin);

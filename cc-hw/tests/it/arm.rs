@@ -1,12 +1,12 @@
 //! The supervisor: limits before the bus, every command accounted for, safe end state.
 
 use cc_hw::arm::soak_configuration;
+use cc_hw::sim_drivers;
 use cc_hw::{
-    Arm, ArmError, ArmSettings, FaultSettings, ModuleDriver, ModuleHardware, SimBus, SimSettings,
-    SoakSettings, soak,
+    Arm, ArmError, ArmSettings, FaultSettings, ModuleHardware, SimBus, SimSettings, SoakSettings,
+    soak,
 };
 use cc_kinematics::Robot;
-use embedded_hal_bus::i2c::RefCellDevice;
 use std::cell::RefCell;
 
 #[test]
@@ -20,16 +20,7 @@ fn commands_outside_the_tendon_limits_never_reach_the_bus() {
         )
         .unwrap(),
     );
-    let cal: Vec<_> = bus
-        .borrow()
-        .modules()
-        .iter()
-        .map(|m| (m.address(), m.calibration()))
-        .collect();
-    let drivers = cal
-        .iter()
-        .map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c))
-        .collect();
+    let drivers = sim_drivers(&bus);
     let mut arm = Arm::new(robot.clone(), drivers, ArmSettings::default()).unwrap();
     let before = bus.borrow().transfers();
     let good = robot
@@ -63,16 +54,7 @@ fn module_count_must_match_the_robot() {
         )
         .unwrap(),
     );
-    let cal: Vec<_> = bus
-        .borrow()
-        .modules()
-        .iter()
-        .map(|m| (m.address(), m.calibration()))
-        .collect();
-    let drivers = cal
-        .iter()
-        .map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c))
-        .collect();
+    let drivers = sim_drivers(&bus);
     assert!(Arm::new(robot, drivers, ArmSettings::default()).is_err());
 }
 

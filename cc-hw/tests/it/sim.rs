@@ -2,6 +2,7 @@
 
 use crate::one_module_bus;
 use cc_hw::protocol::{FaultCode, flags};
+use cc_hw::sim_drivers;
 use cc_hw::{
     BusMaster, Error, ErrorKind, Module, ModuleBus, ModuleDriver, ModuleFault, ModuleHardware,
     MotorParams, SimBus, SimModule, SimSettings, TransferFault,
@@ -128,16 +129,7 @@ fn broadcast_stop_reaches_every_module() {
         )
         .unwrap(),
     );
-    let cal: Vec<_> = bus
-        .borrow()
-        .modules()
-        .iter()
-        .map(|m| (m.address(), m.calibration()))
-        .collect();
-    let mut drivers: Vec<_> = cal
-        .iter()
-        .map(|(a, c)| ModuleDriver::new(RefCellDevice::new(&bus), *a, *c))
-        .collect();
+    let mut drivers = sim_drivers(&bus);
     for d in &mut drivers {
         d.set_cable_lengths([0.15, 0.16, 0.16]).unwrap();
     }
