@@ -76,6 +76,8 @@ fn soak_without_faults_acknowledges_everything_but_the_refusals() {
     assert_eq!(r.acknowledged, 297);
     assert_eq!((r.lost, r.duplicated, r.retries), (0, 0, 0));
     assert!(r.safe_state && r.safe_state_verified);
+    // Without faults the trajectory stays inside the limits, and so does every body.
+    assert_eq!(r.body_limit_steps, 0);
 }
 
 #[test]
@@ -136,22 +138,4 @@ fn soak_with_a_hostile_bus_still_ends_safe() {
     assert_eq!(r.acknowledged + r.failed_reported, r.commands);
     assert_eq!((r.lost, r.duplicated), (0, 0), "{r:?}");
     assert!(r.safe_state_verified, "{r:?}");
-}
-
-#[test]
-fn in_limit_commands_never_push_a_body_against_its_limits() {
-    // Without faults, the trajectory stays inside the limits and so does every body.
-    let robot = Robot::origami_arm();
-    let s = SoakSettings {
-        commands: 300,
-        ..SoakSettings::default()
-    };
-    let r = soak(
-        &robot,
-        &ModuleHardware::origami_gen2(),
-        &SimSettings::default(),
-        &s,
-    )
-    .unwrap();
-    assert_eq!(r.body_limit_steps, 0);
 }
