@@ -3,7 +3,8 @@
 //! `cargo run --release --example wrap [OUT.svg]` (default `target/wraps.svg`): one planar
 //! wrap of each object of Tables 5.1/5.2 by the 3-section arm, seen from above (base x–z
 //! plane): the object's silhouette grey, intermediate shapes light, the final commanded
-//! shape light and the final actual shape bold.
+//! shape light and the final actual shape bold; and `OUT_spatial.svg`, three spatial wraps
+//! of a bottle, a box and a teapot by the 4-section arm (Fig. 5.7).
 
 use cc_toolkit::planning::objects::dissertation_objects;
 use cc_toolkit::planning::{WrapMode, WrapObject, WrapProblem, WrapSettings};
@@ -47,5 +48,38 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     plot::wrap_panels(std::path::Path::new(&out), (1200, 1200), 3, &panels)?;
     println!("wrote {out}");
+
+    // Fig. 5.7: three spatial wraps (lifts −0.35, 0, 0.35 rad) of one object per family by
+    // the 4-section arm with distal sensors, projected on the same plane.
+    let spatial_out = out.replace(".svg", "_spatial.svg");
+    let settings = cc_toolkit::planning::classify::DatasetSettings::spatial().wrap;
+    let mut panels = Vec::new();
+    for (name, spec) in dissertation_objects() {
+        if !["bottle1", "box1", "teapot1"].contains(&name) {
+            continue;
+        }
+        let p = WrapProblem::new(
+            cc_toolkit::kinematics::Robot::wrap_arm_4(),
+            &WrapObject::new(spec),
+            WrapMode::Spatial,
+            settings,
+        )?;
+        let wraps = p.wraps(3, &mut rand::rngs::StdRng::seed_from_u64(1))?;
+        for w in &wraps {
+            println!(
+                "{name:8} spatial, lift {:+.2} rad: {:3} configurations, stop {:?}",
+                w.lift.unwrap_or(0.0),
+                w.steps.len(),
+                w.stop
+            );
+            assert!(
+                w.steps.iter().any(|s| s.contacts.iter().any(|&c| c)),
+                "{name}"
+            );
+        }
+        panels.push(plot::wrap_panel(&p, &wraps, name)?);
+    }
+    plot::wrap_panels(std::path::Path::new(&spatial_out), (1200, 420), 3, &panels)?;
+    println!("wrote {spatial_out}");
     Ok(())
 }

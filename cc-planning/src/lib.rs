@@ -48,10 +48,10 @@
 //!
 //! # Touch-based wrapping and classification (section 5.2), measured
 //! One wrap, planning and collision checking together, by the 3-section wrap arm
-//! (`cargo bench --bench cc -- wrap/`, criterion medians): 1.57 ms around bottle 1, 0.39 ms
-//! against box 1, 1.82 ms around teapot 1 (target ≤ 10 ms; the dissertation cites hundreds of
+//! (`cargo bench --bench cc -- wrap/`, criterion medians): 1.59 ms around bottle 1, 0.31 ms
+//! against box 1, 4.26 ms around teapot 1 (target ≤ 10 ms; the dissertation cites hundreds of
 //! milliseconds for Mao & Xiao's planner). A chord histogram of a 3-section shape takes
-//! 29 µs. Wraps take 14–56 configurations (Tables 5.1/5.2: 10–61).
+//! 26 µs. Wraps take 14–56 configurations (Tables 5.1/5.2: 10–61).
 //!
 //! `cargo run --release --example classify` trains on 10 bottles, 10 boxes and 6 teapots as
 //! the dissertation did, and tests on 150 held-out objects of other sizes with 10 % missed
