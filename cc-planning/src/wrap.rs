@@ -661,7 +661,9 @@ impl WrapProblem {
                 let next = if sensed[i] {
                     (c.s < smax - eps).then(|| {
                         let (s1, th1) = extrapolate(c.s, c.theta, ds);
-                        let s1 = s1.clamp(c.s + 0.25 * ds, smax);
+                        // At least a quarter step forward, never past the maximum (a
+                        // `clamp` here would panic within a quarter step of `smax`).
+                        let s1 = s1.max(c.s + 0.25 * ds).min(smax);
                         Planar {
                             s: s1,
                             theta: th1.min(sec.bend_limit_at(s1)),
