@@ -439,3 +439,26 @@ fn classifier_learns_saves_and_refuses() {
         })
     ));
 }
+
+#[test]
+fn coarse_steps_near_the_length_limit_do_not_panic() {
+    // With 5 cm steps an advancing section lands within a quarter step of its maximum length
+    // (0.085 → about 0.135 of 0.145 m); the next step must stop at the maximum.
+    let s = WrapSettings {
+        extend_step: 0.05,
+        bend_step: 0.3,
+        ..WrapSettings::default()
+    };
+    for (name, spec) in dissertation_objects() {
+        let p = WrapProblem::new(
+            Robot::wrap_arm(),
+            &WrapObject::new(spec),
+            WrapMode::Planar,
+            s,
+        )
+        .unwrap();
+        let w = p.wrap(None, &mut rng(4)).unwrap();
+        assert_ne!(w.stop, WrapStop::StepLimit, "{name}");
+        check_wrap_physics(&p, &w);
+    }
+}
