@@ -9,6 +9,17 @@ use cc_hw::{
 use cc_kinematics::Robot;
 use std::cell::RefCell;
 
+/// A soak of gen-2 modules with the default simulation.
+fn soak_gen2(robot: &Robot, s: &SoakSettings) -> cc_hw::SoakReport {
+    soak(
+        robot,
+        &ModuleHardware::origami_gen2(),
+        &SimSettings::default(),
+        s,
+    )
+    .unwrap()
+}
+
 #[test]
 fn commands_outside_the_tendon_limits_never_reach_the_bus() {
     let robot = Robot::origami_arm();
@@ -65,13 +76,7 @@ fn soak_without_faults_acknowledges_everything_but_the_refusals() {
         commands: 300,
         ..SoakSettings::default()
     };
-    let r = soak(
-        &robot,
-        &ModuleHardware::origami_gen2(),
-        &SimSettings::default(),
-        &s,
-    )
-    .unwrap();
+    let r = soak_gen2(&robot, &s);
     assert_eq!(r.refused_before_bus, 3); // commands 96, 193, 290
     assert_eq!(r.acknowledged, 297);
     assert_eq!((r.lost, r.duplicated, r.retries), (0, 0, 0));
@@ -89,13 +94,7 @@ fn soak_with_random_faults_accounts_for_every_command() {
             faults: FaultSettings::at_rate(0.05, seed),
             ..SoakSettings::default()
         };
-        let r = soak(
-            &robot,
-            &ModuleHardware::origami_gen2(),
-            &SimSettings::default(),
-            &s,
-        )
-        .unwrap();
+        let r = soak_gen2(&robot, &s);
         assert_eq!(
             r.acknowledged + r.failed_reported,
             r.commands,
@@ -127,13 +126,7 @@ fn soak_with_a_hostile_bus_still_ends_safe() {
         },
         ..SoakSettings::default()
     };
-    let r = soak(
-        &robot,
-        &ModuleHardware::origami_gen2(),
-        &SimSettings::default(),
-        &s,
-    )
-    .unwrap();
+    let r = soak_gen2(&robot, &s);
     assert!(r.failed_reported > 10);
     assert_eq!(r.acknowledged + r.failed_reported, r.commands);
     assert_eq!((r.lost, r.duplicated), (0, 0), "{r:?}");
