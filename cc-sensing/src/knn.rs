@@ -223,15 +223,24 @@ impl Knn {
         self.points.is_empty()
     }
 
-    fn query<const K: usize>(&self, tree: &Tree<K>, q: &[Real; K]) -> [Real; 3] {
+    /// Calls `visit(item, distance)` for each of the `k` nearest training points of the
+    /// scaled query `q` (the distance in the metric's own units: squared for Euclidean).
+    #[inline]
+    fn visit_neighbours<const K: usize>(
+        &self,
+        tree: &Tree<K>,
+        q: &[Real; K],
+        mut visit: impl FnMut(usize, Real),
+    ) {
         let k = self.settings.k;
         if k == 1 {
-            let item = match self.settings.distance {
-                Distance::Euclidean => tree.nearest_one::<SquaredEuclidean>(q).item,
-                Distance::Manhattan => tree.nearest_one::<Manhattan>(q).item,
-                Distance::Chebyshev => tree.nearest_one::<Chebyshev>(q).item,
+            let nb = match self.settings.distance {
+                Distance::Euclidean => tree.nearest_one::<SquaredEuclidean>(q),
+                Distance::Manhattan => tree.nearest_one::<Manhattan>(q),
+                Distance::Chebyshev => tree.nearest_one::<Chebyshev>(q),
             };
-            return self.targets[item as usize];
+            visit(nb.item as usize, nb.distance);
+            return;
         }
         let qty = NonZeroUsize::new(k).unwrap_or(NonZeroUsize::MIN);
         let found = match self.settings.distance {
@@ -239,15 +248,20 @@ impl Knn {
             Distance::Manhattan => tree.nearest_n::<Manhattan>(q, qty),
             Distance::Chebyshev => tree.nearest_n::<Chebyshev>(q, qty),
         };
-        let mut y = [0.0; 3];
         for nb in &found {
-            let t = self.targets[nb.item as usize];
-            for j in 0..3 {
-                y[j] += t[j];
-            }
+            visit(nb.item as usize, nb.distance);
         }
-        let m = found.len().max(1) as Real;
-        y.map(|v| v / m)
+    }
+
+    /// Visits the neighbours of the raw (unscaled) feature vector `x`.
+    #[inline]
+    fn neighbours_of(&self, x: &[Real; 6], visit: impl FnMut(usize, Real)) {
+        let mut q = *x;
+        self.scaler.apply(&mut q);
+        match &self.index {
+            Index::D3(t) => self.visit_neighbours(t, &[q[0], q[1], q[2]], visit),
+            Index::D6(t) => self.visit_neighbours(t, &q, visit),
+        }
     }
 }
 
@@ -258,12 +272,16 @@ impl ShapeEstimator for Knn {
 
     #[inline]
     fn predict_target(&self, x: &[Real; 6]) -> [Real; 3] {
-        let mut q = *x;
-        self.scaler.apply(&mut q);
-        match &self.index {
-            Index::D3(t) => self.query(t, &[q[0], q[1], q[2]]),
-            Index::D6(t) => self.query(t, &q),
-        }
+        let mut y = [0.0; 3];
+        let mut m = 0usize;
+        self.neighbours_of(x, |i, _| {
+            for (acc, t) in y.iter_mut().zip(self.targets[i]) {
+                *acc += t;
+            }
+            m += 1;
+        });
+        let m = m.max(1) as Real;
+        y.map(|v| v / m)
     }
 }
 
@@ -289,32 +307,23 @@ mod tests {
         .unwrap()
     }
 
-    /// Brute-force neighbours, independent of the tree.
-    fn brute(knn: &Knn, x: &[Real; 6]) -> [Real; 3] {
-        let n = knn.features.len();
-        let mut q = *x;
-        knn.scaler.apply(&mut q);
-        let dist = |p: &[Real; 6]| -> Real {
-            let d = (0..n).map(|j| (p[j] - q[j]).abs());
-            match knn.settings.distance {
-                Distance::Euclidean => d.map(|v| v * v).sum(),
-                Distance::Manhattan => d.sum(),
-                Distance::Chebyshev => d.fold(0.0, Real::max),
-            }
-        };
-        let mut idx: Vec<usize> = (0..knn.points.len()).collect();
-        idx.sort_by(|&a, &b| dist(&knn.points[a]).total_cmp(&dist(&knn.points[b])));
-        let mut y = [0.0; 3];
-        for &i in &idx[..knn.settings.k] {
-            for (acc, t) in y.iter_mut().zip(knn.targets[i]) {
-                *acc += t / knn.settings.k as Real;
-            }
+    /// The metric in its own units (squared for Euclidean), independent of the tree.
+    fn metric(knn: &Knn, p: &[Real; 6], q: &[Real; 6]) -> Real {
+        let d = (0..knn.features.len()).map(|j| (p[j] - q[j]).abs());
+        match knn.settings.distance {
+            Distance::Euclidean => d.map(|v| v * v).sum(),
+            Distance::Manhattan => d.sum(),
+            Distance::Chebyshev => d.fold(0.0, Real::max),
         }
-        y
     }
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(24))]
+        /// The tree finds `k` neighbours as near as brute force's `k` nearest. Quantized
+        /// readings make exact ties common (two samples with the same magnetometer count
+        /// in the deciding axis under Chebyshev), so the claim is about distances: which of
+        /// several equidistant points is returned is free, and the prediction must be the
+        /// mean over the points actually returned.
         #[test]
         fn tree_search_equals_brute_force(
             k in 1usize..6,
@@ -333,10 +342,42 @@ mod tests {
             for j in 0..features.len() {
                 x[j] += 0.3 * q[j] * knn.scaler.scale[j];
             }
+            let mut scaled = x;
+            knn.scaler.apply(&mut scaled);
+
+            let mut brute: Vec<Real> =
+                knn.points.iter().map(|p| metric(&knn, p, &scaled)).collect();
+            brute.sort_by(Real::total_cmp);
+
+            let mut found = Vec::new();
+            knn.neighbours_of(&x, |i, dist| found.push((i, dist)));
+            prop_assert_eq!(found.len(), k);
+            let mut items: Vec<usize> = found.iter().map(|&(i, _)| i).collect();
+            items.sort_unstable();
+            items.dedup();
+            prop_assert_eq!(items.len(), k, "a neighbour returned twice");
+            // Distances are O(1) in scaled units; the tree and the test sum the same terms
+            // in possibly different orders, so they agree to a few ulps.
+            let tol = 1e-12;
+            for &(i, dist) in &found {
+                let exact = metric(&knn, &knn.points[i], &scaled);
+                prop_assert!((dist - exact).abs() < tol, "reported {dist} vs {exact}");
+            }
+            let mut dists: Vec<Real> =
+                found.iter().map(|&(i, _)| metric(&knn, &knn.points[i], &scaled)).collect();
+            dists.sort_by(Real::total_cmp);
+            for (got, want) in dists.iter().zip(&brute) {
+                prop_assert!((got - want).abs() < tol, "{dists:?} vs {:?}", &brute[..k]);
+            }
+
+            let mut want = [0.0; 3];
+            for &(i, _) in &found {
+                for (acc, t) in want.iter_mut().zip(knn.targets[i]) {
+                    *acc += t / k as Real;
+                }
+            }
             let got = knn.predict_target(&x);
-            let want = brute(&knn, &x);
             for j in 0..3 {
-                // The same neighbours (ties have measure zero): equal up to summation order.
                 prop_assert!((got[j] - want[j]).abs() < 1e-12, "{got:?} vs {want:?}");
             }
         }
