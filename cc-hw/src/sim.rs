@@ -20,7 +20,10 @@
 //!   per cable, the body's axial spring shared by the three tendons.
 //! * **Body**: the true arc follows from the true tendon lengths by the plant's tendon map
 //!   (a [`Section`] that may differ from the host's model, [`SimSettings::plant_radius_scale`]);
-//!   a motion that would push it past its limits is blocked (the motor stalls).
+//!   a motion that would push it past its mechanical stops is blocked (the motor stalls).
+//!   The stops lie [`SimSettings::stop_margin`] of tendon travel beyond the section's
+//!   limits, as a robot's hard stops lie beyond its software limits: a command at a limit
+//!   is inside the travel, and PID overshoot there does not drive a motor into a stop.
 //! * **Magnetometer**: a dipole magnet of moment [`SimSettings::magnet_moment`] on the tip
 //!   plate's axis, sensed at the base centre, plus Gaussian noise.
 //! * **Faults latched by the module**: a motor driven at `|u| ≥ 0.5` whose encoder does not
@@ -76,6 +79,12 @@ pub struct SimSettings {
     pub watchdog: Real,
     /// Time a driven motor may show no encoder change before a fault latches, s (default: `0.05`).
     pub fault_window: Real,
+    /// Tendon travel between the section's limits and the body's mechanical stops, m
+    /// (default: `5e-4`, assumed; about 40 encoder counts). The stops are at length
+    /// `length_min − stop_margin` and bend `limit + stop_margin / r` (`r` the tendon radius).
+    /// With 0 the stops are the limits: overshoot of a command at a limit then presses a
+    /// motor into the stop until the stall detector latches.
+    pub stop_margin: Real,
     /// Seed of the module's noise (default: `1`).
     pub seed: u64,
 }
@@ -96,6 +105,7 @@ impl Default for SimSettings {
             magnetometer_noise: 2e-7,
             watchdog: 0.5,
             fault_window: 0.05,
+            stop_margin: 5e-4,
             seed: 1,
         }
     }
@@ -151,6 +161,7 @@ impl SimSettings {
         non_negative("magnetometer_noise", self.magnetometer_noise)?;
         non_negative("watchdog", self.watchdog)?;
         positive("fault_window", self.fault_window)?;
+        non_negative("stop_margin", self.stop_margin)?;
         Ok(())
     }
 }
@@ -192,6 +203,7 @@ pub struct SimModule {
     hw: ModuleHardware,
     settings: SimSettings,
     plant: Section,
+    stops: Stops,
     plant_map: TendonMap,
     calibration: CableCalibration,
     true_zero: [Real; 3],
@@ -249,6 +261,10 @@ impl SimModule {
             length_at_zero: TendonMap::new(model).lengths(&home),
             metres_per_count: hw.metres_per_count(),
         };
+        let stops = Stops {
+            length: settings.stop_margin,
+            bend: settings.stop_margin / plant.tendon_radius,
+        };
         let plant_map = TendonMap::new(&plant);
         let plant_home = plant_map.lengths(&home);
         let true_zero = plant_home.map(|l| l + settings.zero_offset);
@@ -272,6 +288,7 @@ impl SimModule {
             hw: hw.clone(),
             settings: settings.clone(),
             plant,
+            stops,
             plant_map,
             calibration,
             true_zero,
@@ -365,7 +382,7 @@ impl SimModule {
     }
 
     /// Integration steps (of `dt`) in which a motor pushed the body against its compression
-    /// or bend limit and stalled there: 0 when the host only ever commanded in-limit arcs
+    /// or bend stop and stalled there: 0 when the host only ever commanded in-limit arcs
     /// and no fault drove a motor blind.
     pub fn limit_steps(&self) -> u64 {
         self.limit_steps
@@ -384,7 +401,8 @@ impl SimModule {
     /// True when the module is not driving toward a host target: holding (stopped,
     /// watchdog, fault); its motors de-energized (fault latched) or every motor slower than
     /// 1 rad/s and within 20 counts (0.24 mm of cable, below the slack) of its hold target;
-    /// and the body inside its limits.
+    /// and the body inside its limits to the same 20 counts of tendon travel (it may rest a
+    /// few counts into the [`SimSettings::stop_margin`] after a command at a limit).
     pub fn is_safe(&self) -> bool {
         let holding = self.flags() & flags::HOLDING != 0;
         let at_rest = self.fault != FaultCode::None
@@ -392,7 +410,13 @@ impl SimModule {
                 let m = &self.motors[i];
                 (self.raw_counts(i) - m.target).abs() <= 20 && m.omega.abs() < 1.0
             });
-        let in_limits = self.plant.check_arc(&self.config).is_ok();
+        let band = 20.0 * self.calibration.metres_per_count;
+        let rest_band = Stops {
+            length: band,
+            bend: band / self.plant.tendon_radius,
+        };
+        let in_limits = self.config.is_finite()
+            && compression_excess(&self.plant, rest_band, &self.config) == 0.0;
         holding && at_rest && in_limits
     }
 
@@ -598,7 +622,7 @@ impl SimModule {
             *l = slack[i] + stretch;
         }
         let q = self.plant_map.arc(lengths).unwrap_or(self.config);
-        let excess = compression_excess(&self.plant, &q);
+        let excess = compression_excess(&self.plant, self.stops, &q);
         if !force && excess > self.excess + 1e-12 {
             return false;
         }
@@ -606,7 +630,7 @@ impl SimModule {
         for (m, sp) in self.motors.iter_mut().zip(slack) {
             m.slack_pos = sp;
         }
-        self.config = clamp_to(&self.plant, q);
+        self.config = clamp_to(&self.plant, self.stops, q);
         let s = self.config.length;
         let total = (self.hw.axial_stiffness * (self.plant.length_max - s)).max(0.0);
         for m in &mut self.motors {
@@ -777,18 +801,41 @@ impl SimModule {
 
 /// How far an arc is compressed or bent past the limits (m of length, plus rad of bend
 /// times the length): 0 inside them.
-fn compression_excess(sec: &Section, q: &ExpCoords) -> Real {
+/// Where the body's mechanical stops lie beyond the section's limits
+/// ([`SimSettings::stop_margin`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Stops {
+    /// Below `length_min`, m.
+    length: Real,
+    /// Beyond the bend limit, rad.
+    bend: Real,
+}
+
+impl Stops {
+    fn length_min(self, sec: &Section) -> Real {
+        sec.length_min - self.length
+    }
+
+    fn bend_limit_at(self, sec: &Section, s: Real) -> Real {
+        sec.bend_limit_at(s.max(sec.length_min)) + self.bend
+    }
+}
+
+/// How far `q` is past the stops: length short of the shortest plus bend beyond the
+/// largest (times `s`, so both are lengths); 0 inside.
+fn compression_excess(sec: &Section, stops: Stops, q: &ExpCoords) -> Real {
     let s = q.length;
-    let short = (sec.length_min - s).max(0.0);
-    let bend = (q.bend_angle() - sec.bend_limit_at(s.max(sec.length_min))).max(0.0);
+    let short = (stops.length_min(sec) - s).max(0.0);
+    let bend = (q.bend_angle() - stops.bend_limit_at(sec, s)).max(0.0);
     short + bend * s.max(0.0)
 }
 
-/// The nearest in-limit arc: length clamped, bend scaled down to the limit at that length.
-fn clamp_to(sec: &Section, q: ExpCoords) -> ExpCoords {
-    let s = q.length.clamp(sec.length_min, sec.length_max);
+/// The nearest arc inside the stops: length clamped, bend scaled down to the stop at that
+/// length.
+fn clamp_to(sec: &Section, stops: Stops, q: ExpCoords) -> ExpCoords {
+    let s = q.length.clamp(stops.length_min(sec), sec.length_max);
     let theta = q.bend_angle();
-    let limit = sec.bend_limit_at(s);
+    let limit = stops.bend_limit_at(sec, s);
     let k = if theta > limit { limit / theta } else { 1.0 };
     ExpCoords::new(s, q.u * k, q.v * k)
 }

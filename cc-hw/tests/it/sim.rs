@@ -289,6 +289,53 @@ fn scan_reports_a_module_that_answers_garbage_instead_of_hiding_it() {
     assert!(BusMaster::new(bus).discover().is_err());
 }
 
+/// Commands at the shortest length and at the bend limit (where IK solutions pressed
+/// against the limits land) are realised without a stall: PID overshoot there runs into
+/// the stop margin, not into the stop. With `stop_margin = 0` the first case (the seed
+/// proptest found) latches a stall.
+#[test]
+fn commands_at_the_limits_do_not_stall() {
+    let sec = Section::origami_gen1();
+    let hw = ModuleHardware::origami_gen1();
+    let robot = cc_kinematics::Robot::origami_gen1();
+    let mpc = hw.metres_per_count();
+    let run = |f: [f64; 3], margin: f64| {
+        let a = robot.configuration_from_unit(&[f]).unwrap()[0];
+        let l = TendonMap::new(&sec).lengths(&a);
+        let settings = SimSettings {
+            stop_margin: margin,
+            ..SimSettings::ideal()
+        };
+        let mut m = SimModule::new(0x10, &sec, &hw, &settings).unwrap();
+        for _ in 0..200 {
+            if m.set_cable_lengths(l).is_err() {
+                return Err(m.fault());
+            }
+            m.advance(0.01);
+        }
+        Ok((l, m.true_tendons()))
+    };
+    let seed = [0.0, 0.9 * 0.5728273164444403, 0.0];
+    assert_eq!(run(seed, 0.0), Err(FaultCode::Stall));
+    for f in [
+        seed,
+        [0.0, 1.0, 0.0],
+        [0.0, 1.0, 0.3],
+        [0.5, 1.0, 0.7],
+        [0.0, 0.0, 0.0],
+    ] {
+        let (l, truth) = run(f, SimSettings::default().stop_margin).unwrap();
+        for i in 0..3 {
+            assert!(
+                (truth[i] - l[i]).abs() <= 2.5 * mpc,
+                "{f:?} {i}: {} vs {}",
+                truth[i],
+                l[i]
+            );
+        }
+    }
+}
+
 proptest::proptest! {
     #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
     /// On an ideal plant (model geometry, rigid cables, no slack or offset) the module's PID
