@@ -28,13 +28,16 @@
 //!
 //! # Contact
 //! Contact is geometric and quasi-static. After each command the arm is moved section by
-//! section from the base: a section's **length is always realised**, and its bend moves from
+//! section from the base: a section's **length is realised** and its bend moves from
 //! the previous actual bend towards the commanded one and **stops at first contact**
 //! (bisection on the bend angle to [`WrapSettings::contact_resolution`], with the section and
 //! everything it carries checked against the object with the capsules of
 //! [`collision`](crate::collision), [`WrapSettings::capsules_per_module`] per module). A
 //! section that already penetrates at its previous bend (a proximal motion pushed it in) is
-//! unbent until it is free, as the compliant body would be pushed back. So the commanded and
+//! unbent until it is free, as the compliant body would be pushed back. When no bend at the
+//! commanded length is free (the object is in the way of the extension itself), the section
+//! changes length at its previous bend and stops at first contact (bisection on the length):
+//! the one case in which a commanded length is not realised. So the commanded and
 //! the actual shapes differ once contact blocks a command, as on the real robot; a missed
 //! contact makes the planner keep bending a section that cannot move (the box of Table 5.1).
 //! Self-collision of the arm is not modelled.
@@ -541,9 +544,11 @@ impl WrapProblem {
                 match lo {
                     Some(lo) => (lo, hi),
                     None => {
-                        // Nowhere free at this length: keep the previous actual section.
-                        actual[i] = planar_arc(previous[i].s, previous[i].theta, phi);
-                        reached[i] = previous[i];
+                        // The object blocks the change of length itself.
+                        let (s, theta) =
+                            self.stop_length_change(actual, i, previous[i], c.s, phi)?;
+                        actual[i] = planar_arc(s, theta, phi);
+                        reached[i] = Planar { s, theta };
                         continue;
                     }
                 }
@@ -560,6 +565,45 @@ impl WrapProblem {
             reached[i] = Planar { s: c.s, theta: lo };
         }
         Ok(reached)
+    }
+
+    /// Section `i` can take no free bend at the commanded length `s_cmd`: the object is in
+    /// the way of the extension (or contraction) itself. The section changes length at its
+    /// previous bend (clamped to the limit at each length) and stops at first contact,
+    /// found by bisection on the length to `contact_resolution · length_max`. When even the
+    /// previous shape is blocked (a proximal motion pushed it in and no bend frees it), it
+    /// keeps its previous shape.
+    fn stop_length_change(
+        &self,
+        actual: &mut [ArcParams],
+        i: usize,
+        previous: Planar,
+        s_cmd: Real,
+        phi: Real,
+    ) -> Result<(Real, Real), PlanError> {
+        let sec = &self.robot.sections()[i];
+        let bend_at = |s: Real| {
+            let limit = sec.bend_limit_at(s);
+            previous.theta.clamp(-limit, limit)
+        };
+        let mut free = |s: Real| -> Result<bool, PlanError> {
+            actual[i] = planar_arc(s, bend_at(s), phi);
+            Ok(!self.collides_from(actual, i)?)
+        };
+        if !free(previous.s)? {
+            return Ok((previous.s, previous.theta));
+        }
+        let tol = self.settings.contact_resolution * sec.length_max;
+        let (mut lo, mut hi) = (previous.s, s_cmd);
+        while (hi - lo).abs() > tol {
+            let mid = 0.5 * (lo + hi);
+            if free(mid)? {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Ok((lo, bend_at(lo)))
     }
 
     /// One wrap from the start configuration with lift `lift` (spatial) or `None` (planar).

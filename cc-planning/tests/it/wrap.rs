@@ -195,8 +195,18 @@ fn check_wrap_physics(p: &WrapProblem, w: &cc_planning::Wrap) {
         );
         robot.check_limits(&st.commanded).unwrap();
         robot.check_limits(&st.actual).unwrap();
-        for (c, a) in st.commanded.iter().zip(&st.actual) {
-            assert!((c.length - a.length).abs() < 1e-12);
+        for (i, (c, a)) in st.commanded.iter().zip(&st.actual).enumerate() {
+            // The length is realised, unless the object is in the way of the length change
+            // itself: then the section stopped between its previous and commanded lengths.
+            if (c.length - a.length).abs() > 1e-12 {
+                let before = w.steps[k.saturating_sub(1)].actual[i].length;
+                let (lo, hi) = (before.min(c.length), before.max(c.length));
+                assert!(
+                    k > 0 && (lo - 1e-12..=hi + 1e-12).contains(&a.length),
+                    "step {k} section {i}: length {} outside [{lo}, {hi}]",
+                    a.length
+                );
+            }
             assert!(
                 a.bend_angle() <= c.bend_angle() + 1e-9,
                 "step {k}: {a:?} beyond {c:?}"
@@ -461,4 +471,64 @@ fn coarse_steps_near_the_length_limit_do_not_panic() {
         assert_ne!(w.stop, WrapStop::StepLimit, "{name}");
         check_wrap_physics(&p, &w);
     }
+}
+
+/// A spatial wrap of a teapot (the seed proptest found) in which the object is in the way of
+/// an extending section: the length stops at first contact instead of being realised.
+#[test]
+fn an_extension_into_the_object_stops_at_first_contact() {
+    let robot = Robot::wrap_arm_4();
+    let settings = DatasetSettings::spatial();
+    let noise = Perturbation {
+        yaw_spread: std::f64::consts::PI,
+        ..Perturbation::evaluation()
+    };
+    let mut r = rng(431);
+    let spec = ObjectFamilies::default().sample(ObjectClass::Teapot, &mut r);
+    let t = cc_planning::classify::trial(
+        &robot,
+        &WrapObject::new(spec.clone()),
+        &settings,
+        &noise,
+        &mut r,
+    )
+    .unwrap();
+    let placed = WrapObject {
+        spec,
+        pose: Some(t.pose),
+    };
+    let p = WrapProblem::new(robot, &placed, settings.mode, settings.wrap).unwrap();
+    let scene = Scene::new(vec![p.obstacle().clone()]).unwrap();
+    let k = p.settings().capsules_per_module;
+    let mut blocked = 0;
+    for w in &t.wraps {
+        check_wrap_physics(&p, w);
+        for st in &w.steps {
+            for (i, (c, a)) in st.commanded.iter().zip(&st.actual).enumerate() {
+                if a.length >= c.length - 1e-9 {
+                    continue;
+                }
+                blocked += 1;
+                // At first contact: a little longer at the same bend meets the object (the
+                // bisection stops within contact_resolution · length_max).
+                let tol = p.settings().contact_resolution * p.robot().sections()[i].length_max;
+                let mut q = st.actual.clone();
+                q[i] = ArcParams::from_bend_angle(
+                    (a.length + 2.0 * tol).min(c.length),
+                    a.bend_angle(),
+                    a.bend_direction,
+                );
+                let caps = robot_capsules_with(p.robot(), &q, &Pose::identity(), k).unwrap();
+                assert!(
+                    scene.first_collision(&caps).is_some(),
+                    "section {i} stopped at {} short of contact",
+                    a.length
+                );
+            }
+        }
+    }
+    assert!(
+        blocked > 0,
+        "no blocked extension: the case this test is for is gone"
+    );
 }
