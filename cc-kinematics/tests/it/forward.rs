@@ -30,8 +30,15 @@ fn eq_3_1(a: &ArcParams) -> Pose {
 proptest! {
     #[test]
     fn matches_eq_3_1_chained((robot, q) in any_robot_and_config(4)) {
-        // Eq. 3.1's (1 − cos θ)/κ has absolute error ε s / θ; keep it below 1e-14 m.
-        prop_assume!(q.iter().all(|a| a.bend_angle() == 0.0 || a.bend_angle().abs() >= 1e-2));
+        // Eq. 3.1's (1 − cos θ)/κ has absolute error ε s / θ; keep it below 1e-14 m by
+        // straightening bends below 1e-2 rad (rejecting them instead discarded half the cases).
+        let q: Vec<ArcParams> = q
+            .iter()
+            .map(|a| {
+                let small = a.bend_angle() != 0.0 && a.bend_angle().abs() < 1e-2;
+                if small { ArcParams::straight(a.length) } else { *a }
+            })
+            .collect();
         let mut acc = *robot.base();
         for (sec, a) in robot.sections().iter().zip(&q) {
             acc = acc * eq_3_1(a) * sec.connector;
