@@ -175,9 +175,9 @@ fn objects_fit_their_bounding_boxes_and_refuse_bad_sizes() {
     );
 }
 
-/// Every recorded actual shape is free of the object (contact stops, never penetrates), the
-/// realised bend never exceeds the commanded one, lengths are realised, and every command is
-/// within the section limits.
+/// Every recorded actual shape is free of the object (contact stops, never penetrates),
+/// contact never carries a bend past its command, lengths are realised (or stopped short by
+/// the object), and every command is within the section limits.
 fn check_wrap_physics(p: &WrapProblem, w: &cc_planning::Wrap) {
     let scene = Scene::new(vec![p.obstacle().clone()]).unwrap();
     let robot = p.robot();
@@ -207,10 +207,23 @@ fn check_wrap_physics(p: &WrapProblem, w: &cc_planning::Wrap) {
                     a.length
                 );
             }
-            assert!(
-                a.bend_angle() <= c.bend_angle() + 1e-9,
-                "step {k}: {a:?} beyond {c:?}"
-            );
+            // Contact only holds a bend back (between the previous and the commanded bend)
+            // or pushes it back (beyond the previous, away from the command, possibly
+            // through straight to the other side); it never carries it past the command.
+            // In bend vectors θ(cos φ, sin φ), all on the section's wrap-plane line:
+            // (a − c)·(p − c) ≥ 0.
+            if k > 0 {
+                let bend = |q: &ArcParams| {
+                    let e = q.to_exp();
+                    Vector3::new(e.u, e.v, 0.0)
+                };
+                let prev = &w.steps[k - 1].actual[i];
+                let (a_, c_, p_) = (bend(a), bend(c), bend(prev));
+                assert!(
+                    (a_ - c_).dot(&(p_ - c_)) >= -1e-12,
+                    "step {k} section {i}: {a:?} carried past {c:?} from {prev:?}"
+                );
+            }
         }
     }
 }
