@@ -21,6 +21,10 @@
 //! | 3 .. 3+n | payload, little-endian |
 //! | 3+n | CRC-8 over the address byte `addr << 1` and bytes `0 .. 3+n` |
 //!
+//! A request is one I2C write and must be exactly `4 + n` bytes long. The checksum sits
+//! where the length byte says, so without that rule a corrupted length byte would move it
+//! onto a payload byte, which matches by chance once in 256 frames.
+//!
 //! # Response frame (module → host)
 //! | byte | field |
 //! | --- | --- |
@@ -272,6 +276,15 @@ pub enum FrameError {
         /// Declared payload length.
         len: usize,
     },
+    /// A request longer than its declared payload (a corrupted length byte, or trailing
+    /// bytes).
+    #[error("request of {got} bytes is longer than its length byte declares ({need})")]
+    Overlong {
+        /// Bytes the length byte declares (header, payload and checksum).
+        need: usize,
+        /// Bytes received.
+        got: usize,
+    },
 }
 
 /// A fixed-capacity frame buffer (no allocation on the hot path).
@@ -365,9 +378,11 @@ pub struct Request<'a> {
 }
 
 /// Decodes a request received at `address_byte` (`addr << 1`, or `0x00` for a broadcast).
+/// `bytes` is the whole I2C write: it must be exactly as long as the length byte declares.
 ///
 /// # Errors
-/// [`FrameError::Truncated`] or [`FrameError::Checksum`].
+/// [`FrameError::Truncated`], [`FrameError::TooLong`], [`FrameError::Overlong`] or
+/// [`FrameError::Checksum`].
 pub fn decode_request(address_byte: u8, bytes: &[u8]) -> Result<Request<'_>, FrameError> {
     if bytes.len() < HEADER + 1 {
         return Err(FrameError::Truncated {
@@ -379,9 +394,18 @@ pub fn decode_request(address_byte: u8, bytes: &[u8]) -> Result<Request<'_>, Fra
     if n > MAX_PAYLOAD {
         return Err(FrameError::TooLong { len: n });
     }
-    if bytes.len() < HEADER + n + 1 {
+    let need = HEADER + n + 1;
+    if bytes.len() < need {
         return Err(FrameError::Truncated {
-            need: HEADER + n + 1,
+            need,
+            got: bytes.len(),
+        });
+    }
+    // Without this a flipped length bit would move the checksum onto a payload byte, which
+    // matches by chance once in 256 frames.
+    if bytes.len() > need {
+        return Err(FrameError::Overlong {
+            need,
             got: bytes.len(),
         });
     }

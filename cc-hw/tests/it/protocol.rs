@@ -58,6 +58,34 @@ fn truncated_and_oversized_frames_are_errors_not_panics() {
     ));
     assert!(encode_request(0x10, 0x10, 1, &[0; 13]).is_err());
     assert!(decode_response(0x10, &[1, 2], 0).is_err());
+    let f = encode_request(0x10, Register::Stop as u8, 1, &[]).unwrap();
+    let mut long = f.as_bytes().to_vec();
+    long.push(0);
+    assert!(matches!(
+        decode_request(0x10 << 1, &long),
+        Err(FrameError::Overlong { need: 4, got: 5 })
+    ));
+}
+
+/// The case proptest found: bit 2 of the length byte turns 12 into 8, and byte 11 (a
+/// payload byte) happens to equal the CRC of the first 11 bytes. Only the exact-length rule
+/// catches it.
+#[test]
+fn a_flipped_length_bit_is_caught_even_when_the_shifted_checksum_matches() {
+    let counts = [2070220678, -1048576728, 2002219190];
+    let mut f = encode_request(67, Register::Targets as u8, 96, &encode_i32x3(counts)).unwrap();
+    f.as_mut_bytes()[2] ^= 1 << 2;
+    let bytes = f.as_bytes();
+    assert_eq!(bytes[2], 8);
+    assert_eq!(
+        decode_request(67 << 1, &bytes[..12]).map(|r| r.payload.len()),
+        Ok(8),
+        "the first 12 bytes are a valid frame by chance"
+    );
+    assert_eq!(
+        decode_request(67 << 1, bytes),
+        Err(FrameError::Overlong { need: 12, got: 16 })
+    );
 }
 
 proptest! {
@@ -71,7 +99,8 @@ proptest! {
     }
 
     /// CRC-8 with polynomial 0x07 detects every single-bit error (the polynomial has more
-    /// than one term), and every burst of up to 8 bits.
+    /// than one term), and every burst of up to 8 bits; a flip in the length byte is caught
+    /// by the exact-length rule.
     #[test]
     fn any_single_bit_flip_is_detected(addr in 0x08u8..=0x77, seq: u8, counts: [i32; 3], bit in 0usize..(16 * 8)) {
         let mut f = encode_request(addr, Register::Targets as u8, seq, &encode_i32x3(counts)).unwrap();
