@@ -113,9 +113,12 @@ mod maxwell {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         /// Outside the magnet B is divergence- and curl-free (no currents, no poles): an
-        /// independent check of all three components and of their derivatives. With
-        /// h = 1e-6 × distance the central-difference error is O(h² |∇³B|) + O(ε |B| / h),
-        /// both below 1e-6 of |∇B| ~ |B| / r here.
+        /// independent check of all three components and of their derivatives. The
+        /// central-difference error is truncation, O((h/d)²) of |∇B| ~ |B|/r with d ≥ r/2.7
+        /// the distance to the magnet's edge, plus roundoff, O(ε B_r / h): the field's
+        /// absolute error is of order ε B_r, not ε |B| (module docs), and |B| falls to
+        /// 1e-4 B_r at 5 cm. h = 1e-4 r keeps both near 1e-7 of |∇B|. (h = 1e-6 r, as first
+        /// written, made the roundoff term 1e-6 of |∇B| at 5 cm, and one point in 7000 failed.)
         #[test]
         fn field_is_divergence_and_curl_free_outside(
             dir in prop::array::uniform3(-1.0..1.0f64),
@@ -130,7 +133,7 @@ mod maxwell {
             let d = Vec3::from(dir);
             prop_assume!(d.norm() > 0.1);
             let p = d.normalize() * r; // r ≥ 9 mm: outside both magnets' circumscribed spheres
-            let h = 1e-6 * r;
+            let h = 1e-4 * r;
             let g = grad(&m, p, h);
             let scale = m.field(&p).unwrap().norm() / r;
             let div = g[0][0] + g[1][1] + g[2][2];
