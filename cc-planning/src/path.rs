@@ -150,6 +150,9 @@ impl DesiredPath {
 }
 
 /// Distance from `p` (in the segment's start frame) to the segment's arc.
+///
+/// Written without the radius `ρ = 1/κ`: for a nearly straight arc `ρ` is huge, and
+/// `ρ − ρ cos α` or `|p − c| − ρ` would lose `ε ρ` (1.7e-11 m at `κ = 1.3e-5` 1/m).
 fn arc_distance(s: &PathSegment, p: &Point) -> Real {
     let a = s.arc().canonical();
     let (k, phi, len) = (a.curvature, a.bend_direction, a.length);
@@ -162,18 +165,25 @@ fn arc_distance(s: &PathSegment, p: &Point) -> Real {
     let (sin, cos) = phi.sin_cos();
     let xp = p.x * cos + p.y * sin;
     let yp = -p.x * sin + p.y * cos;
-    let rho = 1.0 / k;
-    // Circle centre at (ρ, 0) in (x', z); the arc starts at angle π (the origin) and sweeps
-    // toward decreasing angle by θ: points (ρ − ρ cos α, ρ sin α), α ∈ [0, θ].
-    let (dx, dz) = (xp - rho, p.z);
-    let alpha = dz.atan2(-dx).clamp(0.0, k * len);
-    let cx = rho - rho * alpha.cos();
-    let cz = rho * alpha.sin();
-    let d_in = ((xp - cx).powi(2) + (p.z - cz).powi(2)).sqrt();
-    // The clamp may leave the nearest point at an end: check both ends too.
-    let end = ((xp - (rho - rho * (k * len).cos())).powi(2)
-        + (p.z - rho * (k * len).sin()).powi(2))
-    .sqrt();
+    // The circle has its centre at (ρ, 0) in (x', z) and passes through the origin; the arc
+    // runs from the origin through the angle θ = κ len about the centre. The point's angle
+    // about the centre, from the origin's side, is atan2(z, ρ − x') = atan2(κ z, 1 − κ x'),
+    // taken in [0, 2π) so that arcs beyond a half turn are covered.
+    let theta = k * len;
+    let alpha = (k * p.z)
+        .atan2(1.0 - k * xp)
+        .rem_euclid(std::f64::consts::TAU);
+    let d_in = if (0.0..=theta).contains(&alpha) {
+        // The nearest point of the circle (along the ray from the centre) is on the arc:
+        // | |p − c| − ρ | = |x'² + z² − 2ρ x'| / (|p − c| + ρ), scaled by κ.
+        let kr = ((1.0 - k * xp).powi(2) + (k * p.z).powi(2)).sqrt();
+        ((k * (xp * xp + p.z * p.z) - 2.0 * xp) / (1.0 + kr)).abs()
+    } else {
+        Real::INFINITY
+    };
+    // Otherwise the nearest point is an end: (2 sin²(θ/2)/κ, sin θ / κ) and the origin.
+    let half = (0.5 * theta).sin();
+    let end = ((xp - 2.0 * half * half / k).powi(2) + (p.z - theta.sin() / k).powi(2)).sqrt();
     let start = (xp * xp + p.z * p.z).sqrt();
     let d = d_in.min(end).min(start);
     (d * d + yp * yp).sqrt()

@@ -1,5 +1,6 @@
 //! Paths and grow-to-shape planners against the forward model.
 
+use cc_kinematics::nalgebra::Vector3;
 use cc_kinematics::{ArcParams, Pose, Robot, SectionShape};
 use cc_planning::{
     DesiredPath, GrowSettings, GrowthProblem, PathSegment, PlanError, Planner, plan_growth,
@@ -56,6 +57,56 @@ proptest! {
         let path = DesiredPath::new(segs, &robot).unwrap();
         let plan = plan_growth(&robot, &path, &GrowSettings { planner: Planner::Heuristic, steps: 20, ..GrowSettings::default() }).unwrap();
         prop_assert!(plan.max_path_error < 1e-12 && plan.max_tip_error < 1e-12, "{} {}", plan.max_path_error, plan.max_tip_error);
+    }
+}
+
+/// Points offset from an arc along its in-plane normal by `d` and out of its plane by `y`
+/// are `√(d² + y²)` from the path. Nearly straight arcs (where a formula through `ρ = 1/κ`
+/// loses `ε ρ`, 1.7e-11 m at `κ = 1.3e-5`) and arcs beyond a half turn (where an angle in
+/// `(−π, π]` misses the far part) included. The offset points are built from the path's
+/// own frames, good to a few ulps of their 0.5 m coordinates, so 1e-14 m is a wide bound.
+#[test]
+fn path_distance_is_exact_for_nearly_straight_and_long_arcs() {
+    let robot = study_arm();
+    let cases = [
+        (1e-7, 0.3),
+        (1.3e-5, 0.3),
+        (1e-3, 0.3),
+        (1.0, 0.3),
+        (5.0, 0.1),
+        (5.0, 0.5),
+        (5.0, 0.9),
+        (5.0, 1.2),
+    ];
+    for (k, len) in cases {
+        for phi in [0.0, 1.0, -2.5] {
+            let seg = PathSegment {
+                length: len,
+                curvature: k,
+                direction: phi,
+            };
+            let path = DesiredPath::new(vec![seg], &robot).unwrap();
+            for i in 1..10 {
+                let t = len * i as f64 / 10.0;
+                let alpha = k * t;
+                let q = path.point_at(t);
+                let n = Vector3::new(
+                    phi.cos() * alpha.cos(),
+                    phi.sin() * alpha.cos(),
+                    -alpha.sin(),
+                );
+                let b = Vector3::new(-phi.sin(), phi.cos(), 0.0);
+                for (d, y) in [(1e-3, 0.0), (-2e-3, 1e-3), (0.0, 5e-4), (0.01, 0.0)] {
+                    let p = q + n * d + b * y;
+                    let got = path.distance(&p);
+                    let want = f64::hypot(d, y);
+                    assert!(
+                        (got - want).abs() < 1e-14,
+                        "k {k} len {len} phi {phi} t {t} ({d}, {y}): {got} vs {want}"
+                    );
+                }
+            }
+        }
     }
 }
 
