@@ -259,6 +259,35 @@ fn wraps_of_the_dissertation_objects_are_physical() {
     }
 }
 
+/// A random object of `class` with evaluation noise and any yaw, wrapped by a trial
+/// (planar on the 3-section arm, or spatial on the 4-section arm), and the problem of the
+/// placed object, to check the trial's wraps against.
+fn random_trial(
+    seed: u64,
+    class: ObjectClass,
+    spatial: bool,
+) -> (WrapProblem, cc_planning::classify::Trial, DatasetSettings) {
+    let (robot, settings) = if spatial {
+        (Robot::wrap_arm_4(), DatasetSettings::spatial())
+    } else {
+        (Robot::wrap_arm(), DatasetSettings::default())
+    };
+    let noise = Perturbation {
+        yaw_spread: std::f64::consts::PI,
+        ..Perturbation::evaluation()
+    };
+    let mut r = rng(seed);
+    let spec = ObjectFamilies::default().sample(class, &mut r);
+    let object = WrapObject::new(spec.clone());
+    let t = cc_planning::classify::trial(&robot, &object, &settings, &noise, &mut r).unwrap();
+    let placed = WrapObject {
+        spec,
+        pose: Some(t.pose),
+    };
+    let p = WrapProblem::new(robot, &placed, settings.mode, settings.wrap).unwrap();
+    (p, t, settings)
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(12))]
 
@@ -266,18 +295,8 @@ proptest! {
     /// still never lets the arm into the object, and the planner always ends.
     #[test]
     fn random_wraps_are_physical(seed in 0u64..1000, class in 0usize..3, spatial in any::<bool>()) {
-        let (robot, settings) = if spatial {
-            (Robot::wrap_arm_4(), DatasetSettings::spatial())
-        } else {
-            (Robot::wrap_arm(), DatasetSettings::default())
-        };
-        let noise = Perturbation { yaw_spread: std::f64::consts::PI, ..Perturbation::evaluation() };
-        let mut r = rng(seed);
-        let spec = ObjectFamilies::default().sample(ObjectClass::ALL[class], &mut r);
-        let t = cc_planning::classify::trial(&robot, &WrapObject::new(spec.clone()), &settings, &noise, &mut r).unwrap();
+        let (p, t, settings) = random_trial(seed, ObjectClass::ALL[class], spatial);
         prop_assert_eq!(t.wraps.len(), settings.wraps);
-        let placed = WrapObject { spec, pose: Some(t.pose) };
-        let p = WrapProblem::new(robot, &placed, settings.mode, settings.wrap).unwrap();
         for w in &t.wraps {
             prop_assert!(w.stop != WrapStop::StepLimit);
             prop_assert!(w.steps.len() >= 2);
@@ -490,27 +509,7 @@ fn coarse_steps_near_the_length_limit_do_not_panic() {
 /// an extending section: the length stops at first contact instead of being realised.
 #[test]
 fn an_extension_into_the_object_stops_at_first_contact() {
-    let robot = Robot::wrap_arm_4();
-    let settings = DatasetSettings::spatial();
-    let noise = Perturbation {
-        yaw_spread: std::f64::consts::PI,
-        ..Perturbation::evaluation()
-    };
-    let mut r = rng(431);
-    let spec = ObjectFamilies::default().sample(ObjectClass::Teapot, &mut r);
-    let t = cc_planning::classify::trial(
-        &robot,
-        &WrapObject::new(spec.clone()),
-        &settings,
-        &noise,
-        &mut r,
-    )
-    .unwrap();
-    let placed = WrapObject {
-        spec,
-        pose: Some(t.pose),
-    };
-    let p = WrapProblem::new(robot, &placed, settings.mode, settings.wrap).unwrap();
+    let (p, t, _) = random_trial(431, ObjectClass::Teapot, true);
     let scene = Scene::new(vec![p.obstacle().clone()]).unwrap();
     let k = p.settings().capsules_per_module;
     let mut blocked = 0;
