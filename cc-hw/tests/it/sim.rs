@@ -295,28 +295,12 @@ fn scan_reports_a_module_that_answers_garbage_instead_of_hiding_it() {
 /// proptest found) latches a stall.
 #[test]
 fn commands_at_the_limits_do_not_stall() {
-    let sec = Section::origami_gen1();
-    let hw = ModuleHardware::origami_gen1();
-    let robot = cc_kinematics::Robot::origami_gen1();
-    let mpc = hw.metres_per_count();
-    let run = |f: [f64; 3], margin: f64| {
-        let a = robot.configuration_from_unit(&[f]).unwrap()[0];
-        let l = TendonMap::new(&sec).lengths(&a);
-        let settings = SimSettings {
-            stop_margin: margin,
-            ..SimSettings::ideal()
-        };
-        let mut m = SimModule::new(0x10, &sec, &hw, &settings).unwrap();
-        for _ in 0..200 {
-            if m.set_cable_lengths(l).is_err() {
-                return Err(m.fault());
-            }
-            m.advance(0.01);
-        }
-        Ok((l, m.true_tendons()))
-    };
+    let mpc = ModuleHardware::origami_gen1().metres_per_count();
     let seed = [0.0, 0.9 * 0.5728273164444403, 0.0];
-    assert_eq!(run(seed, 0.0), Err(FaultCode::Stall));
+    assert_eq!(
+        hold_ideal_command(seed, 0.0).map(|_| ()),
+        Err(FaultCode::Stall)
+    );
     for f in [
         seed,
         [0.0, 1.0, 0.0],
@@ -324,7 +308,8 @@ fn commands_at_the_limits_do_not_stall() {
         [0.5, 1.0, 0.7],
         [0.0, 0.0, 0.0],
     ] {
-        let (l, truth) = run(f, SimSettings::default().stop_margin).unwrap();
+        let (_, l, m) = hold_ideal_command(f, SimSettings::default().stop_margin).unwrap();
+        let truth = m.true_tendons();
         for i in 0..3 {
             assert!(
                 (truth[i] - l[i]).abs() <= 2.5 * mpc,
@@ -336,6 +321,32 @@ fn commands_at_the_limits_do_not_stall() {
     }
 }
 
+/// A gen-1 module on the ideal plant with `stop_margin`, commanded for 2 s to the arc at
+/// `unit` (`Robot::configuration_from_unit`): the arc, its tendon lengths and the module,
+/// or the fault that refused a command.
+fn hold_ideal_command(
+    unit: [f64; 3],
+    stop_margin: f64,
+) -> Result<(ArcParams, [f64; 3], SimModule), FaultCode> {
+    let sec = Section::origami_gen1();
+    let robot = cc_kinematics::Robot::origami_gen1();
+    let a = robot.configuration_from_unit(&[unit]).unwrap()[0];
+    let l = TendonMap::new(&sec).lengths(&a);
+    let settings = SimSettings {
+        stop_margin,
+        ..SimSettings::ideal()
+    };
+    let hw = ModuleHardware::origami_gen1();
+    let mut m = SimModule::new(0x10, &sec, &hw, &settings).unwrap();
+    for _ in 0..200 {
+        if m.set_cable_lengths(l).is_err() {
+            return Err(m.fault());
+        }
+        m.advance(0.01);
+    }
+    Ok((a, l, m))
+}
+
 proptest::proptest! {
     #![proptest_config(proptest::prelude::ProptestConfig::with_cases(12))]
     /// On an ideal plant (model geometry, rigid cables, no slack or offset) the module's PID
@@ -343,17 +354,9 @@ proptest::proptest! {
     /// true arc is the commanded one (the tendon map inverted independently of the command).
     #[test]
     fn ideal_plant_realises_any_in_limit_command(f in proptest::array::uniform3(0.0f64..1.0)) {
-        let sec = Section::origami_gen1();
-        let hw = ModuleHardware::origami_gen1();
-        let robot = cc_kinematics::Robot::origami_gen1();
-        let a = robot.configuration_from_unit(&[[f[0], 0.9 * f[1], f[2]]]).unwrap()[0];
-        let l = TendonMap::new(&sec).lengths(&a);
-        let mut m = SimModule::new(0x10, &sec, &hw, &SimSettings::ideal()).unwrap();
-        for _ in 0..200 {
-            m.set_cable_lengths(l).unwrap();
-            m.advance(0.01);
-        }
-        let mpc = hw.metres_per_count();
+        let margin = SimSettings::ideal().stop_margin;
+        let (a, l, m) = hold_ideal_command([f[0], 0.9 * f[1], f[2]], margin).unwrap();
+        let mpc = ModuleHardware::origami_gen1().metres_per_count();
         let truth = m.true_tendons();
         for i in 0..3 {
             // Half a count of command rounding, one of encoder flooring, one of PID residual.
