@@ -7,11 +7,12 @@
 //! | module | crate | what it owns | stability |
 //! | --- | --- | --- | --- |
 //! | [`kinematics`] | `cc-kinematics` | arc and tendon maps, forward kinematics, Jacobians, robot descriptions, URDF export | base tier |
-//! | [`ik`] | `cc-ik` | inverse kinematics (planned) | experimental |
-//! | [`planning`] | `cc-planning` | grow-to-shape, wrapping, gaits (planned) | experimental |
+//! | [`ik`] | `cc-ik` | inverse kinematics: damped least squares, constrained SQPs, trajectories, task-space feedback | experimental |
+//! | [`planning`] | `cc-planning` | grow-to-shape, collisions, gaits, touch-based wrapping and shape classification | experimental |
 //! | [`sensing`] | `cc-sensing` | shape sensing: motion capture, magnet/magnetometer and encoder models, datasets, KNN and MLP regressors | experimental |
 //! | [`hw`] | `cc-hw` | module protocol, I2C drivers, simulated module and bus, controllers, scalability | experimental |
 //! | [`plot`] | this crate | SVG pictures of backbones, wraps, the cc-hw experiments and the sensing predictions | experimental |
+//! | [`reproduce`] | this crate | the dissertation's experiments, printed formulas and table values; `RESULTS.md` | experimental |
 //!
 //! ```
 //! use cc_toolkit::prelude::*;
@@ -30,6 +31,7 @@ pub use cc_planning as planning;
 pub use cc_sensing as sensing;
 
 pub mod plot;
+pub mod reproduce;
 
 /// The README's Rust example, compiled and run as a doctest so that it cannot drift.
 #[cfg(doctest)]

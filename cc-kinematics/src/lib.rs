@@ -79,6 +79,7 @@ pub mod description;
 mod error;
 pub mod jacobian;
 pub mod math;
+pub mod param;
 pub mod presets;
 #[cfg(feature = "proptest-support")]
 pub mod proptest;

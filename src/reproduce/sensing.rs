@@ -1,0 +1,1 @@
+//! (moved here by issue 11; see [`crate::reproduce`])
