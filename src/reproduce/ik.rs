@@ -1,1 +1,11 @@
-//! (moved here by issue 11; see [`crate::reproduce`])
+//! (filled by issue 11's move of the ik experiments; see [`crate::reproduce`])
+
+use crate::reproduce::{Options, Result, Section};
+
+/// Every study of this area, in the order of `RESULTS.md`.
+///
+/// # Errors
+/// A study failed or a claim it checks did not hold.
+pub fn sections(_opts: &Options) -> Result<Vec<Section>> {
+    Ok(Vec::new())
+}

@@ -3,5 +3,6 @@
 mod cli;
 mod hw;
 mod plot;
+mod results;
 mod sensing;
 mod wrap;
