@@ -120,15 +120,11 @@ impl Section {
             field: format!("{prefix}.{field}"),
             reason,
         };
-        let positive = |field: &str, v: Real| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(
-                    field,
-                    format!("must be a positive finite number, got {v}"),
-                ))
-            }
+        // The rule and the value from the shared check; the field path from `prefix`.
+        let positive = |field: &'static str, v: Real| {
+            crate::param::positive(field, v)
+                .map(|_| ())
+                .map_err(|e| bad(e.name, format!("{}, got {}", e.rule, e.value)))
         };
         positive("tendon_radius", self.tendon_radius)?;
         positive("length_min", self.length_min)?;
