@@ -248,7 +248,7 @@ mod tests {
     use std::f64::consts::PI;
 
     /// Eq. 3.1 as the product Rz(φ) [Ry(θ) | p] Rz(−φ) with the textbook trigonometric forms.
-    fn eq_3_1(s: Real, kappa: Real, phi: Real) -> Pose {
+    fn trigonometric_transform(s: Real, kappa: Real, phi: Real) -> Pose {
         let theta = kappa * s;
         let rz = |a: Real| Rotation3::from_axis_angle(&Vector3::z_axis(), a);
         let ry = Rotation3::from_axis_angle(&Vector3::y_axis(), theta);
@@ -264,7 +264,7 @@ mod tests {
     fn matches_the_trigonometric_form_away_from_straight() {
         for &(s, k, phi) in &[(0.1, 5.0, 0.3), (0.18, -9.0, 2.0), (0.05, 60.0, -PI)] {
             let ours = ArcParams::new(s, k, phi).transform();
-            let reference = eq_3_1(s, k, phi);
+            let reference = trigonometric_transform(s, k, phi);
             let (dp, dr) = crate::math::pose_distance(&ours, &reference);
             // Both are evaluated to a few ulps of O(s) and O(1) quantities.
             assert!(dp < 1e-15 && dr < 1e-14, "{dp} {dr}");

@@ -173,7 +173,7 @@ fn unreachable_targets_are_never_converged() {
 }
 
 #[test]
-fn cost_2_and_3_do_what_they_say() {
+fn min_curvature_and_min_step_do_what_they_say() {
     let robot = Robot::origami_arm();
     let truth = [
         ArcParams::new(0.12, 5.0, 0.3),

@@ -4,13 +4,12 @@
 use crate::common::pose_gap;
 use cc_kinematics::nalgebra::{Matrix3, Rotation3, Vector3};
 use cc_kinematics::proptest::{any_robot_and_config, robot_and_config};
-use cc_kinematics::{
-    ArcParams, Bound, ExpCoords, KinematicsError, Pose, Real, Robot, SectionShape,
-};
+use cc_kinematics::{ArcParams, Bound, ExpCoords, KinematicsError, Pose, Real, Robot};
 use proptest::prelude::*;
 
-/// Eq. 3.1 literally: Rz(φ) [Ry(θ) | p] Rz(−φ), with p from (1 − cos θ)/κ and sin θ/κ.
-fn eq_3_1(a: &ArcParams) -> Pose {
+/// The section transform written with trigonometry, as eq. 3.1 prints it: Rz(φ) [Ry(θ) | p]
+/// Rz(−φ), with p from (1 − cos θ)/κ and sin θ/κ.
+fn trigonometric_transform(a: &ArcParams) -> Pose {
     let (s, k, phi) = (a.length, a.curvature, a.bend_direction);
     let rz = |x: Real| Rotation3::from_axis_angle(&Vector3::z_axis(), x);
     let theta = k * s;
@@ -29,7 +28,7 @@ fn eq_3_1(a: &ArcParams) -> Pose {
 
 proptest! {
     #[test]
-    fn matches_eq_3_1_chained((robot, q) in any_robot_and_config(4)) {
+    fn matches_the_trigonometric_transform_chained((robot, q) in any_robot_and_config(4)) {
         // Eq. 3.1's (1 − cos θ)/κ has absolute error ε s / θ; keep it below 1e-14 m by
         // straightening bends below 1e-2 rad (rejecting them instead discarded half the cases).
         let q: Vec<ArcParams> = q
@@ -41,7 +40,7 @@ proptest! {
             .collect();
         let mut acc = *robot.base();
         for (sec, a) in robot.sections().iter().zip(&q) {
-            acc = acc * eq_3_1(a) * sec.connector;
+            acc = acc * trigonometric_transform(a) * sec.connector;
         }
         let tip = robot.tip_pose(&q).unwrap();
         let (dp, dr) = pose_gap(&tip, &acc);
@@ -228,7 +227,6 @@ fn frame_at_refuses_positions_off_the_arc() {
         Err(KinematicsError::SectionIndex { .. })
     ));
     assert!(robot.frame_at(&q, 0, f64::NAN).is_err());
-    let _ = q[0].transform();
 }
 
 #[test]

@@ -89,7 +89,7 @@ fn corners_of_the_reachable_set_round_trip() {
 }
 
 #[test]
-fn chord_model_is_eq_2_4() {
+fn chord_model_matches_the_trigonometric_form() {
     // Eq. 2.4 as printed (n = 1): l1 = 2n sin(κs/2n)(1/κ − r sin φ), etc.
     let sec = Section::origami_gen2();
     let map = TendonMap::new(&sec);
