@@ -83,17 +83,7 @@ impl DlsSettings {
     }
 
     pub(crate) fn validate(&self) -> Result<(), IkError> {
-        let positive = |name, v: Real| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(IkError::Setting {
-                    name,
-                    value: v,
-                    reason: "must be positive and finite",
-                })
-            }
-        };
+        use cc_kinematics::param::positive;
         positive("singular_region", self.singular_region)?;
         positive("damping_max", self.damping_max)?;
         positive("tolerances.position", self.tolerances.position)?;

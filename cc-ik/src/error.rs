@@ -1,6 +1,7 @@
 //! Errors for input the caller must fix. Algorithmic outcomes are [`crate::IkStatus`] values.
 
 use cc_kinematics::KinematicsError;
+use cc_kinematics::param::InvalidParameter;
 
 /// Invalid input to a solver.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -25,4 +26,15 @@ pub enum IkError {
     /// An empty trajectory was given.
     #[error("a trajectory needs at least one target")]
     EmptyTrajectory,
+}
+
+impl From<InvalidParameter> for IkError {
+    /// A setting that failed a [`cc_kinematics::param`] check: its name, value and rule.
+    fn from(e: InvalidParameter) -> Self {
+        Self::Setting {
+            name: e.name,
+            value: e.value,
+            reason: e.rule,
+        }
+    }
 }

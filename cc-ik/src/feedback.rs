@@ -13,7 +13,8 @@ use cc_kinematics::{Coordinates, ExpCoords, Pose, Real, Robot};
 pub struct TaskSpaceFeedback {
     /// Gain `K` (dimensionless, 0 < K ≤ 1; 1 is a full Gauss–Newton correction per tick).
     pub gain: Real,
-    /// Damping of the pseudo-inverse, `J⁺ = Jᵀ (J Jᵀ + δ² I)⁻¹`.
+    /// Damping `δ` of the pseudo-inverse, `J⁺ = Jᵀ (J Jᵀ + δ² I)⁻¹` (finite, `≥ 0`;
+    /// [`Self::new`] sets `1e-3`).
     pub damping: Real,
     correction: Vec<Real>,
 }
@@ -35,6 +36,10 @@ impl TaskSpaceFeedback {
 
     /// Tendon command (m per tendon, per section) for a feed-forward solution `ff` (of the
     /// model robot) and a measured tool pose.
+    ///
+    /// # Errors
+    /// [`IkError::Setting`] for a gain that is not positive and finite or a damping that is
+    /// negative or not finite; [`IkError::Initial`] when `ff` does not fit the model.
     pub fn command(
         &mut self,
         model: &Robot,
@@ -42,13 +47,8 @@ impl TaskSpaceFeedback {
         measured: &Pose,
         target: &IkTarget,
     ) -> Result<Vec<[Real; 3]>, IkError> {
-        if !(self.gain.is_finite() && self.gain > 0.0) {
-            return Err(IkError::Setting {
-                name: "gain",
-                value: self.gain,
-                reason: "must be positive and finite",
-            });
-        }
+        cc_kinematics::param::positive("gain", self.gain)?;
+        cc_kinematics::param::non_negative("damping", self.damping)?;
         let j = model
             .jacobian(ff, Coordinates::Tendon)
             .map_err(IkError::Initial)?;

@@ -107,3 +107,27 @@ fn feedback_cuts_steady_state_error_under_model_error() {
         "{open_p} -> {closed_p}, {open_r} -> {closed_r}"
     );
 }
+
+#[test]
+fn feedback_refuses_bad_settings() {
+    let model = Robot::origami_arm();
+    let q = model.mid_straight();
+    let target = IkTarget::pose(model.tip_pose(&q).unwrap());
+    let measured = target.pose;
+    let mut fb = TaskSpaceFeedback::new(f64::NAN);
+    assert!(matches!(
+        fb.command(&model, &q, &measured, &target),
+        Err(IkError::Setting { name: "gain", .. })
+    ));
+    let mut fb = TaskSpaceFeedback::new(0.5);
+    fb.damping = -1e-3;
+    assert!(matches!(
+        fb.command(&model, &q, &measured, &target),
+        Err(IkError::Setting {
+            name: "damping",
+            ..
+        })
+    ));
+    fb.damping = 1e-3;
+    assert!(fb.command(&model, &q, &measured, &target).is_ok());
+}
