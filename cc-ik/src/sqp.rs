@@ -555,6 +555,11 @@ fn manifold_sqp(
 /// Solves one target with the constrained formulation of eqs. 3.7–3.8 (see the
 /// [module docs](self)). `previous` is the previous solution for [`Cost::MinStep`]
 /// (`initial` when `None`).
+///
+/// Three steps: reach the pose (`reach_pose`: damped least squares, then Cost 1's SQP where
+/// that did not converge); for Cost 1, or a pose that cannot be reached, that is the answer;
+/// for Costs 2 and 3, minimise the cost on the pose manifold (`manifold_sqp`) and keep the
+/// result only if it still reaches the pose (`keep_on_pose`).
 pub fn solve_constrained(
     robot: &Robot,
     target: &IkTarget,
@@ -562,12 +567,63 @@ pub fn solve_constrained(
     previous: Option<&[ExpCoords]>,
     settings: &SqpSettings,
 ) -> Result<IkSolution, IkError> {
+    check_input(robot, target, initial, previous, settings)?;
+    let reach = reach_pose(robot, target, initial, settings)?;
+    if settings.cost == Cost::PoseError || reach.status != IkStatus::Converged {
+        return solution(
+            robot,
+            target,
+            &reach.q,
+            reach.status,
+            reach.iterations,
+            reach.restarts,
+        );
+    }
+    let previous = robot
+        .tendon_lengths(previous.unwrap_or(initial))
+        .map_err(IkError::Initial)?;
+    let (q, iterations) = manifold_sqp(robot, target, reach.q.clone(), &previous, settings)?;
+    keep_on_pose(robot, target, q, iterations, reach, settings)
+}
+
+/// Refuses invalid settings, a non-finite target and configurations that do not fit the robot.
+fn check_input(
+    robot: &Robot,
+    target: &IkTarget,
+    initial: &[ExpCoords],
+    previous: Option<&[ExpCoords]>,
+    settings: &SqpSettings,
+) -> Result<(), IkError> {
     settings.dls.validate()?;
     target.check()?;
     check_initial(robot, initial)?;
     if let Some(p) = previous {
         check_initial(robot, p)?;
     }
+    Ok(())
+}
+
+/// Where the pose-reaching step ended.
+struct Reach {
+    /// The configuration that reaches the pose, or the closest one found.
+    q: Vec<ExpCoords>,
+    /// [`IkStatus::Converged`] when `q` is within the tolerances.
+    status: IkStatus,
+    /// Iterations of both solvers.
+    iterations: usize,
+    /// Restarts of the damped least squares.
+    restarts: usize,
+}
+
+/// Reaches the pose with damped least squares (fast, with restarts) at half the tolerances;
+/// where that does not converge, Cost 1's SQP with the exact limit cones polishes its best
+/// iterate or finds the closest reachable pose.
+fn reach_pose(
+    robot: &Robot,
+    target: &IkTarget,
+    initial: &[ExpCoords],
+    settings: &SqpSettings,
+) -> Result<Reach, IkError> {
     let tol = settings.tolerances;
     let dls = DlsSettings {
         tolerances: Tolerances {
@@ -577,81 +633,60 @@ pub fn solve_constrained(
         weights: settings.weights,
         ..settings.dls
     };
-    match settings.cost {
-        Cost::PoseError => {
-            // Reach with DLS (fast, restarts), polish or fall back with the exact-limit SQP.
-            let reach = solve_dls(robot, target, initial, &dls)?;
-            let start: Vec<ExpCoords> = reach.config.iter().map(|a| a.to_exp()).collect();
-            if reach.converged() {
-                return solution(
-                    robot,
-                    target,
-                    &start,
-                    IkStatus::Converged,
-                    reach.iterations,
-                    reach.restarts,
-                );
-            }
-            let (q, it, ok) = pose_error_sqp(robot, target, start, settings)?;
-            let status = if ok {
-                IkStatus::Converged
-            } else {
-                IkStatus::Infeasible
-            };
-            solution(
-                robot,
-                target,
-                &q,
-                status,
-                reach.iterations + it,
-                reach.restarts,
-            )
-        }
-        Cost::MinCurvature | Cost::MinStep => {
-            let reach = solve_dls(robot, target, initial, &dls)?;
-            let mut start: Vec<ExpCoords> = reach.config.iter().map(|a| a.to_exp()).collect();
-            let mut iterations = reach.iterations;
-            if !reach.converged() {
-                let (q, it, ok) = pose_error_sqp(robot, target, start, settings)?;
-                iterations += it;
-                if !ok {
-                    // Unreachable: the closest reachable pose, said so.
-                    return solution(
-                        robot,
-                        target,
-                        &q,
-                        IkStatus::Infeasible,
-                        iterations,
-                        reach.restarts,
-                    );
-                }
-                start = q;
-            }
-            let prev_q = previous.unwrap_or(initial);
-            let prev_l = robot.tendon_lengths(prev_q).map_err(IkError::Initial)?;
-            let (q, it) = manifold_sqp(robot, target, start.clone(), &prev_l, settings)?;
-            iterations += it;
-            // Keep the manifold result only if it still reaches the pose.
-            let sol = solution(
-                robot,
-                target,
-                &q,
-                IkStatus::Converged,
-                iterations,
-                reach.restarts,
-            )?;
-            if sol.position_error < tol.position && sol.orientation_error < tol.orientation {
-                Ok(sol)
-            } else {
-                solution(
-                    robot,
-                    target,
-                    &start,
-                    IkStatus::Converged,
-                    iterations,
-                    reach.restarts,
-                )
-            }
-        }
+    let dls = solve_dls(robot, target, initial, &dls)?;
+    let start: Vec<ExpCoords> = dls.config.iter().map(|a| a.to_exp()).collect();
+    if dls.converged() {
+        return Ok(Reach {
+            q: start,
+            status: IkStatus::Converged,
+            iterations: dls.iterations,
+            restarts: dls.restarts,
+        });
+    }
+    let (q, iterations, ok) = pose_error_sqp(robot, target, start, settings)?;
+    Ok(Reach {
+        q,
+        // Unreachable: the closest reachable pose, said so.
+        status: if ok {
+            IkStatus::Converged
+        } else {
+            IkStatus::Infeasible
+        },
+        iterations: dls.iterations + iterations,
+        restarts: dls.restarts,
+    })
+}
+
+/// The manifold result `q` if it still reaches the pose within the tolerances, else the
+/// reaching configuration; both count every iteration.
+fn keep_on_pose(
+    robot: &Robot,
+    target: &IkTarget,
+    q: Vec<ExpCoords>,
+    iterations: usize,
+    reach: Reach,
+    settings: &SqpSettings,
+) -> Result<IkSolution, IkError> {
+    let tol = settings.tolerances;
+    let iterations = reach.iterations + iterations;
+    let sol = solution(
+        robot,
+        target,
+        &q,
+        IkStatus::Converged,
+        iterations,
+        reach.restarts,
+    )?;
+    if sol.position_error < tol.position && sol.orientation_error < tol.orientation {
+        Ok(sol)
+    } else {
+        solution(
+            robot,
+            target,
+            &reach.q,
+            IkStatus::Converged,
+            iterations,
+            reach.restarts,
+        )
     }
 }
