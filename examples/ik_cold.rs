@@ -68,7 +68,7 @@ fn main() -> anyhow::Result<()> {
                 space,
                 Method::Constrained(SqpSettings {
                     cost,
-                    dls,
+                    reach: dls.into(),
                     ..SqpSettings::default()
                 }),
             ));

@@ -31,29 +31,37 @@ use crate::problem::{
 use cc_kinematics::nalgebra::{
     DVector, Matrix3, Matrix6, Matrix6xX, SMatrix, SVector, Vector3, Vector6,
 };
+use cc_kinematics::param::positive;
 use cc_kinematics::{Coordinates, ExpCoords, Expansion, Real, Robot};
 use serde::{Deserialize, Serialize};
 
 /// Settings of [`solve_dls`]. `Default` converges on every preset without tuning.
+///
+/// Missing fields of a serialized value take their defaults (`#[serde(default)]`);
+/// [`DlsSettings::validate`] says which field is out of its domain.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct DlsSettings {
-    /// Iteration variables.
+    /// Iteration variables (default: [`Space::Tendon`], the dissertation's choice).
     pub space: Space,
-    /// `ε_λ`: the size of the singular region, in units of `σ` (the Jacobian's, after weighting).
+    /// `ε_λ` of eq. 3.5: the size of the singular region, in units of `σ` (the weighted
+    /// Jacobian's singular values; m/m in tendon space) (default: `0.01`).
     pub singular_region: Real,
-    /// `λ_max`: the damping at an exact singularity.
+    /// `λ_max` of eq. 3.5: the damping at an exact singularity, same units as `σ`
+    /// (default: `0.05`).
     pub damping_max: Real,
-    /// Iterations per attempt.
+    /// Iterations per attempt, at least 1 (default: `60`).
     pub max_iterations: usize,
-    /// Restarts from seed configurations after a failed attempt.
+    /// Restarts from seed configurations ([`seed`]) after a failed attempt (default: `16`).
     pub restarts: usize,
-    /// Convergence tolerances.
+    /// Convergence tolerances (default: [`Tolerances::default`], 1e-7 m and 1e-6 rad).
     pub tolerances: Tolerances,
-    /// Error weights.
+    /// Error weights (default: [`Weights::default`], 1 per m and 0.1 per rad).
     pub weights: Weights,
-    /// Largest change of one length variable per iteration (tendon length or `s`), m.
+    /// Largest change of one length variable per iteration (tendon length or `s`), m
+    /// (default: `0.02`).
     pub max_length_step: Real,
-    /// Largest change of `u` or `v` per iteration (arc space), rad.
+    /// Largest change of `u` or `v` per iteration (arc space), rad (default: `0.4`).
     pub max_angle_step: Real,
 }
 
@@ -82,25 +90,143 @@ impl DlsSettings {
         }
     }
 
-    pub(crate) fn validate(&self) -> Result<(), IkError> {
-        use cc_kinematics::param::positive;
-        positive("singular_region", self.singular_region)?;
-        positive("damping_max", self.damping_max)?;
-        positive("tolerances.position", self.tolerances.position)?;
-        positive("tolerances.orientation", self.tolerances.orientation)?;
-        positive("weights.position", self.weights.position)?;
-        positive("weights.orientation", self.weights.orientation)?;
-        positive("max_length_step", self.max_length_step)?;
-        positive("max_angle_step", self.max_angle_step)?;
-        if self.max_iterations == 0 {
-            return Err(IkError::Setting {
-                name: "max_iterations",
-                value: 0.0,
-                reason: "must be at least 1",
-            });
-        }
-        Ok(())
+    /// Checks every field: the real-valued ones positive and finite, `max_iterations ≥ 1`.
+    ///
+    /// # Errors
+    /// [`IkError::Setting`] naming the first field out of its domain.
+    ///
+    /// # Example
+    /// ```
+    /// use cc_ik::{DlsSettings, IkError};
+    /// assert!(DlsSettings::default().validate().is_ok());
+    /// let bad = DlsSettings { damping_max: f64::NAN, ..DlsSettings::default() };
+    /// assert!(matches!(bad.validate(), Err(IkError::Setting { name: "damping_max", .. })));
+    /// ```
+    pub fn validate(&self) -> Result<(), IkError> {
+        ReachSettings::from(*self).check(&PLAIN_NAMES)?;
+        self.tolerances.validate()?;
+        self.weights.validate()
     }
+}
+
+/// The iteration settings of damped least squares: everything of [`DlsSettings`] except the
+/// tolerances and weights, which a caller that runs DLS as one phase of a larger solve (the
+/// reach phase of [`crate::solve_constrained`]) sets from its own.
+///
+/// Every field means what the [`DlsSettings`] field of the same name means and has the same
+/// default (`ReachSettings::default()` is `DlsSettings::default()` without tolerances and
+/// weights).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ReachSettings {
+    /// Iteration variables (default: [`Space::Tendon`]).
+    pub space: Space,
+    /// `ε_λ` of eq. 3.5 (default: `0.01`).
+    pub singular_region: Real,
+    /// `λ_max` of eq. 3.5 (default: `0.05`).
+    pub damping_max: Real,
+    /// Iterations per attempt, at least 1 (default: `60`).
+    pub max_iterations: usize,
+    /// Restarts from seed configurations after a failed attempt (default: `16`).
+    pub restarts: usize,
+    /// Largest change of one length variable per iteration, m (default: `0.02`).
+    pub max_length_step: Real,
+    /// Largest change of `u` or `v` per iteration, rad (default: `0.4`).
+    pub max_angle_step: Real,
+}
+
+impl Default for ReachSettings {
+    fn default() -> Self {
+        DlsSettings::default().into()
+    }
+}
+
+impl From<DlsSettings> for ReachSettings {
+    /// The iteration settings of `s` (its tolerances and weights are dropped).
+    fn from(s: DlsSettings) -> Self {
+        Self {
+            space: s.space,
+            singular_region: s.singular_region,
+            damping_max: s.damping_max,
+            max_iterations: s.max_iterations,
+            restarts: s.restarts,
+            max_length_step: s.max_length_step,
+            max_angle_step: s.max_angle_step,
+        }
+    }
+}
+
+/// Field names in errors: a field of [`DlsSettings`], or of the `reach` field of
+/// [`crate::SqpSettings`].
+struct FieldNames {
+    singular_region: &'static str,
+    damping_max: &'static str,
+    max_iterations: &'static str,
+    max_length_step: &'static str,
+    max_angle_step: &'static str,
+}
+
+const PLAIN_NAMES: FieldNames = FieldNames {
+    singular_region: "singular_region",
+    damping_max: "damping_max",
+    max_iterations: "max_iterations",
+    max_length_step: "max_length_step",
+    max_angle_step: "max_angle_step",
+};
+
+const REACH_NAMES: FieldNames = FieldNames {
+    singular_region: "reach.singular_region",
+    damping_max: "reach.damping_max",
+    max_iterations: "reach.max_iterations",
+    max_length_step: "reach.max_length_step",
+    max_angle_step: "reach.max_angle_step",
+};
+
+impl ReachSettings {
+    /// The damped least squares of these iteration settings with the given tolerances and
+    /// weights.
+    pub fn dls(&self, tolerances: Tolerances, weights: Weights) -> DlsSettings {
+        DlsSettings {
+            space: self.space,
+            singular_region: self.singular_region,
+            damping_max: self.damping_max,
+            max_iterations: self.max_iterations,
+            restarts: self.restarts,
+            tolerances,
+            weights,
+            max_length_step: self.max_length_step,
+            max_angle_step: self.max_angle_step,
+        }
+    }
+
+    /// Checks every field as [`DlsSettings::validate`] does; errors name the field as
+    /// `reach.<field>`, its path in [`crate::SqpSettings`].
+    ///
+    /// # Errors
+    /// [`IkError::Setting`] naming the first field out of its domain.
+    pub fn validate(&self) -> Result<(), IkError> {
+        self.check(&REACH_NAMES)
+    }
+
+    fn check(&self, names: &FieldNames) -> Result<(), IkError> {
+        positive(names.singular_region, self.singular_region)?;
+        positive(names.damping_max, self.damping_max)?;
+        positive(names.max_length_step, self.max_length_step)?;
+        positive(names.max_angle_step, self.max_angle_step)?;
+        at_least_one(names.max_iterations, self.max_iterations)
+    }
+}
+
+/// `Ok` for a count of at least 1.
+pub(crate) fn at_least_one(name: &'static str, n: usize) -> Result<(), IkError> {
+    if n == 0 {
+        return Err(IkError::Setting {
+            name,
+            value: 0.0,
+            reason: "must be at least 1",
+        });
+    }
+    Ok(())
 }
 
 /// Deterministic seed configurations for restarts: seed 0 is the caller's start; seed `k ≥ 1`

@@ -10,7 +10,7 @@
 //! | item | what it is |
 //! | --- | --- |
 //! | [`solve_dls`], [`DlsSettings`] | damped least squares with the variable damping of eq. 3.5 |
-//! | [`solve_constrained`], [`SqpSettings`], [`Cost`] | eqs. 3.7–3.8 as SQPs with exact limit cones (clarabel) |
+//! | [`solve_constrained`], [`SqpSettings`], [`ReachSettings`], [`Cost`] | eqs. 3.7–3.8 as SQPs with exact limit cones (clarabel) |
 //! | [`solve_trajectory`], [`Method`], [`jerkiness`] | warm-started sequences and their smoothness |
 //! | [`TaskSpaceFeedback`], [`SimulatedPlant`] | the task-space loop of Fig. 3.8 and a plant with model error |
 //! | [`IkTarget`], [`Space`], [`Weights`], [`Tolerances`] | what to solve, and how |
@@ -56,7 +56,7 @@ mod problem;
 pub mod sqp;
 pub mod trajectory;
 
-pub use dls::{DlsSettings, seed, solve_dls};
+pub use dls::{DlsSettings, ReachSettings, seed, solve_dls};
 pub use error::IkError;
 pub use feedback::{SimulatedPlant, TaskSpaceFeedback};
 pub use problem::{

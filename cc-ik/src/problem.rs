@@ -3,6 +3,7 @@
 use crate::error::IkError;
 use cc_kinematics::math::rotation_log;
 use cc_kinematics::nalgebra::{DVector, Rotation3, Vector6};
+use cc_kinematics::param::positive;
 use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Robot};
 use serde::{Deserialize, Serialize};
 
@@ -56,13 +57,25 @@ pub enum Space {
 
 /// Relative weights of position and orientation error (the dissertation's `w_p`, `w_o`).
 /// Orientation error in radians is multiplied by `orientation` and position error in metres
-/// by `position`; only their ratio matters for converged solutions.
+/// by `position`; only their ratio matters for converged solutions. Both must be positive and
+/// finite.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Weights {
-    /// Weight of position error (1/m).
+    /// Weight of position error, 1/m (default: `1`).
     pub position: Real,
-    /// Weight of orientation error (1/rad).
+    /// Weight of orientation error, 1/rad (default: `0.1`).
     pub orientation: Real,
+}
+
+impl Weights {
+    /// Both weights positive and finite; errors name `weights.position` or
+    /// `weights.orientation`.
+    pub(crate) fn validate(&self) -> Result<(), IkError> {
+        positive("weights.position", self.position)?;
+        positive("weights.orientation", self.orientation)?;
+        Ok(())
+    }
 }
 
 impl Default for Weights {
@@ -76,13 +89,25 @@ impl Default for Weights {
     }
 }
 
-/// Convergence tolerances, m and rad.
+/// Convergence tolerances, m and rad. Both must be positive and finite.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Tolerances {
-    /// Position error below which a solve has converged, m.
+    /// Position error below which a solve has converged, m (default: `1e-7`).
     pub position: Real,
-    /// Orientation error (axis-angle norm) below which a solve has converged, rad.
+    /// Orientation error (axis-angle norm) below which a solve has converged, rad
+    /// (default: `1e-6`).
     pub orientation: Real,
+}
+
+impl Tolerances {
+    /// Both tolerances positive and finite; errors name `tolerances.position` or
+    /// `tolerances.orientation`.
+    pub(crate) fn validate(&self) -> Result<(), IkError> {
+        positive("tolerances.position", self.position)?;
+        positive("tolerances.orientation", self.orientation)?;
+        Ok(())
+    }
 }
 
 impl Default for Tolerances {

@@ -32,13 +32,14 @@
 //! start). Clarabel is an interior-point method without a primal warm start, and its
 //! presolve is off so that it never prints; `verbose` is off.
 
-use crate::dls::{DlsSettings, solve_dls};
+use crate::dls::{DlsSettings, ReachSettings, at_least_one, solve_dls};
 use crate::error::IkError;
 use crate::problem::{
     IkSolution, IkStatus, IkTarget, Tolerances, Weights, cap_step, check_initial, pose_error,
     project_to_limits, solution, step_config,
 };
 use cc_kinematics::nalgebra::{DMatrix, DVector, Matrix6xX};
+use cc_kinematics::param::{at_most, non_negative, positive};
 use cc_kinematics::{Coordinates, ExpCoords, Expansion, Real, Robot};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -59,25 +60,37 @@ pub enum Cost {
     MinStep,
 }
 
-/// Settings of [`solve_constrained`].
+/// Settings of [`solve_constrained`]. Each setting has one field: the reach phase's
+/// tolerances and weights are derived from [`tolerances`](Self::tolerances) and
+/// [`weights`](Self::weights), and only its iteration settings are in
+/// [`reach`](Self::reach).
+///
+/// Missing fields of a serialized value take their defaults (`#[serde(default)]`);
+/// [`SqpSettings::validate`] says which field is out of its domain.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct SqpSettings {
-    /// Which cost.
+    /// Which cost (default: [`Cost::MinStep`], the dissertation's final choice).
     pub cost: Cost,
-    /// Convergence tolerances on the pose.
+    /// Convergence tolerances on the pose (default: [`Tolerances::default`], 1e-7 m and
+    /// 1e-6 rad). The reach phase works to half of them, so that its result passes them.
     pub tolerances: Tolerances,
-    /// Error weights (Cost 1, and the reach phase of Costs 2/3).
+    /// Error weights of Cost 1 and of the reach phase (default: [`Weights::default`]).
     pub weights: Weights,
-    /// SQP iterations.
+    /// Iterations of each SQP phase (Cost 1's, and the pose-manifold one of Costs 2/3), at
+    /// least 1 (default: `40`).
     pub max_iterations: usize,
-    /// Trust region on `s`, m.
+    /// Trust region on `s`, m (default: `0.03`).
     pub trust_length: Real,
-    /// Trust region on `u` and `v`, rad.
+    /// Trust region on `u` and `v`, rad (default: `0.6`).
     pub trust_angle: Real,
-    /// Stop Costs 2/3 when the step's largest entry is below this (m or rad).
+    /// A step whose largest entry is below this (m or rad) ends an SQP phase at a stationary
+    /// point; `0` never stops on the step size. At most `trust_length` and `trust_angle`
+    /// (default: `1e-6`).
     pub step_tolerance: Real,
-    /// Settings of the reach phase (Costs 2/3) and of Cost 1's start.
-    pub dls: DlsSettings,
+    /// Iteration settings of the damped least squares that first reaches the pose (default:
+    /// [`ReachSettings::default`], the same as [`DlsSettings::default`]).
+    pub reach: ReachSettings,
 }
 
 impl Default for SqpSettings {
@@ -90,7 +103,7 @@ impl Default for SqpSettings {
             trust_length: 0.03,
             trust_angle: 0.6,
             step_tolerance: 1e-6,
-            dls: DlsSettings::default(),
+            reach: ReachSettings::default(),
         }
     }
 }
@@ -102,6 +115,51 @@ impl SqpSettings {
             cost,
             ..Self::default()
         }
+    }
+
+    /// Checks every field: tolerances, weights and trust region positive and finite, the step
+    /// tolerance finite, not negative and at most the trust region (a step the trust region caps
+    /// would otherwise read as a stationary point), iteration counts at least 1, and the
+    /// reach phase's settings ([`ReachSettings::validate`]).
+    ///
+    /// # Errors
+    /// [`IkError::Setting`] naming the first field out of its domain (`trust_angle`,
+    /// `reach.damping_max`, …).
+    ///
+    /// # Example
+    /// ```
+    /// use cc_ik::{IkError, SqpSettings};
+    /// assert!(SqpSettings::default().validate().is_ok());
+    /// let bad = SqpSettings { trust_length: f64::NAN, ..SqpSettings::default() };
+    /// assert!(matches!(bad.validate(), Err(IkError::Setting { name: "trust_length", .. })));
+    /// ```
+    pub fn validate(&self) -> Result<(), IkError> {
+        self.tolerances.validate()?;
+        self.weights.validate()?;
+        at_least_one("max_iterations", self.max_iterations)?;
+        positive("trust_length", self.trust_length)?;
+        positive("trust_angle", self.trust_angle)?;
+        non_negative("step_tolerance", self.step_tolerance)?;
+        at_most(
+            "step_tolerance",
+            self.step_tolerance,
+            self.trust_length.min(self.trust_angle),
+            "must not exceed trust_length or trust_angle",
+        )?;
+        self.reach.validate()
+    }
+
+    /// The damped least squares of the reach phase: [`reach`](Self::reach) at half the
+    /// tolerances, with the same weights.
+    fn reach_dls(&self) -> DlsSettings {
+        let tol = self.tolerances;
+        self.reach.dls(
+            Tolerances {
+                position: 0.5 * tol.position,
+                orientation: 0.5 * tol.orientation,
+            },
+            self.weights,
+        )
     }
 }
 
@@ -594,7 +652,7 @@ fn check_input(
     previous: Option<&[ExpCoords]>,
     settings: &SqpSettings,
 ) -> Result<(), IkError> {
-    settings.dls.validate()?;
+    settings.validate()?;
     target.check()?;
     check_initial(robot, initial)?;
     if let Some(p) = previous {
@@ -624,16 +682,7 @@ fn reach_pose(
     initial: &[ExpCoords],
     settings: &SqpSettings,
 ) -> Result<Reach, IkError> {
-    let tol = settings.tolerances;
-    let dls = DlsSettings {
-        tolerances: Tolerances {
-            position: 0.5 * tol.position,
-            orientation: 0.5 * tol.orientation,
-        },
-        weights: settings.weights,
-        ..settings.dls
-    };
-    let dls = solve_dls(robot, target, initial, &dls)?;
+    let dls = solve_dls(robot, target, initial, &settings.reach_dls())?;
     let start: Vec<ExpCoords> = dls.config.iter().map(|a| a.to_exp()).collect();
     if dls.converged() {
         return Ok(Reach {

@@ -1,4 +1,5 @@
 //! Integration tests of cc-ik: every solver against the forward model.
 
+mod settings;
 mod solvers;
 mod trajectory;

@@ -1,7 +1,7 @@
 //! `cctk ik`: inverse kinematics of JSON targets.
 
 use anyhow::{Context, Result, bail};
-use cc_ik::{Cost, DlsSettings, IkStatus, IkTarget, Method, Space, SqpSettings};
+use cc_ik::{Cost, DlsSettings, IkStatus, IkTarget, Method, ReachSettings, Space, SqpSettings};
 use cc_kinematics::pose_serde::PoseJson;
 use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Robot};
 use serde::{Deserialize, Serialize};
@@ -119,27 +119,24 @@ pub(crate) fn run(
         IkSpace::Tendon => Space::Tendon,
         IkSpace::Arc => Space::Arc,
     };
-    let dls = DlsSettings {
-        space,
-        ..DlsSettings::default()
+    let constrained = |cost| {
+        Method::Constrained(SqpSettings {
+            cost,
+            reach: ReachSettings {
+                space,
+                ..ReachSettings::default()
+            },
+            ..SqpSettings::default()
+        })
     };
     let method = match method {
-        IkMethod::Dls => Method::Dls(dls),
-        IkMethod::PoseError => Method::Constrained(SqpSettings {
-            cost: Cost::PoseError,
-            dls,
-            ..SqpSettings::default()
+        IkMethod::Dls => Method::Dls(DlsSettings {
+            space,
+            ..DlsSettings::default()
         }),
-        IkMethod::MinCurvature => Method::Constrained(SqpSettings {
-            cost: Cost::MinCurvature,
-            dls,
-            ..SqpSettings::default()
-        }),
-        IkMethod::MinStep => Method::Constrained(SqpSettings {
-            cost: Cost::MinStep,
-            dls,
-            ..SqpSettings::default()
-        }),
+        IkMethod::PoseError => constrained(Cost::PoseError),
+        IkMethod::MinCurvature => constrained(Cost::MinCurvature),
+        IkMethod::MinStep => constrained(Cost::MinStep),
     };
     let mut current = initial.clone();
     let mut out = Vec::with_capacity(targets.len());
