@@ -119,17 +119,47 @@ impl Default for Tolerances {
     }
 }
 
-/// How a solve ended.
+/// How a solve ended. Every status comes with the best iterate found, inside the limits, and
+/// its residuals ([`IkSolution`]).
+///
+/// New statuses may be added (`#[non_exhaustive]`); [`IkStatus::as_str`] names each one as
+/// serde does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum IkStatus {
-    /// Within both tolerances, inside every limit.
+    /// Within both tolerances, inside every limit. For [`crate::Cost::MinCurvature`] and
+    /// [`crate::Cost::MinStep`] this is about the pose: their cost is then minimised on the
+    /// pose manifold as far as `max_iterations` allows, never at the pose's expense.
     Converged,
-    /// The iteration budget (including restarts) ran out while still progressing.
+    /// The iteration budget ran out while still progressing: every attempt of
+    /// [`crate::solve_dls`] used all its iterations, or the SQP of
+    /// [`crate::Cost::PoseError`] used `max_iterations`. More iterations may converge.
     IterationLimit,
     /// The target appears unreachable within the limits: the solver returns the closest
-    /// reachable pose it found (best effort).
+    /// reachable pose it found (best effort). [`crate::solve_constrained`] says so only at a
+    /// stationary point of the constrained pose error (a local minimum, which for a reachable
+    /// target is a miss: see the restarts of [`crate::DlsSettings`]); [`crate::solve_dls`]
+    /// when its attempts stopped making progress.
     Infeasible,
+    /// [`crate::solve_constrained`] only: its SQP found no step that lowers the pose error at
+    /// any damping, although its linearised model still predicted that the pose could come
+    /// closer by more than the (weighted) tolerance, or no QP subproblem could be solved.
+    /// The best iterate is returned; another start or other settings may do better.
+    Stalled,
+}
+
+impl IkStatus {
+    /// The status's name, as `serde` writes it and `cctk ik` prints it: `"converged"`,
+    /// `"iteration_limit"`, `"infeasible"`, `"stalled"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Converged => "converged",
+            Self::IterationLimit => "iteration_limit",
+            Self::Infeasible => "infeasible",
+            Self::Stalled => "stalled",
+        }
+    }
 }
 
 /// The result of one solve: status, the best iterate in both spaces, residuals.

@@ -20,8 +20,10 @@
 //! `clarabel` solves the full conic QP. Cost 1 is Levenberg–Marquardt-damped (the damping
 //! adapts to the achieved reduction); Costs 2 and 3 start by reaching the pose with
 //! [`crate::solve_dls`] and then keep the pose as a linearised equality, with a Gauss–Newton
-//! restoration after each step. Where the pose is unreachable, Costs 2 and 3 return the
-//! closest reachable pose (found by Cost 1) with [`IkStatus::Infeasible`].
+//! restoration after each step. Where the pose is not reached, Costs 2 and 3 return Cost 1's
+//! result and status: the closest reachable pose with [`IkStatus::Infeasible`] when Cost 1
+//! ended at a stationary point, else [`IkStatus::IterationLimit`] or [`IkStatus::Stalled`]
+//! with its best iterate.
 //!
 //! Convergence argument: Cost 1 is a trust-region Gauss–Newton method with exact convex
 //! constraints, accepting only steps that reduce the cost, so the cost decreases
@@ -422,13 +424,36 @@ fn linearise(
     Ok((e, ep, eo))
 }
 
-/// Cost 1: trust-region Levenberg–Marquardt with exact limit cones.
+/// The smallest weighted error that the tolerances tell apart: `min(w_p tol_p, w_o tol_o)`
+/// (position only: `w_p tol_p`).
+fn weighted_tolerance(target: &IkTarget, tol: &Tolerances, w: &Weights) -> Real {
+    let position = w.position * tol.position;
+    if target.position_only {
+        position
+    } else {
+        position.min(w.orientation * tol.orientation)
+    }
+}
+
+/// Cost 1: trust-region Levenberg–Marquardt with exact limit cones. Returns the last iterate,
+/// the iterations used and how it ended:
+///
+/// * [`IkStatus::Converged`]: within the tolerances;
+/// * [`IkStatus::Infeasible`]: at a stationary point of the constrained weighted pose error,
+///   the closest reachable pose found: an accepted step below `step_tolerance`, or no step
+///   accepted at any damping while the least-damped QP step's predicted decrease of `|e|²`
+///   bounds the possible decrease of `|e|` below the weighted tolerance (the QP of an
+///   iterate is convex with the cost's gradient, so at a stationary point its solution is
+///   `d = 0` and predicts nothing);
+/// * [`IkStatus::Stalled`]: no step accepted at any damping although the model still
+///   predicted a decrease of `|e|` above the weighted tolerance (or no QP could be solved);
+/// * [`IkStatus::IterationLimit`]: `max_iterations` ran out first.
 fn pose_error_sqp(
     robot: &Robot,
     target: &IkTarget,
     start: Vec<ExpCoords>,
     settings: &SqpSettings,
-) -> Result<(Vec<ExpCoords>, usize, bool), IkError> {
+) -> Result<(Vec<ExpCoords>, usize, IkStatus), IkError> {
     let n = robot.dof();
     let mut jac = Matrix6xX::zeros(n);
     let mut q = start;
@@ -438,13 +463,16 @@ fn pose_error_sqp(
     for it in 0..settings.max_iterations {
         let (e, ep, eo) = linearise(robot, target, &q, &settings.weights, &mut jac)?;
         if ep < tol.position && eo < tol.orientation {
-            return Ok((q, it, true));
+            return Ok((q, it, IkStatus::Converged));
         }
         let rows = e.len();
         let j = jac.rows(0, rows).clone_owned();
         let jtj = j.transpose() * &j;
         let cost = e.norm_squared();
         let mut accepted = false;
+        // The decrease of the weighted squared error that the linearised model predicts for
+        // the least-damped QP step at this iterate.
+        let mut predicted: Option<Real> = None;
         for _ in 0..8 {
             let mut h = jtj.clone();
             for k in 0..n {
@@ -459,6 +487,7 @@ fn pose_error_sqp(
                 trust: Some((settings.trust_length, settings.trust_angle)),
             };
             if let Some(d) = qp.solve() {
+                predicted.get_or_insert_with(|| cost - (&e - &j * &d).norm_squared());
                 let cand = step_config(robot, &q, &d);
                 let (e2, ..) = linearise(robot, target, &cand, &settings.weights, &mut jac)?;
                 if e2.norm_squared() < cost {
@@ -467,7 +496,7 @@ fn pose_error_sqp(
                     accepted = true;
                     // The step is tiny: a constrained stationary point.
                     if d.amax() < settings.step_tolerance {
-                        return Ok((q, it + 1, false));
+                        return Ok((q, it + 1, IkStatus::Infeasible));
                     }
                     break;
                 }
@@ -475,15 +504,25 @@ fn pose_error_sqp(
             mu *= 8.0;
         }
         if !accepted {
-            return Ok((q, it + 1, false));
+            // |e| − |e'| = (|e|² − |e'|²) / (|e| + |e'|) ≤ predicted / |e|: below the weighted
+            // tolerance, no step of the model can bring the pose meaningfully closer.
+            let tol_w = weighted_tolerance(target, &settings.tolerances, &settings.weights);
+            let stationary = predicted.is_some_and(|p| p < cost.sqrt() * tol_w);
+            let status = if stationary {
+                IkStatus::Infeasible
+            } else {
+                IkStatus::Stalled
+            };
+            return Ok((q, it + 1, status));
         }
     }
     let (_, ep, eo) = linearise(robot, target, &q, &settings.weights, &mut jac)?;
-    Ok((
-        q.clone(),
-        settings.max_iterations,
-        ep < tol.position && eo < tol.orientation,
-    ))
+    let status = if ep < tol.position && eo < tol.orientation {
+        IkStatus::Converged
+    } else {
+        IkStatus::IterationLimit
+    };
+    Ok((q, settings.max_iterations, status))
 }
 
 /// Tendon-space cost `½ |D (l + L d) − c|²` pieces for Costs 2 and 3: returns (H, g).
@@ -665,7 +704,7 @@ fn check_input(
 struct Reach {
     /// The configuration that reaches the pose, or the closest one found.
     q: Vec<ExpCoords>,
-    /// [`IkStatus::Converged`] when `q` is within the tolerances.
+    /// [`IkStatus::Converged`] when `q` is within the tolerances, else how Cost 1's SQP ended.
     status: IkStatus,
     /// Iterations of both solvers.
     iterations: usize,
@@ -692,15 +731,10 @@ fn reach_pose(
             restarts: dls.restarts,
         });
     }
-    let (q, iterations, ok) = pose_error_sqp(robot, target, start, settings)?;
+    let (q, iterations, status) = pose_error_sqp(robot, target, start, settings)?;
     Ok(Reach {
         q,
-        // Unreachable: the closest reachable pose, said so.
-        status: if ok {
-            IkStatus::Converged
-        } else {
-            IkStatus::Infeasible
-        },
+        status,
         iterations: dls.iterations + iterations,
         restarts: dls.restarts,
     })

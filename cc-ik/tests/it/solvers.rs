@@ -2,8 +2,8 @@
 //! unreachable targets are never reported as converged, invalid input is refused.
 
 use cc_ik::{
-    Cost, DlsSettings, IkError, IkStatus, IkTarget, Space, SqpSettings, solve_constrained,
-    solve_dls,
+    Cost, DlsSettings, IkError, IkStatus, IkTarget, ReachSettings, Space, SqpSettings,
+    solve_constrained, solve_dls,
 };
 use cc_kinematics::proptest::configuration;
 use cc_kinematics::{ArcParams, ExpCoords, Pose, Robot};
@@ -170,6 +170,95 @@ fn unreachable_targets_are_never_converged() {
         "{}",
         sol.position_error
     );
+}
+
+#[test]
+fn an_sqp_out_of_iterations_says_so() {
+    // A reachable target, a reach phase of one DLS iteration without restarts, and SQPs of
+    // 2 and of 5 iterations: the short one runs out (it used to say Infeasible), the longer
+    // one converges, so the cap was the reason.
+    let robot = Robot::origami_arm();
+    let truth = [
+        ArcParams::new(0.12, 5.0, 0.3),
+        ArcParams::new(0.15, 3.0, 2.0),
+        ArcParams::new(0.10, 6.0, -1.0),
+    ];
+    let target = IkTarget::pose(robot.tip_pose(&truth).unwrap());
+    let weak = ReachSettings {
+        max_iterations: 1,
+        restarts: 0,
+        ..ReachSettings::default()
+    };
+    for cost in [Cost::PoseError, Cost::MinCurvature, Cost::MinStep] {
+        let settings = |max_iterations| SqpSettings {
+            cost,
+            max_iterations,
+            reach: weak,
+            ..SqpSettings::default()
+        };
+        let short =
+            solve_constrained(&robot, &target, &robot.mid_straight(), None, &settings(2)).unwrap();
+        assert_eq!(short.status, IkStatus::IterationLimit, "{cost:?}");
+        assert!(short.position_error > POS_TOL, "{cost:?}");
+        robot.check_limits(&short.config).unwrap();
+        let long =
+            solve_constrained(&robot, &target, &robot.mid_straight(), None, &settings(5)).unwrap();
+        assert!(long.converged(), "{cost:?}: {:?}", long.status);
+    }
+}
+
+#[test]
+fn an_sqp_that_stalls_says_so() {
+    // An unreachable target (0.6 m out, below the base plane) where Cost 1's Levenberg–Marquardt
+    // iteration creeps along a flat valley and then finds no step that lowers the error at any
+    // damping, while its model still predicts a decrease of |e| of about 4e-7 (weighted
+    // tolerance 1e-7): no evidence of a stationary point, so Stalled (it used to say
+    // Infeasible). A regression fixture: if an improved SQP gets further here, pick another.
+    let robot = Robot::origami_arm();
+    let target = IkTarget::pose(Pose::translation(
+        -0.24400969220659202,
+        -0.54154474071512,
+        -0.09260593672688894,
+    ));
+    let straight = robot.tip_pose(&robot.mid_straight()).unwrap();
+    let (sp, so) = cc_kinematics::math::pose_distance(&straight, &target.pose);
+    let w = cc_ik::Weights::default();
+    let weighted = |p: f64, o: f64| (w.position * p).powi(2) + (w.orientation * o).powi(2);
+    for space in [Space::Tendon, Space::Arc] {
+        for cost in [Cost::PoseError, Cost::MinCurvature, Cost::MinStep] {
+            let settings = SqpSettings {
+                cost,
+                reach: ReachSettings {
+                    space,
+                    ..ReachSettings::default()
+                },
+                ..SqpSettings::default()
+            };
+            let sol =
+                solve_constrained(&robot, &target, &robot.mid_straight(), None, &settings).unwrap();
+            assert_eq!(sol.status, IkStatus::Stalled, "{space:?} {cost:?}");
+            // Still the best effort: in limits, no farther than the straight start.
+            robot.check_limits(&sol.config).unwrap();
+            assert!(weighted(sol.position_error, sol.orientation_error) < weighted(sp, so));
+        }
+    }
+}
+
+#[test]
+fn statuses_are_named_as_serde_names_them() {
+    for (status, name) in [
+        (IkStatus::Converged, "converged"),
+        (IkStatus::IterationLimit, "iteration_limit"),
+        (IkStatus::Infeasible, "infeasible"),
+        (IkStatus::Stalled, "stalled"),
+    ] {
+        assert_eq!(status.as_str(), name);
+        assert_eq!(serde_json::to_value(status).unwrap(), name);
+        assert_eq!(
+            serde_json::from_value::<IkStatus>(serde_json::json!(name)).unwrap(),
+            status
+        );
+    }
 }
 
 #[test]

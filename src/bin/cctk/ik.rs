@@ -1,7 +1,7 @@
 //! `cctk ik`: inverse kinematics of JSON targets.
 
 use anyhow::{Context, Result, bail};
-use cc_ik::{Cost, DlsSettings, IkStatus, IkTarget, Method, ReachSettings, Space, SqpSettings};
+use cc_ik::{Cost, DlsSettings, IkTarget, Method, ReachSettings, Space, SqpSettings};
 use cc_kinematics::pose_serde::PoseJson;
 use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Robot};
 use serde::{Deserialize, Serialize};
@@ -58,14 +58,6 @@ struct Out {
     iterations: usize,
     restarts: usize,
     solve_time_us: Real,
-}
-
-fn status_name(s: IkStatus) -> &'static str {
-    match s {
-        IkStatus::Converged => "converged",
-        IkStatus::IterationLimit => "iteration_limit",
-        IkStatus::Infeasible => "infeasible",
-    }
 }
 
 pub(crate) fn run(
@@ -151,7 +143,7 @@ pub(crate) fn run(
         let us = t0.elapsed().as_secs_f64() * 1e6;
         current = sol.config.iter().map(ArcParams::to_exp).collect();
         out.push(Out {
-            status: status_name(sol.status),
+            status: sol.status.as_str(),
             config: sol.config,
             tendon_lengths: sol.tendon_lengths,
             position_error: sol.position_error,
