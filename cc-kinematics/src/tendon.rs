@@ -23,8 +23,9 @@
 //! `w_u` and `w_v` are linear combinations of tendon-length *differences* (the rows of `M⁻¹`
 //! for `u` and `v` sum to zero), and they are evaluated that way. The dissertation's eqs. 2.1–2.3
 //! instead take the square root of `l₁² + l₂² + l₃² − l₁l₂ − l₁l₃ − l₂l₃`, which cancels
-//! catastrophically near straight (about 1e-8 rad lost at 0.1 m lengths); see
-//! [`arc_from_tendons_eq_2_1`] for the corrected literal form, kept for comparison.
+//! catastrophically near straight: `cc_toolkit::reproduce::kinematics` keeps that form and
+//! measures the digits it loses (see `RESULTS.md` at the repository root, section
+//! «Tendon-length inverse near straight (eqs. 2.1–2.3)»).
 
 use crate::arc::{ExpCoords, SectionShape};
 use crate::error::{KinematicsError, TendonIssue};
@@ -182,21 +183,4 @@ impl TendonMap {
     pub fn radius(&self) -> Real {
         self.radius
     }
-}
-
-/// The dissertation's eqs. 2.1–2.3 for continuous routing with tendons at 90°, 210°, 330°,
-/// with `φ` corrected by the π/2 frame offset (the printed eq. 2.3 measures `φ` from tendon 1
-/// at 0°) and a quadrant-correct `atan2`: `s = (l₁ + l₂ + l₃)/3`,
-/// `θ = 2 √(l₁² + l₂² + l₃² − l₁l₂ − l₁l₃ − l₂l₃) / 3r`, `φ = atan2(l₂ + l₃ − 2l₁, √3 (l₂ − l₃))`.
-///
-/// Kept as a reference for tests and documentation: it agrees with [`TendonMap::arc`] but loses
-/// about half the digits of `θ` near straight, where the square root of a cancelling sum of
-/// squares amplifies rounding from `ε l²` to `√ε l`.
-pub fn arc_from_tendons_eq_2_1(lengths: [Real; 3], tendon_radius: Real) -> crate::ArcParams {
-    let [l1, l2, l3] = lengths;
-    let s = (l1 + l2 + l3) / 3.0;
-    let q = l1 * l1 + l2 * l2 + l3 * l3 - l1 * l2 - l1 * l3 - l2 * l3;
-    let theta = 2.0 * q.max(0.0).sqrt() / (3.0 * tendon_radius);
-    let phi = (l2 + l3 - 2.0 * l1).atan2(3f64.sqrt() * (l2 - l3));
-    crate::ArcParams::from_bend_angle(s, theta, phi)
 }

@@ -1,13 +1,10 @@
-//! Tendon maps: round trips over the whole reachable set, the closed-form inverse against
-//! the dissertation's eqs. 2.1–2.3, and refused inputs.
+//! Tendon maps: round trips over the whole reachable set, the chord model against its
+//! trigonometric form, and refused inputs. (The closed-form inverse against the dissertation's
+//! printed one is tested with `cc_toolkit::reproduce::kinematics`.)
 
 use crate::common::{limit_corners, pose_gap};
 use cc_kinematics::proptest::{any_robot_and_config, section};
-use cc_kinematics::tendon::arc_from_tendons_eq_2_1;
-use cc_kinematics::{
-    ArcParams, DEFAULT_TENDON_ANGLES, KinematicsError, Robot, Routing, Section, TendonIssue,
-    TendonMap,
-};
+use cc_kinematics::{ArcParams, KinematicsError, Robot, Routing, Section, TendonIssue, TendonMap};
 use proptest::prelude::*;
 
 /// Round-trip tolerance of the issue: tendon lengths and poses to 1e-12 (m, rad).
@@ -123,32 +120,6 @@ fn chords_converge_to_continuous_routing() {
             "{rel:e} vs {expect:e}"
         );
     }
-}
-
-#[test]
-fn eq_2_1_to_2_3_agree_but_lose_digits_near_straight() {
-    let mut sec = Section::origami_gen2();
-    sec.routing = Routing::Continuous;
-    assert_eq!(sec.tendon_angles, DEFAULT_TENDON_ANGLES);
-    let map = TendonMap::new(&sec);
-    // Far from straight both are exact to rounding.
-    let arc = ArcParams::new(0.14, 6.0, 2.0);
-    let l = map.lengths(&arc);
-    let diss = arc_from_tendons_eq_2_1(l, sec.tendon_radius);
-    let ours = map.arc(l).unwrap().to_arc();
-    assert!((diss.curvature - arc.curvature).abs() < 1e-12);
-    assert!((diss.bend_direction - arc.bend_direction).abs() < 1e-12);
-    assert!((ours.curvature - arc.curvature).abs() < 1e-12);
-    // At θ = 1e-9 the square root of the cancelling sum of squares loses about half the
-    // digits: its θ error is of order √ε · l / r ≈ 1e-8 · 0.14 / 0.04, ours stays at ε l / r.
-    let tiny = ArcParams::from_bend_angle(0.14, 1e-9, 0.5);
-    let l = map.lengths(&tiny);
-    let diss = arc_from_tendons_eq_2_1(l, sec.tendon_radius);
-    let ours = map.arc(l).unwrap();
-    let ours_err = (ours.bend_angle() - 1e-9).abs();
-    let diss_err = (diss.bend_angle() - 1e-9).abs();
-    assert!(ours_err < 1e-14, "ours {ours_err:e}");
-    assert!(diss_err > 1e-11, "eq. 2.2 {diss_err:e}");
 }
 
 #[test]

@@ -1,0 +1,99 @@
+//! The reproduction of chapters 2.3 and 3.3–3.4 (`cc_toolkit::reproduce::{kinematics, ik}`):
+//! the printed formulas it keeps, and the figures its studies print in `RESULTS.md`.
+
+use cc_toolkit::kinematics::{ArcParams, DEFAULT_TENDON_ANGLES, TendonMap};
+use cc_toolkit::reproduce::Options;
+use cc_toolkit::reproduce::kinematics::{
+    arc_from_tendons_eq_2_1, measure_tendon_inverse, study_section, tendon_inverse_near_straight,
+};
+
+#[test]
+fn eq_2_1_to_2_3_agree_but_lose_digits_near_straight() {
+    let sec = study_section();
+    assert_eq!(sec.tendon_angles, DEFAULT_TENDON_ANGLES);
+    let map = TendonMap::new(&sec);
+    // Far from straight both are exact to rounding.
+    let arc = ArcParams::new(0.14, 6.0, 2.0);
+    let l = map.lengths(&arc);
+    let diss = arc_from_tendons_eq_2_1(l, sec.tendon_radius);
+    let ours = map.arc(l).unwrap().to_arc();
+    assert!((diss.curvature - arc.curvature).abs() < 1e-12);
+    assert!((diss.bend_direction - arc.bend_direction).abs() < 1e-12);
+    assert!((ours.curvature - arc.curvature).abs() < 1e-12);
+    // At θ = 1e-9 the square root of the cancelling sum of squares loses about half the
+    // digits: its θ error is of order √ε · l / r ≈ 1e-8 · 0.14 / 0.04, ours stays at ε l / r.
+    let tiny = ArcParams::from_bend_angle(0.14, 1e-9, 0.5);
+    let l = map.lengths(&tiny);
+    let diss = arc_from_tendons_eq_2_1(l, sec.tendon_radius);
+    let ours = map.arc(l).unwrap();
+    let ours_err = (ours.bend_angle() - 1e-9).abs();
+    let diss_err = (diss.bend_angle() - 1e-9).abs();
+    assert!(ours_err < 1e-14, "ours {ours_err:e}");
+    assert!(diss_err > 1e-11, "eq. 2.2 {diss_err:e}");
+}
+
+#[test]
+fn the_printed_inverse_loses_twice_the_digits_near_straight() {
+    let study = measure_tendon_inverse().unwrap();
+    let r = study.tendon_radius;
+    assert_eq!(study.rows.len(), 13);
+    for row in &study.rows {
+        // The closed form keeps every digit the lengths hold: its error bound, 64 ε s / r,
+        // costs at most log10(64) < 2 digits against ε s / r.
+        assert!(row.closed_form_error <= study.closed_form_bound());
+        assert!(row.printed_error <= study.printed_bound());
+        assert!(
+            row.closed_form_digits() >= row.held_digits(r) - 2.0,
+            "θ = {:e}: {:.1} of {:.1}",
+            row.bend,
+            row.closed_form_digits(),
+            row.held_digits(r)
+        );
+        // The printed one has relative error k ε (s / r θ)², k of order the rounding of its
+        // sum of squares (0.1): keeping more than 2 × held − 13 digits would need k < 2e-3.
+        let held = row.held_digits(r);
+        if (8.0..=14.5).contains(&held) {
+            assert!(
+                row.printed_digits() <= 2.0 * held - 13.0,
+                "θ = {:e}: {:.2} digits, {held:.2} held",
+                row.bend,
+                row.printed_digits()
+            );
+        }
+        // Far from straight (θ ≥ 0.1, the lengths hold 14+ digits) both agree to 1e-12.
+        if row.bend >= 0.1 {
+            assert!(row.printed_error < 1e-12 && row.closed_form_error < 1e-12);
+        }
+    }
+    // Below θ ≈ √ε s / r ≈ 5e-8 rad the printed form returns rounding noise: no digit left.
+    for row in study.rows.iter().filter(|row| row.bend <= 1e-9) {
+        assert!(row.printed_digits() < 1.0, "θ = {:e}", row.bend);
+    }
+    // The section renders, with its claims checked.
+    let section = tendon_inverse_near_straight(&Options::default()).unwrap();
+    assert!(section.body.contains("| 1e-9 |"), "{}", section.body);
+    assert!(section.plots.is_empty());
+    assert_eq!(
+        section.command,
+        "cargo run --release --example reproduce -- kinematics"
+    );
+}
+
+#[test]
+fn the_kinematics_study_draws_its_picture() {
+    let dir = std::env::temp_dir().join(format!("cc-reproduce-kin-{}", std::process::id()));
+    let opts = Options {
+        plots: Some(dir.clone()),
+    };
+    let sections = cc_toolkit::reproduce::kinematics::sections(&opts).unwrap();
+    assert_eq!(sections.len(), 1);
+    for name in &sections[0].plots {
+        let svg = std::fs::read_to_string(dir.join(name)).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.contains("TendonMap::arc"),
+            "{name}"
+        );
+    }
+    assert_eq!(sections[0].plots, ["kinematics_tendon_inverse.svg"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
