@@ -3,6 +3,9 @@
 
 use cc_toolkit::kinematics::{ArcParams, DEFAULT_TENDON_ANGLES, TendonMap};
 use cc_toolkit::reproduce::Options;
+use cc_toolkit::reproduce::ik::{
+    SAME_PATH_JERKINESS, pick_and_place_section, pick_and_place_targets, run_pick_and_place,
+};
 use cc_toolkit::reproduce::kinematics::{
     arc_from_tendons_eq_2_1, measure_tendon_inverse, study_section, tendon_inverse_near_straight,
 };
@@ -96,4 +99,60 @@ fn the_kinematics_study_draws_its_picture() {
     }
     assert_eq!(sections[0].plots, ["kinematics_tendon_inverse.svg"]);
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A fresh directory for a study's pictures.
+fn plot_dir(name: &str) -> std::path::PathBuf {
+    std::env::temp_dir().join(format!("cc-reproduce-{name}-{}", std::process::id()))
+}
+
+#[test]
+fn pick_and_place_figures() {
+    let targets = pick_and_place_targets();
+    assert_eq!(targets.len(), 6 * 25 + 1);
+    let study = run_pick_and_place(1).unwrap();
+    assert_eq!(study.runs.len(), 5);
+    let tol = cc_toolkit::ik::Tolerances::default();
+    for run in &study.runs {
+        // Every method converges at every step (bad damping too), inside the limits, to the
+        // solvers' tolerances.
+        assert_eq!(run.converged(), targets.len(), "{}", run.method);
+        assert!(run.max_position_error() < tol.position, "{}", run.method);
+        assert!(
+            run.max_orientation_error() < tol.orientation,
+            "{}",
+            run.method
+        );
+        for s in &run.trajectory.steps {
+            study.robot.check_limits(&s.config).unwrap();
+        }
+    }
+    let jerk = |i: usize| study.runs[i].trajectory.jerkiness;
+    // Both DLS, Cost 1 and Cost 3 (runs 0, 1, 2, 4) follow one tendon path; Cost 2 (run 3)
+    // trades smoothness for curvature.
+    for i in [1, 2, 4] {
+        assert!((jerk(i) - jerk(0)).abs() <= SAME_PATH_JERKINESS, "{i}");
+    }
+    assert!(jerk(3) > 1.5 * jerk(0), "{} vs {}", jerk(3), jerk(0));
+    // Bad damping is costly, not unstable.
+    assert!(study.runs[1].mean_iterations() > 10.0 * study.runs[0].mean_iterations());
+    // The section checks the same claims and draws Fig. 3.6's panels.
+    let dir = plot_dir("pick");
+    let opts = Options {
+        plots: Some(dir.clone()),
+    };
+    let section = pick_and_place_section(&study, &opts).unwrap();
+    assert_eq!(section.plots, ["ik_pick_and_place_tendons.svg"]);
+    let svg = std::fs::read_to_string(dir.join(&section.plots[0])).unwrap();
+    assert!(svg.contains("Cost 3: min step") && svg.contains("module 3 l3"));
+    std::fs::remove_dir_all(&dir).unwrap();
+    assert!(
+        section.body.contains("| Cost 2: min curvature | 151/151 |"),
+        "{}",
+        section.body
+    );
+    assert_eq!(
+        section.command,
+        "cargo run --release --example reproduce -- ik"
+    );
 }
