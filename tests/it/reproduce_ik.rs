@@ -4,7 +4,8 @@
 use cc_toolkit::kinematics::{ArcParams, DEFAULT_TENDON_ANGLES, TendonMap};
 use cc_toolkit::reproduce::Options;
 use cc_toolkit::reproduce::ik::{
-    SAME_PATH_JERKINESS, pick_and_place_section, pick_and_place_targets, run_pick_and_place,
+    DISSERTATION_REDUCTION, FeedbackSettings, SAME_PATH_JERKINESS, feedback_section,
+    pick_and_place_section, pick_and_place_targets, run_feedback, run_pick_and_place,
 };
 use cc_toolkit::reproduce::kinematics::{
     arc_from_tendons_eq_2_1, measure_tendon_inverse, study_section, tendon_inverse_near_straight,
@@ -155,4 +156,53 @@ fn pick_and_place_figures() {
         section.command,
         "cargo run --release --example reproduce -- ik"
     );
+}
+
+#[test]
+fn feedback_figures() {
+    let settings = FeedbackSettings::default();
+    let study = run_feedback(&settings).unwrap();
+    let ticks = settings.waypoints * settings.ticks_per_waypoint;
+    assert_eq!(study.open.position_errors.len(), ticks);
+    assert_eq!(study.closed.orientation_errors.len(), ticks);
+    // The model error is large enough to matter open loop (millimetres), and feedback cuts
+    // both errors at least as much as on the dissertation's robot.
+    assert!(
+        study.open.rms_position() > 1e-3,
+        "{}",
+        study.open.rms_position()
+    );
+    let (p, r) = DISSERTATION_REDUCTION;
+    assert!(
+        study.position_reduction() >= p,
+        "{}",
+        study.position_reduction()
+    );
+    assert!(
+        study.orientation_reduction() >= r,
+        "{}",
+        study.orientation_reduction()
+    );
+    // Seeded: the same run again gives the same errors.
+    assert_eq!(run_feedback(&settings).unwrap(), study);
+    let dir = plot_dir("feedback");
+    let opts = Options {
+        plots: Some(dir.clone()),
+    };
+    let section = feedback_section(&study, &settings, &opts).unwrap();
+    assert_eq!(section.plots, ["ik_feedback_errors.svg"]);
+    let svg = std::fs::read_to_string(dir.join(&section.plots[0])).unwrap();
+    assert!(svg.contains("closed loop") && svg.contains("tip orientation error"));
+    std::fs::remove_dir_all(&dir).unwrap();
+    // Settings that do not fit the arm are errors, not panics.
+    let bad = FeedbackSettings {
+        radius_factors: vec![1.0; 2],
+        ..FeedbackSettings::default()
+    };
+    assert!(run_feedback(&bad).is_err());
+    let bad = FeedbackSettings {
+        waypoints: 1,
+        ..FeedbackSettings::default()
+    };
+    assert!(run_feedback(&bad).is_err());
 }
