@@ -33,21 +33,20 @@
 //! ones the arc limits imply (each section's `length_min..length_max`, `bend_max`,
 //! `curvature_max`), enforced exactly.
 //!
-//! # Performance (default arm, full pose; measured on the 2-core development machine)
+//! # Performance
 //!
-//! | what | this crate | dissertation (MATLAB) |
-//! | --- | --- | --- |
-//! | warm trajectory step, damped least squares | 4.2 µs | 42 ms |
-//! | warm trajectory step, Cost 3 (min step) | 7.5 µs | ~52 ms |
-//! | cold solve from straight, DLS: median per solve / criterion mean | 14 µs / 74 µs | — |
-//! | cold solve, Cost 1 / Cost 3 / Cost 2 (median per solve) | 15 / 71 / 122 µs | — |
-//! | cold success on 1000 random reachable poses (1e-6 m, 1e-5 rad), tendon / arc space | 99.9 % / 99.8 % | — |
-//! | `k` 0.32 Jacobian IK on the 33-joint URDF, ≤ 20 restarts | 69 % at 39 ms median | — |
+//! Success rates and per-solve times of cold solves from straight on 1000 random reachable
+//! poses (every method, both spaces, with how the misses end) are in `RESULTS.md` at the
+//! repository root, section «Cold solves from straight (section 3.3)»; jerkiness and time per
+//! step of every method on a warm-started trajectory, beside the dissertation's MATLAB times,
+//! in section «Pick-and-place with every IK method (Figs. 3.5–3.6)». `cargo run --release
+//! --example ik_cold` adds the `k` crate's Jacobian IK on the 33-joint URDF to the cold-solve
+//! table.
 //!
-//! Medians per solve come from `cargo run --release --example ik_cold`; criterion means
-//! (which average over a cycle of targets) from `cargo bench --bench cc -- ik/`. The misses
-//! (1 in 1000 in tendon space, 2 in arc space) end 0.19–0.20 m away in local minima pressed
-//! against the bend limits, after all 16 restarts; every method misses the same targets.
+//! Criterion (`cargo bench --bench cc -- ik/`, default arm, full pose, on the 2-core
+//! development machine): a warm trajectory step takes 4.2 µs with damped least squares and
+//! 7.5 µs with Cost 3 (`ik/trajectory_step_warm`); a cold solve from straight with damped
+//! least squares 74 µs on average over a cycle of 200 targets (`ik/cold_from_straight`).
 
 pub mod dls;
 mod error;
