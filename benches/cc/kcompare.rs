@@ -16,7 +16,7 @@ pub(crate) fn k_chain(robot: &Robot) -> k::Chain<f64> {
     let path = std::env::temp_dir().join(format!("cc-bench-k-{}.urdf", std::process::id()));
     std::fs::write(&path, no_mimic).expect("temp file");
     let chain = k::Chain::<f64>::from_urdf_file(&path).expect("k loads the URDF");
-    let _ = std::fs::remove_file(&path);
+    std::fs::remove_file(&path).expect("remove the temporary URDF");
     chain
 }
 

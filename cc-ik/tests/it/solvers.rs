@@ -87,8 +87,8 @@ proptest! {
 #[test]
 fn cold_solve_success_rate() {
     // 200 random reachable full poses (uniform length, bend and direction per section), cold
-    // from straight: the issue asks for ≥ 99.5 %; on 1000 targets the study example measures
-    // 99.9 %. Allowing one miss in 200 keeps this test deterministic and still fails on any
+    // from straight: the issue asks for ≥ 99.5 %; on 1000 targets
+    // `cc_toolkit::reproduce::ik::cold_start` measures 99.9 %. Allowing one miss in 200 keeps this test deterministic and still fails on any
     // real regression (which shows up as several misses).
     let robot = Robot::origami_arm();
     let mut rng = StdRng::seed_from_u64(7);
