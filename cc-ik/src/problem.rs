@@ -3,6 +3,7 @@
 use crate::error::IkError;
 use cc_kinematics::math::rotation_log;
 use cc_kinematics::nalgebra::{DVector, Rotation3, Vector6};
+use cc_kinematics::param::positive;
 use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Robot};
 use serde::{Deserialize, Serialize};
 
@@ -56,13 +57,25 @@ pub enum Space {
 
 /// Relative weights of position and orientation error (the dissertation's `w_p`, `w_o`).
 /// Orientation error in radians is multiplied by `orientation` and position error in metres
-/// by `position`; only their ratio matters for converged solutions.
+/// by `position`; only their ratio matters for converged solutions. Both must be positive and
+/// finite.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Weights {
-    /// Weight of position error (1/m).
+    /// Weight of position error, 1/m (default: `1`).
     pub position: Real,
-    /// Weight of orientation error (1/rad).
+    /// Weight of orientation error, 1/rad (default: `0.1`).
     pub orientation: Real,
+}
+
+impl Weights {
+    /// Both weights positive and finite; errors name `weights.position` or
+    /// `weights.orientation`.
+    pub(crate) fn validate(&self) -> Result<(), IkError> {
+        positive("weights.position", self.position)?;
+        positive("weights.orientation", self.orientation)?;
+        Ok(())
+    }
 }
 
 impl Default for Weights {
@@ -76,13 +89,25 @@ impl Default for Weights {
     }
 }
 
-/// Convergence tolerances, m and rad.
+/// Convergence tolerances, m and rad. Both must be positive and finite.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct Tolerances {
-    /// Position error below which a solve has converged, m.
+    /// Position error below which a solve has converged, m (default: `1e-7`).
     pub position: Real,
-    /// Orientation error (axis-angle norm) below which a solve has converged, rad.
+    /// Orientation error (axis-angle norm) below which a solve has converged, rad
+    /// (default: `1e-6`).
     pub orientation: Real,
+}
+
+impl Tolerances {
+    /// Both tolerances positive and finite; errors name `tolerances.position` or
+    /// `tolerances.orientation`.
+    pub(crate) fn validate(&self) -> Result<(), IkError> {
+        positive("tolerances.position", self.position)?;
+        positive("tolerances.orientation", self.orientation)?;
+        Ok(())
+    }
 }
 
 impl Default for Tolerances {
@@ -94,17 +119,47 @@ impl Default for Tolerances {
     }
 }
 
-/// How a solve ended.
+/// How a solve ended. Every status comes with the best iterate found, inside the limits, and
+/// its residuals ([`IkSolution`]).
+///
+/// New statuses may be added (`#[non_exhaustive]`); [`IkStatus::as_str`] names each one as
+/// serde does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum IkStatus {
-    /// Within both tolerances, inside every limit.
+    /// Within both tolerances, inside every limit. For [`crate::Cost::MinCurvature`] and
+    /// [`crate::Cost::MinStep`] this is about the pose: their cost is then minimised on the
+    /// pose manifold as far as `max_iterations` allows, never at the pose's expense.
     Converged,
-    /// The iteration budget (including restarts) ran out while still progressing.
+    /// The iteration budget ran out while still progressing: every attempt of
+    /// [`crate::solve_dls`] used all its iterations, or the SQP of
+    /// [`crate::Cost::PoseError`] used `max_iterations`. More iterations may converge.
     IterationLimit,
     /// The target appears unreachable within the limits: the solver returns the closest
-    /// reachable pose it found (best effort).
+    /// reachable pose it found (best effort). [`crate::solve_constrained`] says so only at a
+    /// stationary point of the constrained pose error (a local minimum, which for a reachable
+    /// target is a miss: see the restarts of [`crate::DlsSettings`]); [`crate::solve_dls`]
+    /// when its attempts stopped making progress.
     Infeasible,
+    /// [`crate::solve_constrained`] only: its SQP found no step that lowers the pose error at
+    /// any damping, although its linearised model still predicted that the pose could come
+    /// closer by more than the (weighted) tolerance, or no QP subproblem could be solved.
+    /// The best iterate is returned; another start or other settings may do better.
+    Stalled,
+}
+
+impl IkStatus {
+    /// The status's name, as `serde` writes it and `cctk ik` prints it: `"converged"`,
+    /// `"iteration_limit"`, `"infeasible"`, `"stalled"`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Converged => "converged",
+            Self::IterationLimit => "iteration_limit",
+            Self::Infeasible => "infeasible",
+            Self::Stalled => "stalled",
+        }
+    }
 }
 
 /// The result of one solve: status, the best iterate in both spaces, residuals.

@@ -20,8 +20,10 @@
 //! `clarabel` solves the full conic QP. Cost 1 is Levenberg–Marquardt-damped (the damping
 //! adapts to the achieved reduction); Costs 2 and 3 start by reaching the pose with
 //! [`crate::solve_dls`] and then keep the pose as a linearised equality, with a Gauss–Newton
-//! restoration after each step. Where the pose is unreachable, Costs 2 and 3 return the
-//! closest reachable pose (found by Cost 1) with [`IkStatus::Infeasible`].
+//! restoration after each step. Where the pose is not reached, Costs 2 and 3 return Cost 1's
+//! result and status: the closest reachable pose with [`IkStatus::Infeasible`] when Cost 1
+//! ended at a stationary point, else [`IkStatus::IterationLimit`] or [`IkStatus::Stalled`]
+//! with its best iterate.
 //!
 //! Convergence argument: Cost 1 is a trust-region Gauss–Newton method with exact convex
 //! constraints, accepting only steps that reduce the cost, so the cost decreases
@@ -32,13 +34,14 @@
 //! start). Clarabel is an interior-point method without a primal warm start, and its
 //! presolve is off so that it never prints; `verbose` is off.
 
-use crate::dls::{DlsSettings, solve_dls};
+use crate::dls::{DlsSettings, ReachSettings, at_least_one, solve_dls};
 use crate::error::IkError;
 use crate::problem::{
     IkSolution, IkStatus, IkTarget, Tolerances, Weights, cap_step, check_initial, pose_error,
     project_to_limits, solution, step_config,
 };
 use cc_kinematics::nalgebra::{DMatrix, DVector, Matrix6xX};
+use cc_kinematics::param::{at_most, non_negative, positive};
 use cc_kinematics::{Coordinates, ExpCoords, Expansion, Real, Robot};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -59,25 +62,37 @@ pub enum Cost {
     MinStep,
 }
 
-/// Settings of [`solve_constrained`].
+/// Settings of [`solve_constrained`]. Each setting has one field: the reach phase's
+/// tolerances and weights are derived from [`tolerances`](Self::tolerances) and
+/// [`weights`](Self::weights), and only its iteration settings are in
+/// [`reach`](Self::reach).
+///
+/// Missing fields of a serialized value take their defaults (`#[serde(default)]`);
+/// [`SqpSettings::validate`] says which field is out of its domain.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct SqpSettings {
-    /// Which cost.
+    /// Which cost (default: [`Cost::MinStep`], the dissertation's final choice).
     pub cost: Cost,
-    /// Convergence tolerances on the pose.
+    /// Convergence tolerances on the pose (default: [`Tolerances::default`], 1e-7 m and
+    /// 1e-6 rad). The reach phase works to half of them, so that its result passes them.
     pub tolerances: Tolerances,
-    /// Error weights (Cost 1, and the reach phase of Costs 2/3).
+    /// Error weights of Cost 1 and of the reach phase (default: [`Weights::default`]).
     pub weights: Weights,
-    /// SQP iterations.
+    /// Iterations of each SQP phase (Cost 1's, and the pose-manifold one of Costs 2/3), at
+    /// least 1 (default: `40`).
     pub max_iterations: usize,
-    /// Trust region on `s`, m.
+    /// Trust region on `s`, m (default: `0.03`).
     pub trust_length: Real,
-    /// Trust region on `u` and `v`, rad.
+    /// Trust region on `u` and `v`, rad (default: `0.6`).
     pub trust_angle: Real,
-    /// Stop Costs 2/3 when the step's largest entry is below this (m or rad).
+    /// A step whose largest entry is below this (m or rad) ends an SQP phase at a stationary
+    /// point; `0` never stops on the step size. At most `trust_length` and `trust_angle`
+    /// (default: `1e-6`).
     pub step_tolerance: Real,
-    /// Settings of the reach phase (Costs 2/3) and of Cost 1's start.
-    pub dls: DlsSettings,
+    /// Iteration settings of the damped least squares that first reaches the pose (default:
+    /// [`ReachSettings::default`], the same as [`DlsSettings::default`]).
+    pub reach: ReachSettings,
 }
 
 impl Default for SqpSettings {
@@ -90,7 +105,7 @@ impl Default for SqpSettings {
             trust_length: 0.03,
             trust_angle: 0.6,
             step_tolerance: 1e-6,
-            dls: DlsSettings::default(),
+            reach: ReachSettings::default(),
         }
     }
 }
@@ -102,6 +117,51 @@ impl SqpSettings {
             cost,
             ..Self::default()
         }
+    }
+
+    /// Checks every field: tolerances, weights and trust region positive and finite, the step
+    /// tolerance finite, not negative and at most the trust region (a step the trust region caps
+    /// would otherwise read as a stationary point), iteration counts at least 1, and the
+    /// reach phase's settings ([`ReachSettings::validate`]).
+    ///
+    /// # Errors
+    /// [`IkError::Setting`] naming the first field out of its domain (`trust_angle`,
+    /// `reach.damping_max`, …).
+    ///
+    /// # Example
+    /// ```
+    /// use cc_ik::{IkError, SqpSettings};
+    /// assert!(SqpSettings::default().validate().is_ok());
+    /// let bad = SqpSettings { trust_length: f64::NAN, ..SqpSettings::default() };
+    /// assert!(matches!(bad.validate(), Err(IkError::Setting { name: "trust_length", .. })));
+    /// ```
+    pub fn validate(&self) -> Result<(), IkError> {
+        self.tolerances.validate()?;
+        self.weights.validate()?;
+        at_least_one("max_iterations", self.max_iterations)?;
+        positive("trust_length", self.trust_length)?;
+        positive("trust_angle", self.trust_angle)?;
+        non_negative("step_tolerance", self.step_tolerance)?;
+        at_most(
+            "step_tolerance",
+            self.step_tolerance,
+            self.trust_length.min(self.trust_angle),
+            "must not exceed trust_length or trust_angle",
+        )?;
+        self.reach.validate()
+    }
+
+    /// The damped least squares of the reach phase: [`reach`](Self::reach) at half the
+    /// tolerances, with the same weights.
+    fn reach_dls(&self) -> DlsSettings {
+        let tol = self.tolerances;
+        self.reach.dls(
+            Tolerances {
+                position: 0.5 * tol.position,
+                orientation: 0.5 * tol.orientation,
+            },
+            self.weights,
+        )
     }
 }
 
@@ -364,13 +424,36 @@ fn linearise(
     Ok((e, ep, eo))
 }
 
-/// Cost 1: trust-region Levenberg–Marquardt with exact limit cones.
+/// The smallest weighted error that the tolerances tell apart: `min(w_p tol_p, w_o tol_o)`
+/// (position only: `w_p tol_p`).
+fn weighted_tolerance(target: &IkTarget, tol: &Tolerances, w: &Weights) -> Real {
+    let position = w.position * tol.position;
+    if target.position_only {
+        position
+    } else {
+        position.min(w.orientation * tol.orientation)
+    }
+}
+
+/// Cost 1: trust-region Levenberg–Marquardt with exact limit cones. Returns the last iterate,
+/// the iterations used and how it ended:
+///
+/// * [`IkStatus::Converged`]: within the tolerances;
+/// * [`IkStatus::Infeasible`]: at a stationary point of the constrained weighted pose error,
+///   the closest reachable pose found: an accepted step below `step_tolerance`, or no step
+///   accepted at any damping while the least-damped QP step's predicted decrease of `|e|²`
+///   bounds the possible decrease of `|e|` below the weighted tolerance (the QP of an
+///   iterate is convex with the cost's gradient, so at a stationary point its solution is
+///   `d = 0` and predicts nothing);
+/// * [`IkStatus::Stalled`]: no step accepted at any damping although the model still
+///   predicted a decrease of `|e|` above the weighted tolerance (or no QP could be solved);
+/// * [`IkStatus::IterationLimit`]: `max_iterations` ran out first.
 fn pose_error_sqp(
     robot: &Robot,
     target: &IkTarget,
     start: Vec<ExpCoords>,
     settings: &SqpSettings,
-) -> Result<(Vec<ExpCoords>, usize, bool), IkError> {
+) -> Result<(Vec<ExpCoords>, usize, IkStatus), IkError> {
     let n = robot.dof();
     let mut jac = Matrix6xX::zeros(n);
     let mut q = start;
@@ -380,13 +463,16 @@ fn pose_error_sqp(
     for it in 0..settings.max_iterations {
         let (e, ep, eo) = linearise(robot, target, &q, &settings.weights, &mut jac)?;
         if ep < tol.position && eo < tol.orientation {
-            return Ok((q, it, true));
+            return Ok((q, it, IkStatus::Converged));
         }
         let rows = e.len();
         let j = jac.rows(0, rows).clone_owned();
         let jtj = j.transpose() * &j;
         let cost = e.norm_squared();
         let mut accepted = false;
+        // The decrease of the weighted squared error that the linearised model predicts for
+        // the least-damped QP step at this iterate.
+        let mut predicted: Option<Real> = None;
         for _ in 0..8 {
             let mut h = jtj.clone();
             for k in 0..n {
@@ -401,6 +487,7 @@ fn pose_error_sqp(
                 trust: Some((settings.trust_length, settings.trust_angle)),
             };
             if let Some(d) = qp.solve() {
+                predicted.get_or_insert_with(|| cost - (&e - &j * &d).norm_squared());
                 let cand = step_config(robot, &q, &d);
                 let (e2, ..) = linearise(robot, target, &cand, &settings.weights, &mut jac)?;
                 if e2.norm_squared() < cost {
@@ -409,7 +496,7 @@ fn pose_error_sqp(
                     accepted = true;
                     // The step is tiny: a constrained stationary point.
                     if d.amax() < settings.step_tolerance {
-                        return Ok((q, it + 1, false));
+                        return Ok((q, it + 1, IkStatus::Infeasible));
                     }
                     break;
                 }
@@ -417,15 +504,25 @@ fn pose_error_sqp(
             mu *= 8.0;
         }
         if !accepted {
-            return Ok((q, it + 1, false));
+            // |e| − |e'| = (|e|² − |e'|²) / (|e| + |e'|) ≤ predicted / |e|: below the weighted
+            // tolerance, no step of the model can bring the pose meaningfully closer.
+            let tol_w = weighted_tolerance(target, &settings.tolerances, &settings.weights);
+            let stationary = predicted.is_some_and(|p| p < cost.sqrt() * tol_w);
+            let status = if stationary {
+                IkStatus::Infeasible
+            } else {
+                IkStatus::Stalled
+            };
+            return Ok((q, it + 1, status));
         }
     }
     let (_, ep, eo) = linearise(robot, target, &q, &settings.weights, &mut jac)?;
-    Ok((
-        q.clone(),
-        settings.max_iterations,
-        ep < tol.position && eo < tol.orientation,
-    ))
+    let status = if ep < tol.position && eo < tol.orientation {
+        IkStatus::Converged
+    } else {
+        IkStatus::IterationLimit
+    };
+    Ok((q, settings.max_iterations, status))
 }
 
 /// Tendon-space cost `½ |D (l + L d) − c|²` pieces for Costs 2 and 3: returns (H, g).
@@ -555,6 +652,11 @@ fn manifold_sqp(
 /// Solves one target with the constrained formulation of eqs. 3.7–3.8 (see the
 /// [module docs](self)). `previous` is the previous solution for [`Cost::MinStep`]
 /// (`initial` when `None`).
+///
+/// Three steps: reach the pose (`reach_pose`: damped least squares, then Cost 1's SQP where
+/// that did not converge); for Cost 1, or a pose that cannot be reached, that is the answer;
+/// for Costs 2 and 3, minimise the cost on the pose manifold (`manifold_sqp`) and keep the
+/// result only if it still reaches the pose (`keep_on_pose`).
 pub fn solve_constrained(
     robot: &Robot,
     target: &IkTarget,
@@ -562,96 +664,112 @@ pub fn solve_constrained(
     previous: Option<&[ExpCoords]>,
     settings: &SqpSettings,
 ) -> Result<IkSolution, IkError> {
-    settings.dls.validate()?;
+    check_input(robot, target, initial, previous, settings)?;
+    let reach = reach_pose(robot, target, initial, settings)?;
+    if settings.cost == Cost::PoseError || reach.status != IkStatus::Converged {
+        return solution(
+            robot,
+            target,
+            &reach.q,
+            reach.status,
+            reach.iterations,
+            reach.restarts,
+        );
+    }
+    let previous = robot
+        .tendon_lengths(previous.unwrap_or(initial))
+        .map_err(IkError::Initial)?;
+    let (q, iterations) = manifold_sqp(robot, target, reach.q.clone(), &previous, settings)?;
+    keep_on_pose(robot, target, q, iterations, reach, settings)
+}
+
+/// Refuses invalid settings, a non-finite target and configurations that do not fit the robot.
+fn check_input(
+    robot: &Robot,
+    target: &IkTarget,
+    initial: &[ExpCoords],
+    previous: Option<&[ExpCoords]>,
+    settings: &SqpSettings,
+) -> Result<(), IkError> {
+    settings.validate()?;
     target.check()?;
     check_initial(robot, initial)?;
     if let Some(p) = previous {
         check_initial(robot, p)?;
     }
+    Ok(())
+}
+
+/// Where the pose-reaching step ended.
+struct Reach {
+    /// The configuration that reaches the pose, or the closest one found.
+    q: Vec<ExpCoords>,
+    /// [`IkStatus::Converged`] when `q` is within the tolerances, else how Cost 1's SQP ended.
+    status: IkStatus,
+    /// Iterations of both solvers.
+    iterations: usize,
+    /// Restarts of the damped least squares.
+    restarts: usize,
+}
+
+/// Reaches the pose with damped least squares (fast, with restarts) at half the tolerances;
+/// where that does not converge, Cost 1's SQP with the exact limit cones polishes its best
+/// iterate or finds the closest reachable pose.
+fn reach_pose(
+    robot: &Robot,
+    target: &IkTarget,
+    initial: &[ExpCoords],
+    settings: &SqpSettings,
+) -> Result<Reach, IkError> {
+    let dls = solve_dls(robot, target, initial, &settings.reach_dls())?;
+    let start: Vec<ExpCoords> = dls.config.iter().map(|a| a.to_exp()).collect();
+    if dls.converged() {
+        return Ok(Reach {
+            q: start,
+            status: IkStatus::Converged,
+            iterations: dls.iterations,
+            restarts: dls.restarts,
+        });
+    }
+    let (q, iterations, status) = pose_error_sqp(robot, target, start, settings)?;
+    Ok(Reach {
+        q,
+        status,
+        iterations: dls.iterations + iterations,
+        restarts: dls.restarts,
+    })
+}
+
+/// The manifold result `q` if it still reaches the pose within the tolerances, else the
+/// reaching configuration; both count every iteration.
+fn keep_on_pose(
+    robot: &Robot,
+    target: &IkTarget,
+    q: Vec<ExpCoords>,
+    iterations: usize,
+    reach: Reach,
+    settings: &SqpSettings,
+) -> Result<IkSolution, IkError> {
     let tol = settings.tolerances;
-    let dls = DlsSettings {
-        tolerances: Tolerances {
-            position: 0.5 * tol.position,
-            orientation: 0.5 * tol.orientation,
-        },
-        weights: settings.weights,
-        ..settings.dls
-    };
-    match settings.cost {
-        Cost::PoseError => {
-            // Reach with DLS (fast, restarts), polish or fall back with the exact-limit SQP.
-            let reach = solve_dls(robot, target, initial, &dls)?;
-            let start: Vec<ExpCoords> = reach.config.iter().map(|a| a.to_exp()).collect();
-            if reach.converged() {
-                return solution(
-                    robot,
-                    target,
-                    &start,
-                    IkStatus::Converged,
-                    reach.iterations,
-                    reach.restarts,
-                );
-            }
-            let (q, it, ok) = pose_error_sqp(robot, target, start, settings)?;
-            let status = if ok {
-                IkStatus::Converged
-            } else {
-                IkStatus::Infeasible
-            };
-            solution(
-                robot,
-                target,
-                &q,
-                status,
-                reach.iterations + it,
-                reach.restarts,
-            )
-        }
-        Cost::MinCurvature | Cost::MinStep => {
-            let reach = solve_dls(robot, target, initial, &dls)?;
-            let mut start: Vec<ExpCoords> = reach.config.iter().map(|a| a.to_exp()).collect();
-            let mut iterations = reach.iterations;
-            if !reach.converged() {
-                let (q, it, ok) = pose_error_sqp(robot, target, start, settings)?;
-                iterations += it;
-                if !ok {
-                    // Unreachable: the closest reachable pose, said so.
-                    return solution(
-                        robot,
-                        target,
-                        &q,
-                        IkStatus::Infeasible,
-                        iterations,
-                        reach.restarts,
-                    );
-                }
-                start = q;
-            }
-            let prev_q = previous.unwrap_or(initial);
-            let prev_l = robot.tendon_lengths(prev_q).map_err(IkError::Initial)?;
-            let (q, it) = manifold_sqp(robot, target, start.clone(), &prev_l, settings)?;
-            iterations += it;
-            // Keep the manifold result only if it still reaches the pose.
-            let sol = solution(
-                robot,
-                target,
-                &q,
-                IkStatus::Converged,
-                iterations,
-                reach.restarts,
-            )?;
-            if sol.position_error < tol.position && sol.orientation_error < tol.orientation {
-                Ok(sol)
-            } else {
-                solution(
-                    robot,
-                    target,
-                    &start,
-                    IkStatus::Converged,
-                    iterations,
-                    reach.restarts,
-                )
-            }
-        }
+    let iterations = reach.iterations + iterations;
+    let sol = solution(
+        robot,
+        target,
+        &q,
+        IkStatus::Converged,
+        iterations,
+        reach.restarts,
+    )?;
+    if sol.position_error < tol.position && sol.orientation_error < tol.orientation {
+        Ok(sol)
+    } else {
+        solution(
+            robot,
+            target,
+            &reach.q,
+            IkStatus::Converged,
+            iterations,
+            reach.restarts,
+        )
     }
 }

@@ -1,7 +1,7 @@
 //! `cctk ik`: inverse kinematics of JSON targets.
 
 use anyhow::{Context, Result, bail};
-use cc_ik::{Cost, DlsSettings, IkStatus, IkTarget, Method, Space, SqpSettings};
+use cc_ik::{Cost, DlsSettings, IkTarget, Method, ReachSettings, Space, SqpSettings};
 use cc_kinematics::pose_serde::PoseJson;
 use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Robot};
 use serde::{Deserialize, Serialize};
@@ -60,14 +60,6 @@ struct Out {
     solve_time_us: Real,
 }
 
-fn status_name(s: IkStatus) -> &'static str {
-    match s {
-        IkStatus::Converged => "converged",
-        IkStatus::IterationLimit => "iteration_limit",
-        IkStatus::Infeasible => "infeasible",
-    }
-}
-
 pub(crate) fn run(
     robot: &Robot,
     method: IkMethod,
@@ -119,27 +111,24 @@ pub(crate) fn run(
         IkSpace::Tendon => Space::Tendon,
         IkSpace::Arc => Space::Arc,
     };
-    let dls = DlsSettings {
-        space,
-        ..DlsSettings::default()
+    let constrained = |cost| {
+        Method::Constrained(SqpSettings {
+            cost,
+            reach: ReachSettings {
+                space,
+                ..ReachSettings::default()
+            },
+            ..SqpSettings::default()
+        })
     };
     let method = match method {
-        IkMethod::Dls => Method::Dls(dls),
-        IkMethod::PoseError => Method::Constrained(SqpSettings {
-            cost: Cost::PoseError,
-            dls,
-            ..SqpSettings::default()
+        IkMethod::Dls => Method::Dls(DlsSettings {
+            space,
+            ..DlsSettings::default()
         }),
-        IkMethod::MinCurvature => Method::Constrained(SqpSettings {
-            cost: Cost::MinCurvature,
-            dls,
-            ..SqpSettings::default()
-        }),
-        IkMethod::MinStep => Method::Constrained(SqpSettings {
-            cost: Cost::MinStep,
-            dls,
-            ..SqpSettings::default()
-        }),
+        IkMethod::PoseError => constrained(Cost::PoseError),
+        IkMethod::MinCurvature => constrained(Cost::MinCurvature),
+        IkMethod::MinStep => constrained(Cost::MinStep),
     };
     let mut current = initial.clone();
     let mut out = Vec::with_capacity(targets.len());
@@ -154,7 +143,7 @@ pub(crate) fn run(
         let us = t0.elapsed().as_secs_f64() * 1e6;
         current = sol.config.iter().map(ArcParams::to_exp).collect();
         out.push(Out {
-            status: status_name(sol.status),
+            status: sol.status.as_str(),
             config: sol.config,
             tendon_lengths: sol.tendon_lengths,
             position_error: sol.position_error,
