@@ -1,9 +1,9 @@
 //! cc-hw: one simulated control tick, frame encode/decode, the scalability calculator.
 
-use cc_hw::control::arc_from_plates;
 use cc_hw::protocol::{Register, decode_request, encode_i32x3, encode_request};
 use cc_hw::scalability::scalability;
 use cc_hw::{Module, ModuleDriver, ModuleHardware, SimBus, SimSettings};
+use cc_sensing::mocap::{MocapSettings, from_plates};
 use cc_toolkit::prelude::*;
 use criterion::{Criterion, criterion_group};
 use std::hint::black_box;
@@ -48,7 +48,13 @@ fn control_tick(c: &mut Criterion) {
     });
     let tip = ArcParams::new(0.045, 11.64, 1.0).to_exp().transform();
     g.bench_function("measure_arc_from_plates", |b| {
-        b.iter(|| arc_from_plates(&Pose::identity(), black_box(&tip), 0.02))
+        b.iter(|| {
+            from_plates(
+                &Pose::identity(),
+                black_box(&tip),
+                &MocapSettings::default(),
+            )
+        })
     });
     g.finish();
 }

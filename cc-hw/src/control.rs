@@ -7,10 +7,10 @@
 //!   `l_m` by the same map; a PI on `e = l_d − l_m` is added to the feed-forward:
 //!   `l_c = l_d + K_p e + K_i ∫ e dt`.
 //!
-//! The measurement follows section 2.4.4: from base and tip plate frames with noise,
-//! `θ = atan2(‖t × b‖, t · b)`, chord `l = ‖p_t − p_b‖`, `ρ = l / (2 sin(θ/2))` (the printed
-//! `√(l² / 2(1 − cos θ))`), `s = ρ θ`, `φ = atan2(Δy, Δx)`, with a dead zone that reads
-//! `φ = 0` while `θ` is below [`ControlSettings::phi_dead_zone`].
+//! The measurement is section 2.4.4's estimator from the base and tip plate poses,
+//! [`cc_sensing::mocap::from_plates`] (φ in the base-plate frame, a dead zone of
+//! [`MocapSettings::dead_zone`] metres on the horizontal tip offset):
+//! [`CableController::tick_from_plates`] runs it and closes the loop on its arc.
 //!
 //! [`CableController`] implements both over the generic [`Module`] trait, one tick at
 //! [`ControlSettings::rate`]; the
@@ -54,7 +54,8 @@ use crate::hardware::ModuleHardware;
 use crate::module::Module;
 use crate::sim::{SimBus, SimModule, SimSettings};
 use cc_kinematics::nalgebra::{Rotation3, Vector3};
-use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Section, TendonMap};
+use cc_kinematics::{ArcParams, Pose, Real, Section, TendonMap};
+use cc_sensing::mocap::{MocapEstimate, MocapSettings, from_plates};
 use embedded_hal_bus::i2c::RefCellDevice;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -90,8 +91,10 @@ pub struct ControlSettings {
     pub position_noise: Real,
     /// Motion-capture orientation noise, rad, standard deviation per axis (default: `1e-3`).
     pub orientation_noise: Real,
-    /// Bend below which the measured φ reads 0, rad (default: `0.02`).
-    pub phi_dead_zone: Real,
+    /// Section 2.4.4's estimator: the dead zone on the horizontal tip offset, m (default:
+    /// [`MocapSettings::default`], 0.5 mm, which at the Fig. 2.10 step's `s = 4.5 cm` is a
+    /// 0.02 rad bend).
+    pub mocap: MocapSettings,
     /// Seed of the measurement noise (default: `7`).
     pub seed: u64,
 }
@@ -106,7 +109,7 @@ impl Default for ControlSettings {
             gate: 0.002,
             position_noise: 1e-4,
             orientation_noise: 1e-3,
-            phi_dead_zone: 0.02,
+            mocap: MocapSettings::default(),
             seed: 7,
         }
     }
@@ -125,7 +128,7 @@ impl ControlSettings {
         positive("gate", self.gate)?;
         non_negative("position_noise", self.position_noise)?;
         non_negative("orientation_noise", self.orientation_noise)?;
-        non_negative("phi_dead_zone", self.phi_dead_zone)?;
+        self.mocap.validate()?;
         Ok(())
     }
 }
@@ -134,54 +137,6 @@ fn normal(rng: &mut StdRng) -> Real {
     let u1: Real = rng.random::<Real>().max(1e-300);
     let u2: Real = rng.random::<Real>();
     (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
-}
-
-/// A measured arc, in the dissertation's parameters.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct MeasuredArc {
-    /// Arc length, m.
-    pub s: Real,
-    /// Bending angle, rad.
-    pub theta: Real,
-    /// Curvature, 1/m.
-    pub kappa: Real,
-    /// Bending direction, rad.
-    pub phi: Real,
-}
-
-impl MeasuredArc {
-    /// As exponential coordinates.
-    pub fn to_exp(&self) -> ExpCoords {
-        ArcParams::from_bend_angle(self.s, self.theta, self.phi).to_exp()
-    }
-}
-
-/// The arc from base and tip plate frames by the formulas of section 2.4.4.
-pub fn arc_from_plates(base: &Pose, tip: &Pose, phi_dead_zone: Real) -> MeasuredArc {
-    let b = base.rotation * Vector3::z();
-    let t = tip.rotation * Vector3::z();
-    let theta = t.cross(&b).norm().atan2(t.dot(&b));
-    let d = tip.translation.vector - base.translation.vector;
-    let chord = d.norm();
-    let half = 0.5 * theta;
-    // s = ρ θ with ρ = l / (2 sin(θ/2)); the ratio tends to 1 as θ → 0.
-    let s = if half.abs() < 1e-8 {
-        chord
-    } else {
-        chord * half / half.sin()
-    };
-    let local = base.rotation.inverse() * d;
-    let phi = if theta < phi_dead_zone {
-        0.0
-    } else {
-        local.y.atan2(local.x)
-    };
-    MeasuredArc {
-        s,
-        theta,
-        kappa: if s > 0.0 { theta / s } else { 0.0 },
-        phi,
-    }
 }
 
 /// Why a controller tick did not command the module.
@@ -194,6 +149,9 @@ pub enum TickError<E: core::fmt::Debug> {
     /// The module did not acknowledge (after the driver's retries).
     #[error("module: {0:?}")]
     Module(E),
+    /// The plate poses could not be turned into an arc (a non-finite pose); nothing was sent.
+    #[error("measurement refused: {0}")]
+    Measurement(#[source] cc_sensing::SensingError),
 }
 
 impl<E: Error> Error for TickError<E> {
@@ -201,6 +159,7 @@ impl<E: Error> Error for TickError<E> {
         match self {
             Self::Refused(_) => ErrorKind::OutOfRange,
             Self::Module(e) => e.kind(),
+            Self::Measurement(_) => ErrorKind::Other,
         }
     }
 }
@@ -264,7 +223,7 @@ impl CableController {
     pub fn command(
         &mut self,
         desired: &ArcParams,
-        measured: Option<&MeasuredArc>,
+        measured: Option<&ArcParams>,
     ) -> Result<[Real; 3], HwError> {
         self.section.check_arc(desired)?;
         let ld = self.map.lengths(desired);
@@ -273,7 +232,7 @@ impl CableController {
         };
         let s = &self.settings;
         let dt = 1.0 / s.rate;
-        let lm = self.map.lengths(&m.to_exp());
+        let lm = self.map.lengths(m);
         let cmax = s.max_correction;
         // During a slew the error is the feed-forward's lag, not a model error: hold the
         // correction until every tendon is within the gate.
@@ -308,12 +267,30 @@ impl CableController {
         &mut self,
         module: &mut M,
         desired: &ArcParams,
-        measured: Option<&MeasuredArc>,
+        measured: Option<&ArcParams>,
     ) -> Result<crate::Ack, TickError<M::Error>> {
         let l = self
             .command(desired, measured)
             .map_err(TickError::Refused)?;
         module.set_cable_lengths(l).map_err(TickError::Module)
+    }
+
+    /// One tick closed on motion capture: the arc from the base and tip plate poses by
+    /// section 2.4.4's estimator ([`from_plates`], with [`ControlSettings::mocap`]), then
+    /// [`tick`](Self::tick) with it. Returns the acknowledgement and the estimate.
+    ///
+    /// # Errors
+    /// [`TickError::Measurement`] for non-finite poses, then as [`tick`](Self::tick).
+    pub fn tick_from_plates<M: Module>(
+        &mut self,
+        module: &mut M,
+        desired: &ArcParams,
+        base: &Pose,
+        tip: &Pose,
+    ) -> Result<(crate::Ack, MocapEstimate), TickError<M::Error>> {
+        let m = from_plates(base, tip, &self.settings.mocap).map_err(TickError::Measurement)?;
+        let ack = self.tick(module, desired, Some(&m.arc))?;
+        Ok((ack, m))
     }
 }
 
@@ -332,11 +309,12 @@ pub struct Sample {
     /// Time, s.
     pub t: Real,
     /// Desired arc.
-    pub desired: MeasuredArc,
+    pub desired: ArcParams,
     /// Measured arc (motion capture, with noise).
-    pub measured: MeasuredArc,
-    /// True arc (the simulation's ground truth), φ read with the same dead zone.
-    pub truth: MeasuredArc,
+    pub measured: MocapEstimate,
+    /// True arc (the simulation's ground truth through the same estimator, so φ is read
+    /// with the same dead zone).
+    pub truth: MocapEstimate,
     /// True tip-plate position, m, module base frame.
     pub tip: [Real; 3],
     /// Desired tip-plate position, m.
@@ -364,14 +342,14 @@ impl Rig {
         })
     }
 
-    fn measure(
+    /// The true tip-plate pose and a noisy copy of it, as motion capture sees it.
+    fn tip_plates(
         bus: &RefCell<SimBus>,
         rng: &mut StdRng,
         settings: &ControlSettings,
-    ) -> (MeasuredArc, [Real; 3]) {
+    ) -> (Pose, Pose) {
         let q = bus.borrow().modules()[0].true_config();
         let tip = q.transform();
-        let p = tip.translation.vector;
         let sp = settings.position_noise;
         let so = settings.orientation_noise;
         let mut n3 = || Vector3::new(normal(rng), normal(rng), normal(rng));
@@ -380,8 +358,7 @@ impl Rig {
         let mut noisy = tip;
         noisy.translation.vector += noise_p;
         noisy.rotation = noise_r * noisy.rotation;
-        let m = arc_from_plates(&Pose::identity(), &noisy, settings.phi_dead_zone);
-        (m, [p.x, p.y, p.z])
+        (tip, noisy)
     }
 
     /// Runs `controller` for `duration` s toward the arc `desired(t)`, recording every tick.
@@ -416,24 +393,20 @@ impl Rig {
         for k in 0..=steps {
             let t = k as Real * dt;
             let d = desired(t);
-            let (m, tip) = Self::measure(bus, rng, settings);
-            let truth = {
-                let q = bus.borrow().modules()[0].true_config();
-                arc_from_plates(&Pose::identity(), &q.transform(), settings.phi_dead_zone)
-            };
-            ctl.tick(&mut driver, &d, Some(&m)).map_err(|e| e.kind())?;
+            let (tip, noisy) = Self::tip_plates(bus, rng, settings);
+            let truth = from_plates(&Pose::identity(), &tip, &settings.mocap)
+                .map_err(|_| ErrorKind::Other)?;
+            let (_, m) = ctl
+                .tick_from_plates(&mut driver, &d, &Pose::identity(), &noisy)
+                .map_err(|e| e.kind())?;
             let dtip = d.to_exp().transform().translation.vector;
+            let p = tip.translation.vector;
             out.push(Sample {
                 t,
-                desired: MeasuredArc {
-                    s: d.length,
-                    theta: d.bend_angle(),
-                    kappa: d.curvature,
-                    phi: d.bend_direction,
-                },
+                desired: d,
                 measured: m,
                 truth,
-                tip,
+                tip: [p.x, p.y, p.z],
                 desired_tip: [dtip.x, dtip.y, dtip.z],
             });
             bus.borrow_mut().advance(dt);
@@ -561,14 +534,14 @@ pub fn step_response(
                     "the simulated module refused a command"
                 },
             })?;
-    let series = |f: &dyn Fn(&MeasuredArc) -> Real| -> Vec<(Real, Real)> {
-        samples.iter().map(|s| (s.t, f(&s.truth))).collect()
+    let series = |f: &dyn Fn(&ArcParams) -> Real| -> Vec<(Real, Real)> {
+        samples.iter().map(|s| (s.t, f(&s.truth.arc))).collect()
     };
     Ok(StepResponse {
-        s: step_metrics(&series(&|m| m.s), target.length),
-        phi: step_metrics(&series(&|m| m.phi), target.bend_direction),
-        kappa: step_metrics(&series(&|m| m.kappa), target.curvature),
-        theta: step_metrics(&series(&|m| m.theta), target.bend_angle()),
+        s: step_metrics(&series(&|m| m.length), target.length),
+        phi: step_metrics(&series(&|m| m.bend_direction), target.bend_direction),
+        kappa: step_metrics(&series(&|m| m.curvature), target.curvature),
+        theta: step_metrics(&series(&|m| m.bend_angle()), target.bend_angle()),
         samples,
     })
 }

@@ -4,6 +4,7 @@
 //! types ([`crate::DriverError`], [`crate::SimError`]) keep the details.
 
 use cc_kinematics::{KinematicsError, Real};
+use cc_sensing::SensingError;
 
 /// What generic code can learn about any cc-hw error.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -104,6 +105,34 @@ pub enum HwError {
     /// A kinematic precondition failed (limits, sizes, NaN).
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),
+    /// A sensor model of cc-sensing (motion capture, magnet, magnetometer) refused its input
+    /// for a reason other than a bad parameter; the message is cc-sensing's.
+    #[error("sensor model: {message}")]
+    Sensor {
+        /// cc-sensing's message.
+        message: String,
+    },
+}
+
+impl From<SensingError> for HwError {
+    /// A bad parameter keeps its name, value and rule; kinematic errors keep their type.
+    fn from(e: SensingError) -> Self {
+        match e {
+            SensingError::Invalid {
+                field,
+                value,
+                reason,
+            } => Self::InvalidParameter {
+                name: field,
+                value,
+                reason,
+            },
+            SensingError::Kinematics(k) => Self::Kinematics(k),
+            other => Self::Sensor {
+                message: other.to_string(),
+            },
+        }
+    }
 }
 
 impl Error for HwError {

@@ -12,7 +12,7 @@
 //! # Main types
 //! | type / function | what it is |
 //! | --- | --- |
-//! | [`from_plates_dissertation`], [`from_plates_exact`] | `(s, κ, φ)` from base and tip plate poses ([`mocap`]) |
+//! | [`from_plates`], [`MocapEstimate`] | `(s, κ, φ)` from base and tip plate poses, with torsion and residual ([`mocap`]) |
 //! | [`CylinderMagnet`] | exact field of an axially magnetized cylinder, and a dipole ([`magnet`]) |
 //! | [`Magnetometer`], [`MovingAverage`] | MLX90393-like sensor (range, LSB, noise) and the robot's filter |
 //! | [`SensorPlacement`] | where magnet and sensor sit in a module; the field in the sensor frame |
@@ -93,8 +93,8 @@
 //! limit, so these are not converged `trainbr` runs.
 //!
 //! # Where this differs from the dissertation
-//! * Section 2.4.4's formulas read `φ` in the world frame; [`mocap`] gives the exact inverse
-//!   and measures where the printed version loses accuracy.
+//! * Section 2.4.4's formulas read `φ` in the world frame; [`mocap`] reads it in the base
+//!   plate's frame and reports the torsion and residual the printed formulas cannot see.
 //! * Section 4.2.1 says the magnet and sensor sit on the two ends of the module 15 mm apart;
 //!   with a 0.10 m stroke they must ride on the body, and that is how they are modelled
 //!   ([`SensorPlacement`]).
@@ -134,7 +134,7 @@ pub use knn::{Distance, Knn, KnnSettings};
 pub use magnet::CylinderMagnet;
 pub use magnetometer::{Magnetometer, MovingAverage};
 pub use mlp::{Mlp, MlpSettings, TrainStatus};
-pub use mocap::{DissertationMocap, MocapEstimate, from_plates_dissertation, from_plates_exact};
+pub use mocap::{MocapEstimate, MocapSettings, from_plates};
 pub use model::{ShapeEstimator, ShapeModel};
 pub use placement::SensorPlacement;
 

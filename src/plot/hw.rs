@@ -2,14 +2,14 @@
 //! (Fig. 2.11 / Table 2.4), built on [`line_panels`].
 
 use super::{Panel, PlotError, line_panels};
-use cc_hw::control::{CircleErrors, MeasuredArc, StepResponse};
-use cc_kinematics::Real;
+use cc_hw::control::{CircleErrors, StepResponse};
+use cc_kinematics::{ArcParams, Real};
 use std::path::Path;
 
-fn series(r: &StepResponse, f: fn(&MeasuredArc) -> Real, truth: bool) -> Vec<(Real, Real)> {
+fn series(r: &StepResponse, f: fn(&ArcParams) -> Real, truth: bool) -> Vec<(Real, Real)> {
     r.samples
         .iter()
-        .map(|s| (s.t, f(if truth { &s.truth } else { &s.desired })))
+        .map(|s| (s.t, f(if truth { &s.truth.arc } else { &s.desired })))
         .collect()
 }
 
@@ -22,14 +22,16 @@ pub fn step_response_svg(
     open: &StepResponse,
     closed: &StepResponse,
 ) -> Result<(), PlotError> {
-    type Get = fn(&MeasuredArc) -> Real;
+    type Get = fn(&ArcParams) -> Real;
     let params: [(&str, &str, Get); 4] = [
-        ("(a) arc length s", "s [cm]", |m| m.s * 100.0),
+        ("(a) arc length s", "s [cm]", |m| m.length * 100.0),
         ("(b) bending direction φ", "φ [deg]", |m| {
-            m.phi.to_degrees()
+            m.bend_direction.to_degrees()
         }),
-        ("(c) curvature κ", "κ [1/m]", |m| m.kappa),
-        ("(d) bending angle θ", "θ [deg]", |m| m.theta.to_degrees()),
+        ("(c) curvature κ", "κ [1/m]", |m| m.curvature),
+        ("(d) bending angle θ", "θ [deg]", |m| {
+            m.bend_angle().to_degrees()
+        }),
     ];
     let panels: Vec<Panel> = params
         .iter()

@@ -1,10 +1,8 @@
-//! Fig. 2.9 controllers on the simulated module: step (Fig. 2.10), circle (Table 2.4), and
-//! the section 2.4.4 measurement.
+//! Fig. 2.9 controllers on the simulated module: step (Fig. 2.10) and circle (Table 2.4).
 
 use cc_hw::control::*;
 use cc_hw::{ModuleHardware, SimSettings};
-use cc_kinematics::{ArcParams, Pose, Section};
-use proptest::prelude::*;
+use cc_kinematics::{ArcParams, Section};
 
 fn run(lk: LoopKind) -> StepResponse {
     step_response(
@@ -141,18 +139,6 @@ fn bad_settings_are_refused() {
     );
 }
 
-proptest! {
-    /// The section 2.4.4 formulas invert the arc transform (no noise, outside the dead zone).
-    #[test]
-    fn plate_formulas_recover_the_arc(s in 0.03f64..0.2, theta in 0.05f64..2.5, phi in -3.1f64..3.1) {
-        let a = ArcParams::from_bend_angle(s, theta, phi);
-        let m = arc_from_plates(&Pose::identity(), &a.to_exp().transform(), 0.02);
-        prop_assert!((m.s - s).abs() < 1e-12);
-        prop_assert!((m.theta - theta).abs() < 1e-12);
-        prop_assert!((m.phi - phi).abs() < 1e-9);
-    }
-}
-
 #[test]
 fn task_space_feedback_through_the_arm_reduces_the_error() {
     use cc_hw::task::{TaskSpaceSettings, task_space_tracking};
@@ -200,12 +186,7 @@ fn the_controller_refuses_out_of_limit_arcs_before_the_module() {
     assert!(module.executed().is_empty());
     // Closed loop with a measurement equal to the desired arc adds no correction.
     let d = ArcParams::from_bend_angle(0.05, 0.3, 0.5);
-    let m = MeasuredArc {
-        s: 0.05,
-        theta: 0.3,
-        kappa: 6.0,
-        phi: 0.5,
-    };
+    let m = ArcParams::from_bend_angle(0.05, 0.3, 0.5);
     let l = ctl.command(&d, Some(&m)).unwrap();
     let ff = cc_kinematics::TendonMap::new(&sec).lengths(&d);
     for i in 0..3 {
