@@ -59,6 +59,7 @@ use cc_sensing::mocap::{MocapEstimate, MocapSettings, from_plates};
 use embedded_hal_bus::i2c::RefCellDevice;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 
@@ -131,12 +132,6 @@ impl ControlSettings {
         self.mocap.validate()?;
         Ok(())
     }
-}
-
-fn normal(rng: &mut StdRng) -> Real {
-    let u1: Real = rng.random::<Real>().max(1e-300);
-    let u2: Real = rng.random::<Real>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 /// Why a controller tick did not command the module.
@@ -352,7 +347,7 @@ impl Rig {
         let tip = q.transform();
         let sp = settings.position_noise;
         let so = settings.orientation_noise;
-        let mut n3 = || Vector3::new(normal(rng), normal(rng), normal(rng));
+        let mut n3 = || Vector3::from_fn(|_, _| rng.sample::<Real, _>(StandardNormal));
         let noise_p = n3() * sp;
         let noise_r = Rotation3::new(n3() * so);
         let mut noisy = tip;

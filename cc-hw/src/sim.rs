@@ -47,6 +47,7 @@ use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Section, TendonMap};
 use embedded_hal::i2c::{I2c, NoAcknowledgeSource, Operation};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
 /// Settings of a simulated module. Gains are on the output shaft (duty per radian).
@@ -227,13 +228,6 @@ pub struct SimModule {
     rng: StdRng,
     // Host-side numbering for the direct (bus-less) `Module` impl.
     direct_seq: u8,
-}
-
-/// Standard normal sample from two uniforms (Box–Muller).
-fn normal(rng: &mut StdRng) -> Real {
-    let u1: Real = rng.random::<Real>().max(1e-300);
-    let u2: Real = rng.random::<Real>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 impl SimModule {
@@ -649,7 +643,7 @@ impl SimModule {
         let rhat = rvec / d;
         let b = (rhat * (3.0 * moment.dot(&rhat)) - moment) * (1e-7 / (d * d * d));
         let sigma = self.settings.magnetometer_noise;
-        std::array::from_fn(|k| b[k] + sigma * normal(&mut self.rng))
+        std::array::from_fn(|k| b[k] + sigma * self.rng.sample::<Real, _>(StandardNormal))
     }
 
     fn travel_counts(&self) -> i32 {

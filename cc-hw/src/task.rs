@@ -13,6 +13,7 @@ use cc_kinematics::nalgebra::{Rotation3, Vector3};
 use cc_kinematics::{ExpCoords, Pose, Real, Robot};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 
@@ -76,12 +77,6 @@ pub struct TaskSpaceReport {
     pub open_loop: TaskSpaceRun,
     /// Feed-forward plus task-space feedback.
     pub closed_loop: TaskSpaceRun,
-}
-
-fn normal(rng: &mut StdRng) -> Real {
-    let u1: Real = rng.random::<Real>().max(1e-300);
-    let u2: Real = rng.random::<Real>();
-    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
 
 /// Tracks a path of full-pose targets (the tool poses of configurations interpolated between
@@ -170,11 +165,9 @@ pub fn task_space_tracking(
         for (t, (qk, lk)) in targets.iter().zip(&ff) {
             for _ in 0..settings.ticks_per_waypoint.max(1) {
                 let mut measured = truth(&bus)?;
-                measured.translation.vector +=
-                    Vector3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng))
-                        * settings.position_noise;
-                let w = Vector3::new(normal(&mut rng), normal(&mut rng), normal(&mut rng))
-                    * settings.orientation_noise;
+                let mut n3 = || Vector3::from_fn(|_, _| rng.sample::<Real, _>(StandardNormal));
+                measured.translation.vector += n3() * settings.position_noise;
+                let w = n3() * settings.orientation_noise;
                 measured.rotation = Rotation3::new(w) * measured.rotation;
                 let cmd = if closed {
                     fb.command(robot, qk, &measured, t)
