@@ -16,11 +16,12 @@
 //! executed, so "lost" and "duplicated" are measured, not assumed.
 
 use crate::driver::{ModuleDriver, RetryPolicy};
-use crate::error::{Error, ErrorKind, HwError, positive};
+use crate::error::{Error, ErrorKind, HwError};
 use crate::hardware::ModuleHardware;
 use crate::module::{Module, ModuleBus};
 use crate::sim::{FaultSettings, FaultTally, SimBus, SimSettings};
 use crate::{BusMaster, protocol};
+use cc_kinematics::param::positive;
 use cc_kinematics::{ArcParams, KinematicsError, Real, Robot};
 use embedded_hal::i2c::I2c;
 use embedded_hal_bus::i2c::RefCellDevice;

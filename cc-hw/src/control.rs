@@ -49,11 +49,12 @@
 //! the lag at the start of the sweep.
 
 use crate::driver::ModuleDriver;
-use crate::error::{Error, ErrorKind, HwError, non_negative, positive};
+use crate::error::{Error, ErrorKind, HwError};
 use crate::hardware::ModuleHardware;
 use crate::module::Module;
 use crate::sim::{SimBus, SimModule, SimSettings};
 use cc_kinematics::nalgebra::{Rotation3, Vector3};
+use cc_kinematics::param::{non_negative, positive};
 use cc_kinematics::{ArcParams, Pose, Real, Section, TendonMap};
 use cc_sensing::mocap::{MocapEstimate, MocapSettings, from_plates};
 use embedded_hal_bus::i2c::RefCellDevice;

@@ -3,6 +3,7 @@
 //! Generic code (controllers, the arm supervisor) only needs [`Error::kind`]; concrete error
 //! types ([`crate::DriverError`], [`crate::SimError`]) keep the details.
 
+use cc_kinematics::param::InvalidParameter;
 use cc_kinematics::{KinematicsError, Real};
 use cc_sensing::SensingError;
 
@@ -114,6 +115,17 @@ pub enum HwError {
     },
 }
 
+impl From<InvalidParameter> for HwError {
+    /// The parameter's name, value and broken rule, as [`HwError::InvalidParameter`].
+    fn from(e: InvalidParameter) -> Self {
+        Self::InvalidParameter {
+            name: e.name,
+            value: e.value,
+            reason: e.rule,
+        }
+    }
+}
+
 impl From<SensingError> for HwError {
     /// A bad parameter keeps its name, value and rule; kinematic errors keep their type.
     fn from(e: SensingError) -> Self {
@@ -141,44 +153,5 @@ impl Error for HwError {
             Self::Kinematics(_) => ErrorKind::OutOfRange,
             _ => ErrorKind::Other,
         }
-    }
-}
-
-/// Checks that `value` is finite and positive.
-pub(crate) fn positive(name: &'static str, value: Real) -> Result<(), HwError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(HwError::InvalidParameter {
-            name,
-            value,
-            reason: "must be positive and finite",
-        })
-    }
-}
-
-/// Checks that `value` is finite and `>= 0`.
-pub(crate) fn non_negative(name: &'static str, value: Real) -> Result<(), HwError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(HwError::InvalidParameter {
-            name,
-            value,
-            reason: "must be finite and not negative",
-        })
-    }
-}
-
-/// Checks that `value` lies in `[0, 1]`.
-pub(crate) fn fraction(name: &'static str, value: Real) -> Result<(), HwError> {
-    if value.is_finite() && (0.0..=1.0).contains(&value) {
-        Ok(())
-    } else {
-        Err(HwError::InvalidParameter {
-            name,
-            value,
-            reason: "must lie in [0, 1]",
-        })
     }
 }

@@ -20,8 +20,9 @@
 //! `1.0e-8 kg·m²`, typical of a 10 mm micro motor, giving a 29 ms mechanical time constant
 //! through the 150:1 gearbox).
 
-use crate::error::{HwError, fraction, non_negative, positive};
+use crate::error::HwError;
 use cc_kinematics::Real;
+use cc_kinematics::param::{fraction, non_negative, positive};
 use serde::{Deserialize, Serialize};
 
 /// Standard gravity, m/s².

@@ -36,13 +36,14 @@
 //! magnet) are assumptions, documented on their fields.
 
 use crate::driver::CableCalibration;
-use crate::error::{ErrorKind, ErrorType, HwError, fraction, non_negative, positive};
+use crate::error::{ErrorKind, ErrorType, HwError};
 use crate::hardware::ModuleHardware;
 use crate::module::{Ack, Module, ModuleStatus};
 use crate::protocol::{
     self, FaultCode, Frame, MAGIC, PROTOCOL_VERSION, Register, Reply, decode_i32x3, encode_i32x3,
     flags,
 };
+use cc_kinematics::param::{self, fraction, non_negative, positive};
 use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Section, TendonMap};
 use embedded_hal::i2c::{I2c, NoAcknowledgeSource, Operation};
 use rand::rngs::StdRng;
@@ -131,13 +132,12 @@ impl SimSettings {
     /// [`HwError::InvalidParameter`] naming the first bad field.
     pub fn validate(&self) -> Result<(), HwError> {
         positive("dt", self.dt)?;
-        if self.dt > 0.01 {
-            return Err(HwError::InvalidParameter {
-                name: "dt",
-                value: self.dt,
-                reason: "must be at most 0.01 s (the motor's time constant is 29 ms)",
-            });
-        }
+        param::at_most(
+            "dt",
+            self.dt,
+            0.01,
+            "must be at most 0.01 s (the motor's time constant is 29 ms)",
+        )?;
         non_negative("kp", self.kp)?;
         non_negative("ki", self.ki)?;
         non_negative("kd", self.kd)?;
@@ -151,13 +151,7 @@ impl SimSettings {
             });
         }
         positive("plant_radius_scale", self.plant_radius_scale)?;
-        if !self.zero_offset.is_finite() {
-            return Err(HwError::InvalidParameter {
-                name: "zero_offset",
-                value: self.zero_offset,
-                reason: "must be finite",
-            });
-        }
+        param::finite("zero_offset", self.zero_offset)?;
         non_negative("magnet_moment", self.magnet_moment)?;
         non_negative("magnetometer_noise", self.magnetometer_noise)?;
         non_negative("watchdog", self.watchdog)?;

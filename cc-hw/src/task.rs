@@ -4,12 +4,13 @@
 //! whose true geometry differs from the model ([`SimSettings`]).
 
 use crate::arm::{Arm, ArmError, ArmSettings};
-use crate::error::{HwError, non_negative, positive};
+use crate::error::HwError;
 use crate::hardware::ModuleHardware;
 use crate::sim::{SimBus, SimSettings};
 use cc_ik::{DlsSettings, IkTarget, TaskSpaceFeedback, solve_dls};
 use cc_kinematics::math::pose_distance;
 use cc_kinematics::nalgebra::{Rotation3, Vector3};
+use cc_kinematics::param::{non_negative, positive};
 use cc_kinematics::{ExpCoords, Pose, Real, Robot};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
