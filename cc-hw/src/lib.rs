@@ -61,7 +61,8 @@
 //! N·m, field in T. Encoder counts are the module's unit (12 CPR × 150:1 = 1800 per spool
 //! turn, 12.2 µm of cable on the 7 mm spool). Positive counts reel cable in (shorten the
 //! tendon). Module frames are cc-kinematics' section frames (base plate, `+z` along the
-//! backbone); the magnetometer reads in the module base frame.
+//! backbone); the magnetometer reads in its own frame (it rides on the body, facing the
+//! magnet: `cc_sensing::SensorPlacement`).
 //!
 //! # Where this differs from the dissertation
 //! * **Addresses.** 7-bit I2C has 128 codes, but 16 are reserved: one bus addresses 112 modules.

@@ -87,7 +87,10 @@ pub trait Module: ErrorType {
     fn encoders(&mut self) -> Result<[i32; 3], Self::Error>;
     /// Tendon lengths from the encoders, m.
     fn cable_lengths(&mut self) -> Result<[Real; 3], Self::Error>;
-    /// Magnetic field at the module's magnetometer, tesla, module base frame.
+    /// Magnetic field at the module's magnetometer, tesla, in the sensor's own axes (the
+    /// sensor rides on the body and faces the magnet, so the firmware cannot know the base
+    /// frame; `cc_sensing::SensorPlacement` describes the geometry and the datasets use this
+    /// frame).
     fn magnetometer(&mut self) -> Result<[Real; 3], Self::Error>;
     /// Touch-sensor bits.
     fn touch(&mut self) -> Result<u8, Self::Error> {

@@ -49,7 +49,7 @@
 //! | `0x13` | [`Register::Watchdog`] | u16 timeout, ms (0 = off) | – | command |
 //! | `0x14` | [`Register::SetAddress`] | new 7-bit address | – | command; answered at the old address, in force after |
 //! | `0x20` | [`Register::Encoders`] | – | 3 × i32 counts | read |
-//! | `0x21` | [`Register::Magnetometer`] | – | 3 × i32 field, nT | read |
+//! | `0x21` | [`Register::Magnetometer`] | – | 3 × i32 field, nT, sensor frame | read |
 //!
 //! # Sequence numbers
 //! The host numbers every command `1, 2, …, 255, 1, …` per module and **reuses the number

@@ -23,21 +23,25 @@
 //!   on each reversal (a backlash band), stretch is `T / k_c`; `T = k_a (L_max − s) / 3`
 //!   per cable, the body's axial spring shared by the three tendons.
 //! * **Body**: the true arc follows from the true tendon lengths by the plant's tendon map
-//!   (a [`Section`](cc_kinematics::Section) that may differ from the host's model, [`SimSettings::plant_radius_scale`]);
+//!   (a [`Section`] that may differ from the host's model, [`SimSettings::plant_radius_scale`]);
 //!   a motion that would push it past its mechanical stops is blocked (the motor stalls).
 //!   The stops lie [`SimSettings::stop_margin`] of tendon travel beyond the section's
 //!   limits, as a robot's hard stops lie beyond its software limits: a command at a limit
 //!   is inside the travel, and PID overshoot there does not drive a motor into a stop.
-//! * **Magnetometer**: a dipole magnet of moment [`SimSettings::magnet_moment`] on the tip
-//!   plate's axis, sensed at the base centre, plus Gaussian noise.
+//! * **Magnet and magnetometer**: cc-sensing's model of section 4.2.1, the same one its
+//!   datasets use: the dissertation's cylinder magnet (7/16″ × 2/32″, 1.32 T, about
+//!   0.16 A·m²) and a 3-axis sensor riding on the body ([`SensorPlacement`], 15 mm air gap at
+//!   full length), the exact cylinder field ([`cc_sensing::CylinderMagnet::field`]) in the
+//!   sensor's frame, read by an MLX90393-like sensor with its range, LSB and noise
+//!   ([`SimSettings::magnetometer`]). The `Magnetometer` register reports that reading in nT.
 //! * **Faults latched by the module**: a motor driven at `|u| ≥ 0.5` whose encoder does not
 //!   change for [`SimSettings::fault_window`] latches [`FaultCode::Stall`](crate::protocol::FaultCode::Stall) (current near
 //!   stall) or [`FaultCode::EncoderStuck`](crate::protocol::FaultCode::EncoderStuck); motion stops until `ClearFaults`.
 //! * **Watchdog**: no accepted command for the timeout → hold the present position and set
 //!   [`flags::WATCHDOG_EXPIRED`](crate::protocol::flags::WATCHDOG_EXPIRED).
 //!
-//! Numbers that no source gives (rotor inertia, cable stiffness, slack, plant mismatch,
-//! magnet) are assumptions, documented on their fields.
+//! Numbers that no source gives (rotor inertia, cable stiffness, slack, plant mismatch) are
+//! assumptions, documented on their fields.
 
 mod bus;
 mod device;
@@ -47,8 +51,9 @@ pub use bus::{FaultSettings, FaultTally, SimBus, SimBusError, TransferFault, sim
 pub use device::{ModuleFault, SimModule};
 
 use crate::error::HwError;
-use cc_kinematics::Real;
 use cc_kinematics::param::{self, non_negative, positive};
+use cc_kinematics::{Real, Section};
+use cc_sensing::{Magnetometer, SensorPlacement};
 use serde::{Deserialize, Serialize};
 
 /// Settings of a simulated module. Gains are on the output shaft (duty per radian).
@@ -73,10 +78,14 @@ pub struct SimSettings {
     pub plant_radius_scale: Real,
     /// True tendon length at zero counts minus the calibrated one, m (default: `5e-4`).
     pub zero_offset: Real,
-    /// Magnet dipole moment, A·m² (default: `0.05`, assumed).
-    pub magnet_moment: Real,
-    /// Magnetometer noise, T, standard deviation per axis (default: `2e-7`).
-    pub magnetometer_noise: Real,
+    /// Where magnet and magnetometer sit in the module (default: `None`, the pair of
+    /// [`SensorPlacement::origami_gen2`] with its `full_length` set to the model section's
+    /// longest length, so that the 15 mm air gap holds at home on every module; for the
+    /// second-generation module that is `origami_gen2()` itself).
+    pub sensor_placement: Option<SensorPlacement>,
+    /// The magnetometer: range, LSB and noise per axis (default:
+    /// [`Magnetometer::mlx90393`], 3 µT / 5 µT noise, 1.5 µT / 2.4 µT LSB, ±50 mT).
+    pub magnetometer: Magnetometer,
     /// Watchdog timeout at power-up, s; 0 = off (default: `0.5`).
     pub watchdog: Real,
     /// Time a driven motor may show no encoder change before a fault latches, s (default: `0.05`).
@@ -103,8 +112,8 @@ impl Default for SimSettings {
             cable_stiffness: 5000.0,
             plant_radius_scale: 1.03,
             zero_offset: 5e-4,
-            magnet_moment: 0.05,
-            magnetometer_noise: 2e-7,
+            sensor_placement: None,
+            magnetometer: Magnetometer::mlx90393(),
             watchdog: 0.5,
             fault_window: 0.05,
             stop_margin: 5e-4,
@@ -121,7 +130,7 @@ impl SimSettings {
             cable_stiffness: Real::INFINITY,
             plant_radius_scale: 1.0,
             zero_offset: 0.0,
-            magnetometer_noise: 0.0,
+            magnetometer: Magnetometer::mlx90393().with_noise_scale(0.0),
             ..Self::default()
         }
     }
@@ -152,11 +161,24 @@ impl SimSettings {
         }
         positive("plant_radius_scale", self.plant_radius_scale)?;
         param::finite("zero_offset", self.zero_offset)?;
-        non_negative("magnet_moment", self.magnet_moment)?;
-        non_negative("magnetometer_noise", self.magnetometer_noise)?;
+        if let Some(p) = &self.sensor_placement {
+            p.validate()?;
+        }
+        self.magnetometer.validate()?;
         non_negative("watchdog", self.watchdog)?;
         positive("fault_window", self.fault_window)?;
         non_negative("stop_margin", self.stop_margin)?;
         Ok(())
+    }
+}
+
+impl SimSettings {
+    /// The magnet and sensor placement of a module whose model section is `model`
+    /// ([`SimSettings::sensor_placement`], or its default).
+    pub fn placement_for(&self, model: &Section) -> SensorPlacement {
+        self.sensor_placement.unwrap_or_else(|| SensorPlacement {
+            full_length: model.length_max,
+            ..SensorPlacement::origami_gen2()
+        })
     }
 }

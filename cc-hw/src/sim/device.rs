@@ -80,7 +80,7 @@ impl SimModule {
         Ok(Self {
             address,
             settings: settings.clone(),
-            plant: Plant::new(model, hw, settings, settings.seed ^ u64::from(address)),
+            plant: Plant::new(model, hw, settings, settings.seed ^ u64::from(address))?,
             calibration,
             time: 0.0,
             since_command: 0.0,
@@ -191,6 +191,12 @@ impl SimModule {
         let holding = self.flags() & flags::HOLDING != 0;
         let at_rest = self.fault != FaultCode::None || self.plant.motors_at_rest(20);
         holding && at_rest && self.plant.inside_limits(20)
+    }
+
+    /// One magnetometer reading, T, in the sensor's frame, with the sensor's noise, range and
+    /// LSB (what the `Magnetometer` register reports, before its rounding to nT).
+    pub fn field(&mut self) -> [Real; 3] {
+        self.plant.field()
     }
 
     /// Presses (or releases) touch pad `pad` (0..8).

@@ -4,11 +4,12 @@
 //! [`crate::sim`]).
 
 use super::SimSettings;
+use crate::error::HwError;
 use crate::hardware::ModuleHardware;
-use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Section, TendonMap};
+use cc_kinematics::{ArcParams, ExpCoords, Real, Section, TendonMap, Vec3};
+use cc_sensing::SensorPlacement;
+use rand::SeedableRng;
 use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
-use rand_distr::StandardNormal;
 
 #[derive(Clone, Debug)]
 struct Motor {
@@ -40,6 +41,7 @@ pub(super) struct Plant {
     config: ExpCoords,
     excess: Real,
     limit_steps: u64,
+    placement: SensorPlacement,
     rng: StdRng,
 }
 
@@ -47,12 +49,18 @@ impl Plant {
     /// The plant of a module whose host model is `model`: the tendon radius scaled by
     /// `settings.plant_radius_scale`, straight at its longest (homed), noise seeded by `seed`.
     /// `settings` and `hw` must be valid.
+    ///
+    /// # Errors
+    /// [`HwError::InvalidParameter`] when the magnet and sensor do not fit in the module
+    /// ([`SimSettings::placement_for`] fails [`SensorPlacement::validate`]).
     pub(super) fn new(
         model: &Section,
         hw: &ModuleHardware,
         settings: &SimSettings,
         seed: u64,
-    ) -> Self {
+    ) -> Result<Self, HwError> {
+        let placement = settings.placement_for(model);
+        placement.validate()?;
         let mut section = model.clone();
         section.tendon_radius *= settings.plant_radius_scale;
         let home = ArcParams::straight(model.length_max);
@@ -87,10 +95,11 @@ impl Plant {
             config: home.to_exp(),
             excess: 0.0,
             limit_steps: 0,
+            placement,
             rng: StdRng::seed_from_u64(seed),
         };
         p.update(true);
-        p
+        Ok(p)
     }
 
     pub(super) fn hardware(&self) -> &ModuleHardware {
@@ -295,17 +304,21 @@ impl Plant {
         true
     }
 
-    /// The magnetic field at the base centre, T, module base frame (with noise).
+    /// One magnetometer reading, T, in the sensor's frame: the exact field of the magnet at
+    /// the sensor for the true arc, read with the sensor's noise, range and LSB.
+    ///
+    /// The exact field is undefined only on the magnet's own surface, which the sensor cannot
+    /// reach: both sit on the backbone, their centres at least the air gap times `length_min /
+    /// full_length` apart (7 mm on the first-generation module), and a bend within the stops turns that chord by far less than would
+    /// bring the sensor beside the magnet. Were it to happen, the reading saturates on every
+    /// axis, as a sensor pressed against a magnet does.
     pub(super) fn field(&mut self) -> [Real; 3] {
-        let tip: Pose = self.config.transform();
-        let p = tip.translation.vector;
-        let moment = tip.rotation * cc_kinematics::Vec3::z() * self.settings.magnet_moment;
-        let rvec = -p;
-        let d = rvec.norm().max(1e-6);
-        let rhat = rvec / d;
-        let b = (rhat * (3.0 * moment.dot(&rhat)) - moment) * (1e-7 / (d * d * d));
-        let sigma = self.settings.magnetometer_noise;
-        std::array::from_fn(|k| b[k] + sigma * self.rng.sample::<Real, _>(StandardNormal))
+        let b = self
+            .placement
+            .field(&self.config)
+            .unwrap_or_else(|_| Vec3::repeat(Real::INFINITY));
+        let r = self.settings.magnetometer.read(&b, &mut self.rng);
+        [r.x, r.y, r.z]
     }
 }
 

@@ -8,6 +8,7 @@ use cc_hw::{
     MotorParams, SimBus, SimModule, SimSettings, TransferFault,
 };
 use cc_kinematics::{ArcParams, Section, TendonMap};
+use cc_sensing::{Magnetometer, SensorPlacement};
 use embedded_hal_bus::i2c::RefCellDevice;
 use std::cell::RefCell;
 
@@ -198,28 +199,96 @@ fn a_stuck_encoder_and_a_stalled_motor_latch_distinct_faults() {
     }
 }
 
+/// Home (straight at full length) on the ideal plant, noiseless sensor: the sensor sits on the
+/// magnet's axis with the magnet's centre `gap + h/2` below it (section 4.2.1's 15 mm air gap),
+/// so the reading is the textbook on-axis field of a cylinder,
+/// `B_z = B_r/2 [(d+b)/√((d+b)² + a²) − (d−b)/√((d−b)² + a²)]`, negative in the sensor frame
+/// (it faces the magnet), and nothing across. The sensor rounds to its LSB (2.42 µT on z) and
+/// the register to 1 nT: the reading is within half of each.
 #[test]
-fn the_magnetometer_sees_the_tip_magnet() {
+fn the_magnetometer_sees_the_body_magnet_on_its_axis() {
     let sec = Section::origami_gen1();
     let hw = ModuleHardware::origami_gen1();
-    let mut m = SimModule::new(
-        0x10,
-        &sec,
-        &hw,
-        &SimSettings {
-            magnetometer_noise: 0.0,
-            ..SimSettings::default()
-        },
-    )
-    .unwrap();
-    let b = m.magnetometer().unwrap();
-    // Straight at s: an axial dipole on the axis, B_z = μ0 m / (2π d³).
-    let d = m.true_config().length;
-    let expect = 2e-7 * 0.05 / (d * d * d);
-    approx::assert_relative_eq!(b[2], expect, max_relative = 1e-3);
-    assert!(b[0].abs() < 1e-8 && b[1].abs() < 1e-8);
+    let mut m = SimModule::new(0x10, &sec, &hw, &SimSettings::ideal()).unwrap();
+    assert_eq!(m.true_config().length, sec.length_max);
+    let p = SensorPlacement::origami_gen2();
+    let (a, b, br) = (
+        p.magnet.diameter / 2.0,
+        p.magnet.thickness / 2.0,
+        p.magnet.remanence,
+    );
+    let d = p.gap + b;
+    let bz = br / 2.0
+        * ((d + b) / ((d + b).powi(2) + a * a).sqrt() - (d - b) / ((d - b).powi(2) + a * a).sqrt());
+    let got = m.magnetometer().unwrap();
+    let lsb = Magnetometer::mlx90393();
+    assert!(
+        (got[2] + bz).abs() <= 0.5 * lsb.resolution_z + 0.5e-9,
+        "{got:?} vs {}",
+        -bz
+    );
+    // About 6.9 mT: thousands of LSB and inside the ±50 mT range, so the check above is
+    // neither of a vanishing nor of a saturated value.
+    assert!(bz > 1000.0 * lsb.resolution_z && bz < lsb.range_z, "{bz}");
+    assert!(got[0].abs() < 1e-9 && got[1].abs() < 1e-9, "{got:?}");
     m.set_touch(2, true);
     assert_eq!(m.touch().unwrap(), 0b100);
+}
+
+/// Bent, the module's register reports cc-sensing's field in the sensor frame for the true
+/// arc, with the placement's default (section 4.2.1's pair, full length = the module's
+/// longest): within half an LSB per axis (1.50 µT across, 2.42 µT along) and the register's
+/// 1 nT rounding. The sensor, at 62 % of a 0.5 rad bend, is turned about 0.31 rad from the
+/// base: a reading in the base frame would move millitesla of the 13.7 mT axial field into
+/// the transverse axes, which here carry about 0.6 mT (400 LSB).
+#[test]
+fn the_magnetometer_reads_cc_sensing_fields_in_the_sensor_frame() {
+    let sec = Section::origami_gen1();
+    let hw = ModuleHardware::origami_gen1();
+    let mut m = SimModule::new(0x10, &sec, &hw, &SimSettings::ideal()).unwrap();
+    let l = TendonMap::new(&sec).lengths(&ArcParams::from_bend_angle(0.05, 0.5, 0.7));
+    for _ in 0..200 {
+        m.set_cable_lengths(l).unwrap();
+        m.advance(0.01);
+    }
+    let placement = SensorPlacement {
+        full_length: sec.length_max,
+        ..SensorPlacement::origami_gen2()
+    };
+    let want = placement.field(&m.true_config()).unwrap();
+    let got = m.magnetometer().unwrap();
+    let s = Magnetometer::mlx90393();
+    let tol = [s.resolution_xy, s.resolution_xy, s.resolution_z].map(|q| 0.5 * q + 0.5e-9);
+    for k in 0..3 {
+        assert!((got[k] - want[k]).abs() <= tol[k], "{k}: {got:?} vs {want}");
+    }
+    assert!(
+        want.xy().norm() > 100.0 * s.resolution_xy,
+        "the bend must put a transverse field on the sensor: {want}"
+    );
+}
+
+/// The sensor model and the placement are validated with the module, and a placement that
+/// does not fit the module (the pair would stick out of a 1 cm module) is refused too.
+#[test]
+fn magnet_and_sensor_settings_are_checked() {
+    let sec = Section::origami_gen1();
+    let hw = ModuleHardware::origami_gen1();
+    let noisy = SimSettings {
+        magnetometer: Magnetometer {
+            noise_z: -1.0,
+            ..Magnetometer::mlx90393()
+        },
+        ..SimSettings::default()
+    };
+    assert!(SimModule::new(0x10, &sec, &hw, &noisy).is_err());
+    let tiny = Section {
+        length_min: 0.005,
+        length_max: 0.01,
+        ..sec.clone()
+    };
+    let e = SimModule::new(0x10, &tiny, &hw, &SimSettings::default()).unwrap_err();
+    assert!(e.to_string().contains("centre_fraction"), "{e}");
 }
 
 #[test]
