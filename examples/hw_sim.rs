@@ -6,12 +6,12 @@
 //! Run with `cargo run --release --example hw_sim`.
 
 use anyhow::ensure;
-use cc_hw::control::{ControlSettings, LoopKind, TABLE_2_4, circle_tracking, step_response};
-use cc_hw::scalability::scalability;
+use cc_hw::control::LoopKind;
 use cc_hw::task::{TaskSpaceSettings, task_space_tracking};
 use cc_hw::{FaultSettings, ModuleHardware, SimSettings, SoakSettings, soak};
 use cc_toolkit::plot::hw::{circle_svg, step_response_svg};
 use cc_toolkit::prelude::*;
+use cc_toolkit::reproduce::module::{Rig, TABLE_2_4, scalability_report};
 use std::path::PathBuf;
 
 fn main() -> anyhow::Result<()> {
@@ -22,11 +22,11 @@ fn main() -> anyhow::Result<()> {
     let sec = Section::origami_gen1();
     let hw = ModuleHardware::origami_gen1();
     let sim = SimSettings::default();
-    let ctl = ControlSettings::default();
+    let rig = Rig::new(&sec, &hw, &sim);
 
     // Fig. 2.10: step from straight at 6.5 cm to s = 4.5 cm, θ = 30°, φ = 90°.
-    let open = step_response(&sec, &hw, &sim, &ctl, LoopKind::Open, 3.0)?;
-    let closed = step_response(&sec, &hw, &sim, &ctl, LoopKind::Closed, 3.0)?;
+    let open = rig.step_response(LoopKind::Open, 3.0)?;
+    let closed = rig.step_response(LoopKind::Closed, 3.0)?;
     println!("Fig. 2.10 step (dissertation: rise 0.5 s, no overshoot, steady within 1 s)");
     println!(
         "| loop | parameter | rise [s] | overshoot [%] | settling (5 %) [s] | final − target |"
@@ -64,8 +64,8 @@ fn main() -> anyhow::Result<()> {
     step_response_svg(&out_dir.join("step.svg"), &open, &closed)?;
 
     // Table 2.4: φ swept once round in 10 s at the step's s and κ.
-    let co = circle_tracking(&sec, &hw, &sim, &ctl, LoopKind::Open, 10.0, 2.0)?;
-    let cc = circle_tracking(&sec, &hw, &sim, &ctl, LoopKind::Closed, 10.0, 2.0)?;
+    let co = rig.circle_tracking(LoopKind::Open, 10.0, 2.0)?;
+    let cc = rig.circle_tracking(LoopKind::Closed, 10.0, 2.0)?;
     println!("\nTable 2.4 circle tracking [mm] (ours | dissertation)");
     println!("| | open loop | closed loop |");
     println!("| --- | --- | --- |");
@@ -98,7 +98,7 @@ fn main() -> anyhow::Result<()> {
     circle_svg(&out_dir.join("circle.svg"), &co, &cc)?;
 
     // Table 2.3 and the battery example.
-    let r = scalability(&sec, &hw)?;
+    let r = scalability_report(&sec, &hw)?;
     println!("\nTable 2.3 (first principles | dissertation)");
     println!(
         "axial {} | {}, transverse passive {} | {}, actuated {} (+{:.0} g) | {} (+{:.0} g), torsion {} ({:.1}°) | {} ({:.1}°), motor {} | {}, bus {} | {}, current {} | {}, battery {:.1} | {:.1} min",

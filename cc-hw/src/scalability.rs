@@ -30,8 +30,10 @@
 //!   strictly **6** modules fit (0.87 cm); the table rounds 1.0096 cm to "1 cm".
 //! * **Bus.** 128 is the number of 7-bit codes; 16 are reserved, so a bus addresses **112**.
 //!
-//! [`dissertation_table_2_3`] holds the printed figures and [`printed_equations`] recomputes
-//! them with the printed (factorial) equations, which reproduces every printed number.
+//! The printed figures, and the printed (factorial) equations that reproduce every one of
+//! them, are kept in the facade's reproduction (`cc_toolkit::reproduce::module`), which puts
+//! them beside these in `RESULTS.md` at the repository root, section «Scalability
+//! (Table 2.3)».
 
 use crate::error::HwError;
 use crate::hardware::{GRAVITY, ModuleHardware};
@@ -135,18 +137,6 @@ pub struct ScalabilityTable {
     pub motor_mean_current_a: Real,
 }
 
-/// Our figures, the printed ones, and the printed equations at the printed counts.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ScalabilityReport {
-    /// First principles (the headline figures).
-    #[serde(flatten)]
-    pub ours: ScalabilityTable,
-    /// Table 2.3 and the battery example as printed (first-generation module).
-    pub dissertation: ScalabilityTable,
-    /// The printed equations 2.5/2.6 (factorials) at the dissertation's module counts.
-    pub printed_equations: ScalabilityTable,
-}
-
 /// Upper bound of the module-count searches.
 const MAX_MODULES: usize = 1_000_000;
 /// Relative slack on `≤` comparisons, so a count that lands exactly on a bound is kept.
@@ -160,10 +150,6 @@ fn largest(mut fits: impl FnMut(usize) -> bool) -> usize {
     n
 }
 
-fn factorial(n: usize) -> Real {
-    (1..=n).map(|k| k as Real).product()
-}
-
 /// Moment-sum torque of `n` modules on a base with arm `base_arm`, N·m.
 pub fn moment_sum_torque(hw: &ModuleHardware, length: Real, base_arm: Real, n: usize) -> Real {
     let n = n as Real;
@@ -175,62 +161,24 @@ pub fn bend_arm(length: Real, theta: Real) -> Real {
     (1.0 - theta.cos()) * length / theta
 }
 
-/// Base torque as a function of the number of modules carried, N·m.
-type Torque<'a> = Box<dyn Fn(usize) -> Real + 'a>;
-
-/// Which equations to evaluate.
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Model {
-    MomentSum,
-    Printed,
-}
-
-fn table(
-    sec: &Section,
-    hw: &ModuleHardware,
-    model: Model,
-    fixed: Option<&ScalabilityTable>,
-) -> ScalabilityTable {
+fn table(sec: &Section, hw: &ModuleHardware) -> ScalabilityTable {
     let (m, g, l) = (hw.mass, GRAVITY, sec.length_max);
     let w = m * g;
-    let pick = |search: usize, row: fn(&ScalabilityTable) -> usize| fixed.map_or(search, row);
-    let axial_n = pick(
-        largest(|n| n as Real * w / hw.axial_stiffness <= hw.max_axial_deflection * (1.0 + SLACK)),
-        |t| t.axial.modules,
-    );
+    let axial_n =
+        largest(|n| n as Real * w / hw.axial_stiffness <= hw.max_axial_deflection * (1.0 + SLACK));
 
     let passive_cap = hw.bend_stiffness * hw.max_bend_deflection;
     let l_bend = bend_arm(l, hw.torsion_base_bend);
-    let (tau_passive, tau_actuated, tau_torsion): (Torque<'_>, Torque<'_>, Torque<'_>) = match model
-    {
-        Model::MomentSum => (
-            Box::new(move |n| moment_sum_torque(hw, l, l, n)),
-            Box::new(move |n| moment_sum_torque(hw, l, hw.actuated_base_arm, n)),
-            Box::new(move |n| moment_sum_torque(hw, l, l_bend, n)),
-        ),
-        Model::Printed => (
-            Box::new(move |n| w * (n as Real * l / 2.0 + factorial(n) * l)),
-            Box::new(move |n| w * (n as Real * l / 2.0 + factorial(n) * l)),
-            Box::new(move |n| {
-                w * (n as Real * l_bend + n as Real * l / 2.0 + factorial(n.saturating_sub(1)) * l)
-            }),
-        ),
-    };
-    let passive_n = pick(
-        largest(|n| tau_passive(n) <= passive_cap * (1.0 + SLACK)),
-        |t| t.transverse_passive.modules,
-    );
+    let tau_passive = |n| moment_sum_torque(hw, l, l, n);
+    let tau_actuated = |n| moment_sum_torque(hw, l, hw.actuated_base_arm, n);
+    let tau_torsion = |n| moment_sum_torque(hw, l, l_bend, n);
+    let passive_n = largest(|n| tau_passive(n) <= passive_cap * (1.0 + SLACK));
     let act_cap = hw.actuated_bend_capacity;
-    let act_n = pick(
-        largest(|n| tau_actuated(n) <= act_cap * (1.0 + SLACK)),
-        |t| t.transverse_actuated.modules,
-    );
+    let act_n = largest(|n| tau_actuated(n) <= act_cap * (1.0 + SLACK));
     let act_tau = tau_actuated(act_n);
     let payload_arm = hw.actuated_base_arm + act_n as Real * l;
-    let torsion_n = pick(
-        largest(|n| tau_torsion(n) / hw.torsional_stiffness <= hw.max_twist * (1.0 + SLACK)),
-        |t| t.torsion.modules,
-    );
+    let torsion_n =
+        largest(|n| tau_torsion(n) / hw.torsional_stiffness <= hw.max_twist * (1.0 + SLACK));
     let twist = tau_torsion(torsion_n) / hw.torsional_stiffness;
 
     let lift = hw.motors as Real * hw.motor.torque_at_max_power / hw.spool_radius() / g;
@@ -281,79 +229,21 @@ fn table(
     }
 }
 
-/// Table 2.3 and the battery example as printed in the dissertation (section 2.4.3).
-pub fn dissertation_table_2_3() -> ScalabilityTable {
-    ScalabilityTable {
-        axial: AxialLimit {
-            modules: 7,
-            displacement_m: 0.01,
-        },
-        transverse_passive: TransversePassive {
-            modules: 3,
-            base_torque_nm: 0.5261,
-            capacity_nm: 9.81 * 0.065,
-        },
-        transverse_actuated: TransverseActuated {
-            modules: 3,
-            extra_payload_kg: 0.252,
-            base_torque_nm: 0.5261,
-            capacity_nm: 1.1266,
-        },
-        torsion: TorsionLimit {
-            modules: 5,
-            twist_rad: 16.3_f64.to_radians(),
-            twist_deg: 16.3,
-            bend_arm_m: 0.0413,
-        },
-        motor_torque: MotorTorqueLimit {
-            modules: 70,
-            payload_kg: 7.71,
-        },
-        bus_addresses: BusLimit {
-            modules: 128,
-            address_codes: 128,
-        },
-        interconnect_current: CurrentLimit {
-            modules: 9,
-            module_stall_current_a: 3.0 * 0.72,
-        },
-        battery_minutes: 42.5,
-        motor_mean_current_a: 0.345,
-    }
-}
-
-/// The printed equations (factorials in eqs. 2.5/2.6, 128 addresses) evaluated at the
-/// dissertation's module counts: the torques, payload, twist and displacement they give
-/// there, to check that the printed figures follow from them.
-///
-/// # Errors
-/// As [`scalability`].
-pub fn printed_equations(sec: &Section, hw: &ModuleHardware) -> Result<ScalabilityTable, HwError> {
-    hw.validate()?;
-    let mut t = table(sec, hw, Model::Printed, Some(&dissertation_table_2_3()));
-    t.bus_addresses.modules = ADDRESS_CODES;
-    Ok(t)
-}
-
-/// The scalability limits of a chain of modules with geometry `sec` and hardware `hw`,
-/// with the dissertation's figures beside them.
+/// The scalability limits of a chain of modules with geometry `sec` and hardware `hw`, from
+/// first principles (module docs).
 ///
 /// ```
 /// use cc_hw::{ModuleHardware, scalability::scalability};
 /// use cc_kinematics::Section;
 /// let r = scalability(&Section::origami_gen1(), &ModuleHardware::origami_gen1())?;
-/// assert_eq!(r.ours.motor_torque.modules, 70);
-/// assert!((r.ours.battery_minutes - 42.5).abs() < 0.05);
+/// assert_eq!(r.motor_torque.modules, 70);
+/// assert!((r.battery_minutes - 42.5).abs() < 0.05);
 /// # Ok::<(), cc_hw::HwError>(())
 /// ```
 ///
 /// # Errors
 /// [`HwError::InvalidParameter`] when a parameter fails [`ModuleHardware::validate`].
-pub fn scalability(sec: &Section, hw: &ModuleHardware) -> Result<ScalabilityReport, HwError> {
+pub fn scalability(sec: &Section, hw: &ModuleHardware) -> Result<ScalabilityTable, HwError> {
     hw.validate()?;
-    Ok(ScalabilityReport {
-        ours: table(sec, hw, Model::MomentSum, None),
-        dissertation: dissertation_table_2_3(),
-        printed_equations: printed_equations(sec, hw)?,
-    })
+    Ok(table(sec, hw))
 }

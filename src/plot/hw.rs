@@ -1,8 +1,8 @@
-//! SVG plots of the cc-hw experiments: the step response (Fig. 2.10) and circle tracking
-//! (Fig. 2.11 / Table 2.4), built on [`line_panels`].
+//! SVG plots of the simulated-module experiments of [`crate::reproduce::module`]: the step
+//! response (Fig. 2.10) and circle tracking (Fig. 2.11 / Table 2.4), built on [`line_panels`].
 
 use super::{Panel, PlotError, line_panels};
-use cc_hw::control::{CircleErrors, StepResponse};
+use crate::reproduce::module::{CircleErrors, StepResponse};
 use cc_kinematics::{ArcParams, Real};
 use std::path::Path;
 

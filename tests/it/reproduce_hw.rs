@@ -1,10 +1,17 @@
 //! The reproduction of chapter 2's single-module results and section 3.4's arm
 //! (`cc_toolkit::reproduce::module` and `::arm`).
 
+use cc_hw::control::LoopKind;
+use cc_hw::hardware::GRAVITY;
+use cc_hw::{ModuleHardware, SimSettings};
 use cc_kinematics::math::pose;
 use cc_kinematics::{ArcParams, Pose, Real, Section, Vec3};
 use cc_sensing::mocap::{MocapSettings, from_plates};
-use cc_toolkit::reproduce::module::printed_plate_estimate;
+use cc_toolkit::reproduce::Options;
+use cc_toolkit::reproduce::module::{
+    self, Rig, Tracker, fig_2_10_target, printed_equations, printed_plate_estimate, step_metrics,
+    step_study,
+};
 use nalgebra::Rotation3;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -70,4 +77,202 @@ fn printed_estimate_refuses_bad_input() {
     let behind = pose(Vec3::new(0.0, 0.0, -0.1), Rotation3::identity());
     let bad = MocapSettings { dead_zone: -1.0 };
     assert!(printed_plate_estimate(&Pose::identity(), &behind, &bad).is_err());
+}
+
+#[test]
+fn the_step_target_is_the_dissertations() {
+    let t = fig_2_10_target(&Section::origami_gen1());
+    approx::assert_relative_eq!(t.length, 0.045, epsilon = 1e-12);
+    // κ = 30° / 4.5 cm = 11.64 1/m as printed (to its two decimals).
+    assert!((t.curvature - 11.64).abs() < 0.005);
+}
+
+#[test]
+fn step_response_rises_in_about_half_a_second_without_overshoot() {
+    let r = step_study().unwrap();
+    for (lk, resp) in [(LoopKind::Open, &r.open), (LoopKind::Closed, &r.closed)] {
+        for (name, m) in [("s", resp.s), ("kappa", resp.kappa), ("theta", resp.theta)] {
+            let rise = m.rise_time_s.unwrap();
+            // Slew-limited: tendon 1 travels 38.6 mm at most ω₀ r = 79 mm/s, so 10→90 %
+            // takes at least 0.8 × 0.49 s × (share of the move) ≳ 0.2 s, and the motor
+            // under load is not 3× slower than free.
+            assert!((0.2..0.7).contains(&rise), "{lk:?} {name}: rise {rise}");
+            // Simulated truth has no noise: a 2 % excursion would be real overshoot.
+            assert!(
+                m.overshoot < 0.02,
+                "{lk:?} {name}: overshoot {}",
+                m.overshoot
+            );
+            assert!(m.settling_time_s.unwrap() < 1.0, "{lk:?} {name}");
+        }
+    }
+}
+
+#[test]
+fn closed_loop_removes_the_steady_state_error_open_loop_leaves() {
+    let r = step_study().unwrap();
+    let (open, closed) = (&r.open, &r.closed);
+    // The plant differs from the model (3 % tendon radius, 0.5 mm zero offset, cable
+    // stretch and slack): open loop misses κ by several percent.
+    assert!(open.kappa.steady_state_error.abs() > 0.03 * 11.64);
+    // PI on cable length with 0.1 mm / 1 mrad motion-capture noise: within 1 %.
+    assert!(
+        closed.kappa.steady_state_error.abs() < 0.01 * 11.64,
+        "{:?}",
+        closed.kappa
+    );
+    assert!(closed.s.steady_state_error.abs() < 2e-4, "{:?}", closed.s);
+}
+
+#[test]
+fn circle_tracking_closed_loop_beats_open_loop() {
+    let r = module::circle_study().unwrap();
+    let (open, closed) = (&r.open, &r.closed);
+    assert!(closed.rms_vertical_m < open.rms_vertical_m);
+    assert!(closed.rms_horizontal_m < open.rms_horizontal_m);
+    // Millimetre scale, as Table 2.4.
+    for v in [open.max_horizontal_m, open.max_vertical_m] {
+        assert!(v > 1e-5 && v < 5e-3, "{v}");
+    }
+}
+
+#[test]
+fn an_ideal_plant_needs_no_feedback() {
+    let rig = Rig {
+        tracker: Tracker {
+            position_noise: 0.0,
+            orientation_noise: 0.0,
+            ..Tracker::default()
+        },
+        ..Rig::new(
+            &Section::origami_gen1(),
+            &ModuleHardware::origami_gen1(),
+            &SimSettings::ideal(),
+        )
+    };
+    let r = rig.step_response(LoopKind::Open, 3.0).unwrap();
+    // Only the encoder quantization (12.2 µm of cable) and the PID's residual remain.
+    assert!(r.s.steady_state_error.abs() < 1e-4, "{:?}", r.s);
+}
+
+#[test]
+fn bad_settings_are_refused() {
+    let mut rig = Rig::origami_gen1();
+    rig.control.rate = 0.0;
+    assert!(rig.step_response(LoopKind::Open, 1.0).is_err());
+    let rig = Rig::origami_gen1();
+    assert!(rig.circle_tracking(LoopKind::Open, f64::NAN, 1.0).is_err());
+    let mut rig = Rig::origami_gen1();
+    rig.tracker.position_noise = -1.0;
+    assert!(rig.step_response(LoopKind::Closed, 1.0).is_err());
+}
+
+#[test]
+fn step_metrics_match_textbook_responses() {
+    let dt = 1e-3;
+    // First order, τ = 0.2 s: 10→90 % rise = τ ln 9, no overshoot, 5 % settling = τ ln 20.
+    let tau = 0.2;
+    let first: Vec<(f64, f64)> = (0..6000)
+        .map(|k| {
+            let t = k as f64 * dt;
+            (t, 2.0 * (1.0 - (-t / tau).exp()))
+        })
+        .collect();
+    let m = step_metrics(&first, 2.0);
+    assert!(
+        (m.rise_time_s.unwrap() - tau * 9f64.ln()).abs() <= 2.0 * dt,
+        "{m:?}"
+    );
+    assert!(m.overshoot < 1e-9, "{m:?}");
+    assert!(
+        (m.settling_time_s.unwrap() - tau * 20f64.ln()).abs() <= 2.0 * dt,
+        "{m:?}"
+    );
+    // Second order, ζ = 0.5, ω_n = 10: overshoot exp(−ζπ/√(1−ζ²)) = 16.3 %.
+    let (z, w) = (0.5f64, 10.0f64);
+    let wd = w * (1.0 - z * z).sqrt();
+    let second: Vec<(f64, f64)> = (0..6000)
+        .map(|k| {
+            let t = k as f64 * dt;
+            let y = 1.0
+                - (-z * w * t).exp() * ((wd * t).cos() + z / (1.0 - z * z).sqrt() * (wd * t).sin());
+            (t, y)
+        })
+        .collect();
+    let m = step_metrics(&second, 1.0);
+    let expect = (-z * std::f64::consts::PI / (1.0 - z * z).sqrt()).exp();
+    assert!(
+        (m.overshoot - expect).abs() < 1e-4,
+        "{} vs {expect}",
+        m.overshoot
+    );
+    // A falling step is measured the same way.
+    let down: Vec<(f64, f64)> = first.iter().map(|&(t, y)| (t, 5.0 - y)).collect();
+    let md = step_metrics(&down, 3.0);
+    assert!((md.rise_time_s.unwrap() - tau * 9f64.ln()).abs() <= 2.0 * dt);
+    assert!(md.steady_state_error.abs() < 1e-6);
+}
+
+#[test]
+fn printed_equations_reproduce_the_printed_table_to_its_digits() {
+    // Each printed figure is matched to half a unit of its last printed digit.
+    let (sec, hw) = (Section::origami_gen1(), ModuleHardware::origami_gen1());
+    let p = printed_equations(&sec, &hw).unwrap();
+    assert!(
+        (p.axial.displacement_m * 100.0 - 1.0).abs() < 0.05,
+        "{}",
+        p.axial.displacement_m
+    );
+    assert!((p.transverse_passive.base_torque_nm - 0.5261).abs() < 0.00005);
+    assert!((p.transverse_actuated.extra_payload_kg - 0.252).abs() < 0.0005);
+    assert!(
+        (p.torsion.twist_deg - 16.3).abs() < 0.05,
+        "{}",
+        p.torsion.twist_deg
+    );
+    assert!(
+        (p.torsion.bend_arm_m - 0.0413).abs() < 0.00005 + 1e-4,
+        "{}",
+        p.torsion.bend_arm_m
+    );
+    assert!((p.motor_torque.payload_kg - 7.71).abs() < 0.005);
+    assert_eq!(p.motor_torque.modules, 70);
+    assert_eq!(p.bus_addresses.modules, 128);
+    assert_eq!(p.interconnect_current.modules, 9);
+    assert!((p.battery_minutes - 42.5).abs() < 0.05);
+    // The 2.4178 kg on a 4.75 cm arm is the printed 1.1266 N·m.
+    assert!((2.4178 * GRAVITY * 0.0475 - 1.1266).abs() < 0.00005);
+}
+
+/// The module's studies render their tables, hold their claims and draw their pictures.
+#[test]
+fn module_studies_render_and_plot() {
+    let dir = std::env::temp_dir().join(format!("cc-reproduce-module-{}", std::process::id()));
+    let opts = Options {
+        plots: Some(dir.clone()),
+    };
+    let sections = module::sections(&opts).unwrap();
+    let titles: Vec<&str> = sections.iter().map(|s| s.title.as_str()).collect();
+    assert_eq!(
+        titles,
+        [
+            "Step response (Fig. 2.10)",
+            "Circle tracking (Table 2.4)",
+            "Scalability (Table 2.3)"
+        ]
+    );
+    for s in &sections {
+        assert_eq!(
+            s.command,
+            "cargo run --release --example reproduce -- module"
+        );
+        assert!(s.body.contains("| --- |"), "{}", s.body);
+        for p in &s.plots {
+            let svg = std::fs::read_to_string(dir.join(p)).unwrap();
+            assert!(svg.starts_with("<svg"), "{p}");
+        }
+    }
+    assert_eq!(sections[0].plots, ["module_step.svg"]);
+    assert!(sections[1].body.contains("| max horizontal |"));
+    std::fs::remove_dir_all(&dir).unwrap();
 }

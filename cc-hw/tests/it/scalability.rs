@@ -1,8 +1,8 @@
-//! Section 2.4.3: first principles, the printed figures, and the printed equations.
+//! Section 2.4.3 from first principles.
 
 use cc_hw::ModuleHardware;
 use cc_hw::hardware::GRAVITY;
-use cc_hw::scalability::{moment_sum_torque, printed_equations, scalability};
+use cc_hw::scalability::{moment_sum_torque, scalability};
 use cc_kinematics::Section;
 use proptest::prelude::*;
 
@@ -13,7 +13,7 @@ fn gen1() -> (Section, ModuleHardware) {
 #[test]
 fn first_principles_figures_of_the_first_generation_module() {
     let (sec, hw) = gen1();
-    let r = scalability(&sec, &hw).unwrap().ours;
+    let r = scalability(&sec, &hw).unwrap();
     // 6 × 0.11 × 9.81 / 748.2 = 0.865 cm ≤ 1 cm < 7 modules' 1.0096 cm.
     assert_eq!(r.axial.modules, 6);
     assert_eq!(r.transverse_passive.modules, 3);
@@ -37,37 +37,6 @@ fn first_principles_figures_of_the_first_generation_module() {
         60.0 * 2.2 / (9.0 * 0.345),
         max_relative = 1e-12
     );
-}
-
-#[test]
-fn printed_equations_reproduce_table_2_3_to_its_printed_digits() {
-    // Each printed figure is matched to half a unit of its last printed digit.
-    let (sec, hw) = gen1();
-    let p = printed_equations(&sec, &hw).unwrap();
-    assert!(
-        (p.axial.displacement_m * 100.0 - 1.0).abs() < 0.05,
-        "{}",
-        p.axial.displacement_m
-    );
-    assert!((p.transverse_passive.base_torque_nm - 0.5261).abs() < 0.00005);
-    assert!((p.transverse_actuated.extra_payload_kg - 0.252).abs() < 0.0005);
-    assert!(
-        (p.torsion.twist_deg - 16.3).abs() < 0.05,
-        "{}",
-        p.torsion.twist_deg
-    );
-    assert!(
-        (p.torsion.bend_arm_m - 0.0413).abs() < 0.00005 + 1e-4,
-        "{}",
-        p.torsion.bend_arm_m
-    );
-    assert!((p.motor_torque.payload_kg - 7.71).abs() < 0.005);
-    assert_eq!(p.motor_torque.modules, 70);
-    assert_eq!(p.bus_addresses.modules, 128);
-    assert_eq!(p.interconnect_current.modules, 9);
-    assert!((p.battery_minutes - 42.5).abs() < 0.05);
-    // The 2.4178 kg on a 4.75 cm arm is the printed 1.1266 N·m.
-    assert!((2.4178 * GRAVITY * 0.0475 - 1.1266).abs() < 0.00005);
 }
 
 #[test]
@@ -117,9 +86,7 @@ fn invalid_parameters_are_refused() {
 
 #[test]
 fn second_generation_preset_runs() {
-    let r = scalability(&Section::origami_gen2(), &ModuleHardware::origami_gen2())
-        .unwrap()
-        .ours;
+    let r = scalability(&Section::origami_gen2(), &ModuleHardware::origami_gen2()).unwrap();
     // 261.25 N/m against 0.135 kg: 1 cm carries 1 module (1.32 N / 261.25 = 5.1 mm).
     assert_eq!(r.axial.modules, 1);
     assert_eq!(r.bus_addresses.modules, 112);

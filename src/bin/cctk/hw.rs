@@ -1,13 +1,13 @@
 //! `cctk hw …` (simulated module experiments, soak, bus scan) and `cctk scalability`.
 
 use anyhow::{Context, Result, bail};
-use cc_hw::control::{
-    CircleErrors, ControlSettings, LoopKind, StepResponse, TABLE_2_4, circle_tracking,
-    fig_2_10_target, step_response,
-};
-use cc_hw::scalability::{ScalabilityTable, scalability};
+use cc_hw::control::LoopKind;
+use cc_hw::scalability::ScalabilityTable;
 use cc_hw::{BusMaster, FaultSettings, ModuleHardware, SimBus, SimSettings, SoakSettings, soak};
 use cc_kinematics::Robot;
+use cc_toolkit::reproduce::module::{
+    CircleErrors, Rig, StepMetrics, StepResponse, TABLE_2_4, fig_2_10_target, scalability_report,
+};
 use serde::Serialize;
 use serde_json::json;
 use std::path::{Path, PathBuf};
@@ -76,10 +76,10 @@ pub(crate) fn hardware(robot: &Robot, file: Option<&Path>) -> Result<ModuleHardw
 
 #[derive(Serialize)]
 struct StepOut<'a> {
-    s: &'a cc_hw::control::StepMetrics,
-    phi: &'a cc_hw::control::StepMetrics,
-    kappa: &'a cc_hw::control::StepMetrics,
-    theta: &'a cc_hw::control::StepMetrics,
+    s: &'a StepMetrics,
+    phi: &'a StepMetrics,
+    kappa: &'a StepMetrics,
+    theta: &'a StepMetrics,
 }
 
 fn step_out(r: &StepResponse) -> StepOut<'_> {
@@ -118,15 +118,15 @@ pub(crate) fn run(
         None => SimSettings::default(),
     };
     sim.validate().context("--sim")?;
-    let ctl = ControlSettings::default();
     let section = &robot.sections()[0];
+    let rig = Rig::new(section, &hw, &sim);
     match command {
         HwCommand::SimStep { duration, plot } => {
             if !(duration.is_finite() && *duration >= 0.5) {
                 bail!("--duration must be at least 0.5 s, got {duration}");
             }
-            let open = step_response(section, &hw, &sim, &ctl, LoopKind::Open, *duration)?;
-            let closed = step_response(section, &hw, &sim, &ctl, LoopKind::Closed, *duration)?;
+            let open = rig.step_response(LoopKind::Open, *duration)?;
+            let closed = rig.step_response(LoopKind::Closed, *duration)?;
             if let Some(p) = plot {
                 cc_toolkit::plot::hw::step_response_svg(p, &open, &closed)?;
             }
@@ -142,9 +142,8 @@ pub(crate) fn run(
         }
         HwCommand::Circle { period, plot } => {
             let lead_in = 2.0;
-            let open = circle_tracking(section, &hw, &sim, &ctl, LoopKind::Open, *period, lead_in)?;
-            let closed =
-                circle_tracking(section, &hw, &sim, &ctl, LoopKind::Closed, *period, lead_in)?;
+            let open = rig.circle_tracking(LoopKind::Open, *period, lead_in)?;
+            let closed = rig.circle_tracking(LoopKind::Closed, *period, lead_in)?;
             if let Some(p) = plot {
                 cc_toolkit::plot::hw::circle_svg(p, &open, &closed)?;
             }
@@ -212,7 +211,7 @@ pub(crate) fn scalability_cmd(
     table: bool,
 ) -> Result<String> {
     let hw = hardware(robot, hw_file)?;
-    let r = scalability(&robot.sections()[0], &hw)?;
+    let r = scalability_report(&robot.sections()[0], &hw)?;
     if !table {
         let mut v = serde_json::to_value(&r)?;
         v["robot"] = json!(robot.name());
