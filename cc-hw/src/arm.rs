@@ -1,6 +1,6 @@
 //! The arm supervisor: commands a chain of modules on one bus so that no command is lost
 //! silently, refuses commands outside the tendon limits before they reach the bus, and
-//! brings the arm to a safe state; and the soak test that checks all of it under random faults.
+//! brings the arm to a safe state.
 //!
 //! # Guarantees
 //! * [`Arm::command`] checks the tendon lengths against the robot's limits
@@ -12,21 +12,20 @@
 //!   its watchdog ([`ArmSettings::watchdog`]); [`Arm::stop_all`] broadcasts a stop and then
 //!   confirms every module's status, stopping stragglers one by one.
 //!
-//! [`soak`] replays the ledger against the simulated modules' own record of what they
-//! executed, so "lost" and "duplicated" are measured, not assumed.
+//! The ledger ([`Arm::ledger`]) can be replayed against a simulated module's own record of
+//! what it executed ([`crate::SimModule::executed`]), so that "lost" and "duplicated" are
+//! measured, not assumed: the soak run of the facade's reproduction
+//! (`cc_toolkit::reproduce::arm::soak`) does so under random bus faults, with its figures in
+//! `RESULTS.md` at the repository root, section «Soak under bus faults».
 
 use crate::driver::{ModuleDriver, RetryPolicy};
 use crate::error::{Error, ErrorKind, HwError};
-use crate::hardware::ModuleHardware;
 use crate::module::{Module, ModuleBus};
-use crate::sim::{FaultSettings, FaultTally, SimBus, SimSettings};
-use crate::{BusMaster, protocol};
+use crate::protocol;
 use cc_kinematics::param::positive;
-use cc_kinematics::{ArcParams, KinematicsError, Real, Robot};
+use cc_kinematics::{KinematicsError, Real, Robot};
 use embedded_hal::i2c::I2c;
-use embedded_hal_bus::i2c::RefCellDevice;
 use serde::{Deserialize, Serialize};
-use std::cell::RefCell;
 
 /// Settings of the supervisor.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -257,191 +256,4 @@ impl<I2C: I2c> Arm<I2C> {
         }
         report
     }
-}
-
-/// Settings of [`soak`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SoakSettings {
-    /// Arm commands to give (default: `2000`).
-    pub commands: usize,
-    /// Command rate, Hz (default: `50`).
-    pub rate: Real,
-    /// Every `refuse_every`-th command is deliberately outside the limits, to show it is
-    /// refused before the bus; 0 = never (default: `97`).
-    pub refuse_every: usize,
-    /// Faults to inject.
-    pub faults: FaultSettings,
-    /// Supervisor settings.
-    pub arm: ArmSettings,
-}
-
-impl Default for SoakSettings {
-    fn default() -> Self {
-        Self {
-            commands: 2000,
-            rate: 50.0,
-            refuse_every: 97,
-            faults: FaultSettings::default(),
-            arm: ArmSettings::default(),
-        }
-    }
-}
-
-/// What a soak run measured.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct SoakReport {
-    /// Arm commands given.
-    pub commands: u64,
-    /// Arm commands every module acknowledged.
-    pub acknowledged: u64,
-    /// Arm commands reported failed to the caller (including the refused ones).
-    pub failed_reported: u64,
-    /// Of those, refused before the bus (outside the tendon limits).
-    pub refused_before_bus: u64,
-    /// Module commands acknowledged by the host that the module never executed.
-    pub lost: u64,
-    /// Module commands the module executed more than once, or that the host never sent.
-    pub duplicated: u64,
-    /// Module commands (all registers) sent.
-    pub module_commands: u64,
-    /// Module commands reported failed although the module executed them (outcome unknown
-    /// to the host, which said so).
-    pub failed_but_executed: u64,
-    /// Retries of the drivers.
-    pub retries: u64,
-    /// Acknowledgements that were duplicates (retry after a lost acknowledgement).
-    pub duplicate_acks: u64,
-    /// Latched faults cleared.
-    pub faults_cleared: u64,
-    /// Faults the bus injected.
-    pub injected: FaultTally,
-    /// The host's view: every module confirmed holding, or unreachable with its watchdog expired.
-    pub safe_state: bool,
-    /// The simulation's ground truth: every module holding, at rest, inside its limits.
-    pub safe_state_verified: bool,
-    /// How the final stop went.
-    pub stop: StopReport,
-    /// Simulation steps (1 ms) in which a motor drove a body against its limits (a stuck
-    /// encoder runs its motor blind until the module notices), summed over modules.
-    pub body_limit_steps: u64,
-    /// Simulated duration, s.
-    pub duration_s: Real,
-}
-
-/// The soak trajectory: every module sweeps length, bend and direction smoothly inside its
-/// limits (60–90 % of the length range, up to 70 % of the bend limit).
-pub fn soak_configuration(robot: &Robot, t: Real) -> Vec<ArcParams> {
-    robot
-        .sections()
-        .iter()
-        .enumerate()
-        .map(|(i, sec)| {
-            let w = 0.7 + 0.2 * i as Real;
-            let f = 0.6 + 0.3 * (0.5 + 0.5 * (w * t).sin());
-            let s = sec.length_min + f * (sec.length_max - sec.length_min);
-            let theta = 0.7 * sec.bend_limit_at(s) * (0.5 + 0.5 * (0.5 * w * t + i as Real).sin());
-            ArcParams::from_bend_angle(s, theta, 1.3 * t + 2.0 * i as Real)
-        })
-        .collect()
-}
-
-/// Drives a simulated arm (one module per section of `robot`) through [`soak_configuration`]
-/// with faults injected, stops it, and accounts for every command against the modules' own
-/// record of what they executed.
-///
-/// # Errors
-/// [`HwError`] for invalid settings.
-pub fn soak(
-    robot: &Robot,
-    hw: &ModuleHardware,
-    sim: &SimSettings,
-    settings: &SoakSettings,
-) -> Result<SoakReport, HwError> {
-    positive("rate", settings.rate)?;
-    let bus = RefCell::new(
-        SimBus::chain(robot.sections(), hw, sim)?.with_faults(settings.faults.clone())?,
-    );
-    let drivers = crate::sim::sim_drivers(&bus);
-    let mut arm = Arm::new(robot.clone(), drivers, settings.arm.clone())?;
-    let dt = 1.0 / settings.rate;
-    let maps: Vec<_> = (0..robot.section_count())
-        .filter_map(|i| robot.tendon_map(i).cloned())
-        .collect();
-    for k in 0..settings.commands {
-        let t = k as Real * dt;
-        let q = soak_configuration(robot, t);
-        let mut tendons: Vec<[Real; 3]> = q.iter().zip(&maps).map(|(a, m)| m.lengths(a)).collect();
-        if settings.refuse_every > 0 && k % settings.refuse_every == settings.refuse_every - 1 {
-            // Beyond the longest length: must be refused before the bus.
-            let sec = &robot.sections()[0];
-            tendons[0] = [sec.length_max * 1.2; 3];
-        }
-        // The outcome is in the arm's counters and ledger, which the report accounts for.
-        let _ = arm.command(&tendons);
-        arm.recover();
-        bus.borrow_mut().advance(dt);
-    }
-    let mut master = BusMaster::new(RefCellDevice::new(&bus)).with_retry(settings.arm.retry);
-    let mut stop = arm.stop_all(&mut master);
-    // Unreachable modules: wait out their watchdog (and a drop-off) and try once more.
-    let settle = settings.arm.watchdog.max(settings.faults.drop_duration) + 0.1;
-    bus.borrow_mut().advance(settle);
-    if !stop.unreachable.is_empty() {
-        let retry = arm.stop_all(&mut master);
-        stop.unreachable = retry.unreachable;
-        stop.stopped_individually.extend(retry.stopped_individually);
-        stop.confirmed.retain(|i| !stop.unreachable.contains(i));
-    }
-    // Let the motors come to rest.
-    bus.borrow_mut().advance(0.3);
-
-    let b = bus.borrow();
-    let mut lost = 0;
-    let mut duplicated = 0;
-    let mut failed_but_executed = 0;
-    for (i, m) in b.modules().iter().enumerate() {
-        let executed = m.executed();
-        let mut j = 0;
-        for e in arm.ledger().iter().filter(|e| e.module == i) {
-            if j < executed.len() && executed[j] == e.seq {
-                j += 1;
-                if !e.acknowledged {
-                    failed_but_executed += 1;
-                }
-                while j < executed.len() && executed[j] == e.seq {
-                    duplicated += 1;
-                    j += 1;
-                }
-            } else if e.acknowledged {
-                lost += 1;
-            }
-        }
-        duplicated += (executed.len() - j) as u64;
-    }
-    let (commands, acknowledged, failed, refused) = arm.counts();
-    let retries = arm.modules().iter().map(|d| d.stats().retries).sum();
-    let duplicate_acks = arm.modules().iter().map(|d| d.stats().duplicates).sum();
-    // Unreachable modules have had no command for `settle` > watchdog: they hold on it.
-    let safe_state = stop.unreachable.is_empty() || settle > settings.arm.watchdog;
-    let safe_state_verified = b.modules().iter().all(|m| m.is_safe());
-    Ok(SoakReport {
-        commands,
-        acknowledged,
-        failed_reported: failed + refused,
-        refused_before_bus: refused,
-        lost,
-        duplicated,
-        module_commands: arm.ledger().len() as u64,
-        failed_but_executed,
-        retries,
-        duplicate_acks,
-        faults_cleared: arm.faults_cleared(),
-        injected: b.tally(),
-        safe_state,
-        safe_state_verified,
-        stop,
-        body_limit_steps: b.modules().iter().map(|m| m.limit_steps()).sum(),
-        duration_s: b.time(),
-    })
 }

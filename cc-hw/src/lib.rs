@@ -23,9 +23,8 @@
 //! | [`protocol`] | addresses (112 usable of 128), register map, frames, CRC-8, sequence numbers |
 //! | [`ModuleDriver`], [`BusMaster`] | the driver, generic over [`embedded_hal::i2c::I2c`], with bounded retries |
 //! | [`SimModule`], [`SimBus`] | motor, PID, cable slack and stretch, encoder, magnetometer, faults; an `I2c` bus |
-//! | [`Arm`], [`soak`] | limits checked before the bus, a ledger of every command, watchdog, safe stop |
-//! | [`control`] | open- and closed-loop cable control, step response, circle tracking |
-//! | [`task`] | cc-ik's task-space feedback (section 3.4) through the arm and drivers |
+//! | [`Arm`] | limits checked before the bus, a ledger of every command, watchdog, safe stop |
+//! | [`control`] | the open- and closed-loop cable controllers of Fig. 2.9 |
 //! | [`ModuleHardware`], [`MotorParams`] | masses, stiffnesses, motor, spool, power: presets for both generations |
 //! | [`scalability`](mod@scalability) | Table 2.3 and the battery life from first principles, beside the printed figures |
 //! | [`HwError`] | invalid input or settings |
@@ -107,9 +106,8 @@ mod module;
 pub mod protocol;
 pub mod scalability;
 pub mod sim;
-pub mod task;
 
-pub use arm::{Arm, ArmError, ArmSettings, SoakReport, SoakSettings, soak};
+pub use arm::{Arm, ArmError, ArmSettings};
 pub use control::{ControlSettings, LoopKind};
 pub use driver::{
     BusMaster, CableCalibration, Cause, DriverError, LinkStats, ModuleDriver, RetryPolicy,
@@ -126,3 +124,5 @@ pub use sim::{
 pub use cc_kinematics as kinematics;
 /// The I2C traits the drivers are generic over.
 pub use embedded_hal;
+/// Bus sharing: [`sim_drivers`] hands out drivers over its `RefCellDevice`.
+pub use embedded_hal_bus;

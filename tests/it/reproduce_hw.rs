@@ -1,13 +1,18 @@
 //! The reproduction of chapter 2's single-module results and section 3.4's arm
 //! (`cc_toolkit::reproduce::module` and `::arm`).
 
+use cc_hw::FaultSettings;
 use cc_hw::control::LoopKind;
 use cc_hw::hardware::GRAVITY;
 use cc_hw::{ModuleHardware, SimSettings};
+use cc_kinematics::Robot;
 use cc_kinematics::math::pose;
 use cc_kinematics::{ArcParams, Pose, Real, Section, Vec3};
 use cc_sensing::mocap::{MocapSettings, from_plates};
 use cc_toolkit::reproduce::Options;
+use cc_toolkit::reproduce::arm::{
+    self, SoakReport, SoakSettings, TaskSpaceSettings, soak, task_space_tracking,
+};
 use cc_toolkit::reproduce::module::{
     self, Rig, Tracker, fig_2_10_target, printed_equations, printed_plate_estimate, step_metrics,
     step_study,
@@ -275,4 +280,118 @@ fn module_studies_render_and_plot() {
     assert_eq!(sections[0].plots, ["module_step.svg"]);
     assert!(sections[1].body.contains("| max horizontal |"));
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A soak of gen-2 modules with the default simulation.
+fn soak_gen2(robot: &Robot, s: &SoakSettings) -> SoakReport {
+    soak(
+        robot,
+        &ModuleHardware::origami_gen2(),
+        &SimSettings::default(),
+        s,
+    )
+    .unwrap()
+}
+
+#[test]
+fn soak_without_faults_acknowledges_everything_but_the_refusals() {
+    let robot = Robot::origami_arm();
+    let s = SoakSettings {
+        commands: 300,
+        ..SoakSettings::default()
+    };
+    let r = soak_gen2(&robot, &s);
+    assert_eq!(r.refused_before_bus, 3); // commands 96, 193, 290
+    assert_eq!(r.acknowledged, 297);
+    assert_eq!((r.lost, r.duplicated, r.retries), (0, 0, 0));
+    assert!(r.safe_state && r.safe_state_verified);
+    // Without faults the trajectory stays inside the limits, and so does every body.
+    assert_eq!(r.body_limit_steps, 0);
+}
+
+#[test]
+fn soak_with_random_faults_accounts_for_every_command() {
+    let robot = Robot::origami_arm();
+    for seed in [1, 2, 3] {
+        let s = SoakSettings {
+            commands: 1500,
+            faults: FaultSettings::at_rate(0.05, seed),
+            ..SoakSettings::default()
+        };
+        let r = soak_gen2(&robot, &s);
+        assert_eq!(
+            r.acknowledged + r.failed_reported,
+            r.commands,
+            "seed {seed}"
+        );
+        assert_eq!((r.lost, r.duplicated), (0, 0), "seed {seed}: {r:?}");
+        assert!(r.safe_state && r.safe_state_verified, "seed {seed}: {r:?}");
+        // Faults did happen and were handled by retries and duplicate acknowledgements.
+        let t = r.injected;
+        assert!(
+            t.nack + t.timeout + t.corrupted_request + t.corrupted_response > 50,
+            "{t:?}"
+        );
+        assert!(r.retries > 50 && r.duplicate_acks > 5, "{r:?}");
+    }
+}
+
+#[test]
+fn soak_with_a_hostile_bus_still_ends_safe() {
+    // 30 % of transfers faulty, frequent drop-offs and motor faults: many commands fail,
+    // all are reported, none is lost or executed twice, and the arm ends holding.
+    let robot = Robot::origami_arm();
+    let s = SoakSettings {
+        commands: 800,
+        faults: FaultSettings {
+            drop_rate: 0.5,
+            motor_fault_rate: 0.5,
+            ..FaultSettings::at_rate(0.3, 9)
+        },
+        ..SoakSettings::default()
+    };
+    let r = soak_gen2(&robot, &s);
+    assert!(r.failed_reported > 10);
+    assert_eq!(r.acknowledged + r.failed_reported, r.commands);
+    assert_eq!((r.lost, r.duplicated), (0, 0), "{r:?}");
+    assert!(r.safe_state_verified, "{r:?}");
+}
+
+#[test]
+fn task_space_feedback_through_the_arm_reduces_the_error() {
+    let r = task_space_tracking(
+        &cc_kinematics::Robot::origami_arm(),
+        &ModuleHardware::origami_gen2(),
+        &SimSettings::default(),
+        &TaskSpaceSettings::default(),
+    )
+    .unwrap();
+    // Model error (3 % tendon radius, 0.5 mm zero offset, stretch, slack) leaves about a
+    // centimetre open loop; the loop must at least halve position and orientation errors.
+    assert!(
+        r.closed_loop.rms_position_m < 0.5 * r.open_loop.rms_position_m,
+        "{r:?}"
+    );
+    assert!(
+        r.closed_loop.rms_orientation_rad < 0.5 * r.open_loop.rms_orientation_rad,
+        "{r:?}"
+    );
+    assert_eq!(r.closed_loop.refused, 0);
+}
+
+/// The arm's studies render their tables and hold their claims.
+#[test]
+fn arm_studies_render() {
+    let sections = arm::sections(&Options::default()).unwrap();
+    assert_eq!(sections.len(), 2);
+    for s in &sections {
+        assert_eq!(s.command, "cargo run --release --example reproduce -- arm");
+        assert!(s.body.contains("| --- |"), "{}", s.body);
+        assert!(s.plots.is_empty());
+    }
+    assert!(
+        sections[1].body.contains("| lost | 0 |"),
+        "{}",
+        sections[1].body
+    );
 }

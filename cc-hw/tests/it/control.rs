@@ -35,26 +35,3 @@ fn the_controller_refuses_out_of_limit_arcs_before_the_module() {
         assert!((l[i] - ff[i]).abs() < 1e-12);
     }
 }
-
-#[test]
-fn task_space_feedback_through_the_arm_reduces_the_error() {
-    use cc_hw::task::{TaskSpaceSettings, task_space_tracking};
-    let r = task_space_tracking(
-        &cc_kinematics::Robot::origami_arm(),
-        &ModuleHardware::origami_gen2(),
-        &SimSettings::default(),
-        &TaskSpaceSettings::default(),
-    )
-    .unwrap();
-    // Model error (3 % tendon radius, 0.5 mm zero offset, stretch, slack) leaves about a
-    // centimetre open loop; the loop must at least halve position and orientation errors.
-    assert!(
-        r.closed_loop.rms_position_m < 0.5 * r.open_loop.rms_position_m,
-        "{r:?}"
-    );
-    assert!(
-        r.closed_loop.rms_orientation_rad < 0.5 * r.open_loop.rms_orientation_rad,
-        "{r:?}"
-    );
-    assert_eq!(r.closed_loop.refused, 0);
-}

@@ -3,8 +3,9 @@
 use anyhow::{Context, Result, bail};
 use cc_hw::control::LoopKind;
 use cc_hw::scalability::ScalabilityTable;
-use cc_hw::{BusMaster, FaultSettings, ModuleHardware, SimBus, SimSettings, SoakSettings, soak};
+use cc_hw::{BusMaster, FaultSettings, ModuleHardware, SimBus, SimSettings};
 use cc_kinematics::Robot;
+use cc_toolkit::reproduce::arm::{SoakSettings, soak};
 use cc_toolkit::reproduce::module::{
     CircleErrors, Rig, StepMetrics, StepResponse, TABLE_2_4, fig_2_10_target, scalability_report,
 };
