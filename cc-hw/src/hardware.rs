@@ -23,6 +23,7 @@
 use crate::error::HwError;
 use cc_kinematics::Real;
 use cc_kinematics::param::{fraction, non_negative, positive};
+use cc_kinematics::presets::RobotPreset;
 use serde::{Deserialize, Serialize};
 
 /// Standard gravity, m/s².
@@ -181,6 +182,68 @@ impl Default for Deployment {
     }
 }
 
+/// The module-hardware presets by name (`cctk --hardware origami-gen1|origami-gen2`).
+///
+/// ```
+/// use cc_hw::hardware::HardwarePreset;
+/// use cc_kinematics::presets::RobotPreset;
+/// assert_eq!(HardwarePreset::from_name("origami-gen1"), Some(HardwarePreset::OrigamiGen1));
+/// assert_eq!(HardwarePreset::for_robot(RobotPreset::OrigamiArm), HardwarePreset::OrigamiGen2);
+/// assert_eq!(HardwarePreset::OrigamiGen1.hardware().generation, 1);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum HardwarePreset {
+    /// `origami-gen1`: [`ModuleHardware::origami_gen1`].
+    OrigamiGen1,
+    /// `origami-gen2`: [`ModuleHardware::origami_gen2`].
+    OrigamiGen2,
+}
+
+impl HardwarePreset {
+    /// Every preset.
+    pub const ALL: [Self; 2] = [Self::OrigamiGen1, Self::OrigamiGen2];
+
+    /// The hardware of robots read from description files, which name no hardware:
+    /// the second generation, the modules of every multi-module preset. Choose another
+    /// explicitly (`cctk --hardware`).
+    pub const FOR_ROBOT_FILES: Self = Self::OrigamiGen2;
+
+    /// The preset's name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::OrigamiGen1 => "origami-gen1",
+            Self::OrigamiGen2 => "origami-gen2",
+        }
+    }
+
+    /// The preset called `name`, or `None`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// The parameters.
+    pub fn hardware(self) -> ModuleHardware {
+        match self {
+            Self::OrigamiGen1 => ModuleHardware::origami_gen1(),
+            Self::OrigamiGen2 => ModuleHardware::origami_gen2(),
+        }
+    }
+
+    /// The hardware of a robot preset's modules: the first generation for `origami-gen1`, the
+    /// second for `origami-gen2` and `origami-arm`. The wrap arms' modules (chapter 5) are
+    /// described only by their geometry; they get the second generation, the latest module
+    /// design of the dissertation (chapter 3).
+    pub fn for_robot(robot: RobotPreset) -> Self {
+        match robot {
+            RobotPreset::OrigamiGen1 => Self::OrigamiGen1,
+            RobotPreset::OrigamiGen2
+            | RobotPreset::OrigamiArm
+            | RobotPreset::WrapArm
+            | RobotPreset::WrapArm4 => Self::OrigamiGen2,
+        }
+    }
+}
+
 /// Mass, stiffness, actuation and electrical parameters of one module.
 ///
 /// Allowed displacements are the criteria of Table 2.3 ("expected displacement").
@@ -266,14 +329,6 @@ impl ModuleHardware {
             torsional_stiffness: 0.448_f64.to_degrees(),
             actuated_base_arm: 0.13,
             ..Self::origami_gen1()
-        }
-    }
-
-    /// The preset that goes with a robot preset name: gen 1 for `origami-gen1`, gen 2 otherwise.
-    pub fn for_robot_name(name: Option<&str>) -> Self {
-        match name {
-            Some("origami-gen1") => Self::origami_gen1(),
-            _ => Self::origami_gen2(),
         }
     }
 

@@ -114,7 +114,7 @@ pub use driver::{
     ScanReport,
 };
 pub use error::{Error, ErrorKind, ErrorType, HwError};
-pub use hardware::{Deployment, DutyCycle, ModuleHardware, MotorParams};
+pub use hardware::{Deployment, DutyCycle, HardwarePreset, ModuleHardware, MotorParams};
 pub use module::{Ack, Module, ModuleBus, ModuleInfo, ModuleStatus};
 pub use sim::{
     FaultSettings, FaultTally, ModuleFault, SimBus, SimBusError, SimModule, SimSettings,

@@ -6,6 +6,9 @@
 //! | `origami-gen2` | [`Robot::origami_gen2`] | one second-generation module, Table 3.1 |
 //! | `origami-arm` | [`Robot::origami_arm`] | three gen-2 modules in series (the default robot) |
 //! | `wrap-arm` | [`Robot::wrap_arm`] | the three-section planar-wrap arm of chapter 5.2 |
+//! | `wrap-arm-4` | [`Robot::wrap_arm_4`] | the four-section spatial-wrap arm of section 5.2.6 |
+//!
+//! [`RobotPreset`] is the same list as a value, for code that acts on the choice of preset.
 //!
 //! # Numbers the dissertation does not give, and how they were chosen
 //! * **Tendon radius.** Neither table lists it. Eq. 2.2 with the tendon set
@@ -29,7 +32,8 @@ use crate::math::{Pose, Real, z_offset};
 use crate::robot::Robot;
 use crate::section::{DEFAULT_TENDON_ANGLES, Routing, Section};
 
-/// Names accepted by [`Robot::preset`] and by `cctk --robot`.
+/// Names accepted by [`Robot::preset`] and by `cctk --robot`, in the order of
+/// [`RobotPreset::ALL`].
 pub const PRESET_NAMES: [&str; 5] = [
     "origami-gen1",
     "origami-gen2",
@@ -37,6 +41,89 @@ pub const PRESET_NAMES: [&str; 5] = [
     "wrap-arm",
     "wrap-arm-4",
 ];
+
+/// A robot preset as a value: what `cctk --robot NAME` parses, so that code which must act on
+/// the choice (say, the module hardware that goes with a robot) matches on the preset, never
+/// on a robot's name string (a robot read from a file may carry any name).
+///
+/// ```
+/// use cc_kinematics::presets::RobotPreset;
+/// let p: RobotPreset = "origami-arm".parse()?;
+/// assert_eq!(p, RobotPreset::OrigamiArm);
+/// assert_eq!(p.robot().section_count(), 3);
+/// assert_eq!(RobotPreset::from_name("my-robot.json"), None);
+/// # Ok::<(), cc_kinematics::DescriptionError>(())
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RobotPreset {
+    /// `origami-gen1`: [`Robot::origami_gen1`].
+    OrigamiGen1,
+    /// `origami-gen2`: [`Robot::origami_gen2`].
+    OrigamiGen2,
+    /// `origami-arm`: [`Robot::origami_arm`].
+    OrigamiArm,
+    /// `wrap-arm`: [`Robot::wrap_arm`].
+    WrapArm,
+    /// `wrap-arm-4`: [`Robot::wrap_arm_4`].
+    WrapArm4,
+}
+
+impl RobotPreset {
+    /// Every preset, in the order of [`PRESET_NAMES`].
+    pub const ALL: [Self; 5] = [
+        Self::OrigamiGen1,
+        Self::OrigamiGen2,
+        Self::OrigamiArm,
+        Self::WrapArm,
+        Self::WrapArm4,
+    ];
+
+    /// The preset's name (`cctk --robot NAME`).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::OrigamiGen1 => "origami-gen1",
+            Self::OrigamiGen2 => "origami-gen2",
+            Self::OrigamiArm => "origami-arm",
+            Self::WrapArm => "wrap-arm",
+            Self::WrapArm4 => "wrap-arm-4",
+        }
+    }
+
+    /// The preset called `name`, or `None` (a file name, a typo).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// The robot.
+    pub fn robot(self) -> Robot {
+        match self {
+            Self::OrigamiGen1 => Robot::origami_gen1(),
+            Self::OrigamiGen2 => Robot::origami_gen2(),
+            Self::OrigamiArm => Robot::origami_arm(),
+            Self::WrapArm => Robot::wrap_arm(),
+            Self::WrapArm4 => Robot::wrap_arm_4(),
+        }
+    }
+}
+
+impl std::fmt::Display for RobotPreset {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for RobotPreset {
+    type Err = DescriptionError;
+
+    /// # Errors
+    /// [`DescriptionError::UnknownPreset`] listing the known names.
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        Self::from_name(name).ok_or_else(|| DescriptionError::UnknownPreset {
+            name: name.to_owned(),
+            known: PRESET_NAMES.join(", "),
+        })
+    }
+}
 
 /// Assumed connector length between stacked modules, m (see the module docs).
 pub const MODULE_CONNECTOR_LENGTH: Real = 0.010;
@@ -129,18 +216,28 @@ impl Robot {
         build("wrap-arm-4", vec![Section::wrap_arm_section(); 4])
     }
 
-    /// A preset by name (see [`PRESET_NAMES`]).
+    /// A preset by name (see [`PRESET_NAMES`] and [`RobotPreset`]).
+    ///
+    /// # Errors
+    /// [`DescriptionError::UnknownPreset`] listing the known names.
     pub fn preset(name: &str) -> Result<Self, DescriptionError> {
-        match name {
-            "origami-gen1" => Ok(Self::origami_gen1()),
-            "origami-gen2" => Ok(Self::origami_gen2()),
-            "origami-arm" => Ok(Self::origami_arm()),
-            "wrap-arm" => Ok(Self::wrap_arm()),
-            "wrap-arm-4" => Ok(Self::wrap_arm_4()),
-            _ => Err(DescriptionError::UnknownPreset {
-                name: name.to_owned(),
-                known: PRESET_NAMES.join(", "),
-            }),
+        name.parse::<RobotPreset>().map(RobotPreset::robot)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn preset_names_and_values_agree() {
+        for (p, name) in RobotPreset::ALL.into_iter().zip(PRESET_NAMES) {
+            assert_eq!(p.name(), name);
+            assert_eq!(RobotPreset::from_name(name), Some(p));
+            // Each preset's robot carries its own name.
+            assert_eq!(p.robot().name(), Some(name));
         }
+        assert!("origami-gen3".parse::<RobotPreset>().is_err());
+        assert!(Robot::preset("origami-gen3").is_err());
     }
 }

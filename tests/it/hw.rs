@@ -193,3 +193,45 @@ fn scan_lists_the_simulated_modules() {
     assert_eq!(one["modules"][0]["generation"], 1);
     refused(&["hw", "scan", "--device", "/dev/i2c-does-not-exist"], "");
 }
+
+/// The module hardware is an explicit choice: `--hardware` names a preset or a file; without
+/// it the `--robot` preset decides, and a robot read from a file gets the second generation
+/// whatever name its description carries.
+#[test]
+fn hardware_is_chosen_explicitly_not_by_robot_name() {
+    let gen1 = ok_json(&["hw", "scan", "--hardware", "origami-gen1"], "");
+    let m = gen1["modules"].as_array().unwrap();
+    assert_eq!(m.len(), 3);
+    assert!(m.iter().all(|x| x["generation"] == 1), "{gen1}");
+    // A description file whose robot is named "origami-gen1".
+    let (ok, text, _) = cctk(&["robot", "--robot", "origami-gen1"], "");
+    assert!(ok && text.contains("origami-gen1"), "{text}");
+    let path = std::env::temp_dir().join(format!("cctk-robot-{}.json", std::process::id()));
+    std::fs::write(&path, &text).unwrap();
+    let file = path.to_str().unwrap();
+    let v = ok_json(&["hw", "scan", "--robot", file], "");
+    assert_eq!(v["modules"][0]["generation"], 2, "{v}");
+    let v = ok_json(
+        &["hw", "scan", "--robot", file, "--hardware", "origami-gen1"],
+        "",
+    );
+    assert_eq!(v["modules"][0]["generation"], 1, "{v}");
+    // Scalability of the gen-1 geometry with gen-2 hardware: 261.25 N/m against 0.135 kg
+    // carries one module within 1 cm (1.32 N / 261.25 N/m = 5.1 mm), where gen 1 carries six.
+    let s = ok_json(
+        &[
+            "scalability",
+            "--robot",
+            "origami-gen1",
+            "--hardware",
+            "origami-gen2",
+        ],
+        "",
+    );
+    assert_eq!(s["axial"]["modules"], 1, "{s}");
+    assert_eq!(s["hardware"]["generation"], 2);
+    std::fs::remove_file(&path).unwrap();
+    // A name that is neither a preset nor a readable file is refused.
+    let e = refused(&["scalability", "--hardware", "origami-gen3"], "");
+    assert!(e.contains("origami-gen3"), "{e}");
+}

@@ -1,10 +1,13 @@
 //! `cctk hw …` (simulated module experiments, soak, bus scan) and `cctk scalability`.
 
+use crate::kinematics::{DEFAULT_ROBOT, print_json};
+use crate::{Cli, Command};
 use anyhow::{Context, Result, bail};
 use cc_hw::control::LoopKind;
 use cc_hw::scalability::ScalabilityTable;
-use cc_hw::{BusMaster, FaultSettings, ModuleHardware, SimBus, SimSettings};
+use cc_hw::{BusMaster, FaultSettings, HardwarePreset, ModuleHardware, SimBus, SimSettings};
 use cc_kinematics::Robot;
+use cc_kinematics::presets::RobotPreset;
 use cc_toolkit::reproduce::arm::{SoakSettings, soak};
 use cc_toolkit::reproduce::module::{
     CircleErrors, Rig, StepMetrics, StepResponse, TABLE_2_4, fig_2_10_target, scalability_report,
@@ -65,11 +68,57 @@ fn json_file<T: serde::de::DeserializeOwned>(p: &Path) -> Result<T> {
         .map_err(|e| anyhow::anyhow!("{}: `{}`: {}", p.display(), e.path(), e.inner()))
 }
 
-/// The hardware of `robot`'s modules: a JSON file, or the preset that goes with its name.
-pub(crate) fn hardware(robot: &Robot, file: Option<&Path>) -> Result<ModuleHardware> {
-    let hw = match file {
-        Some(p) => json_file(p)?,
-        None => ModuleHardware::for_robot_name(robot.name()),
+/// Runs `cctk hw …` and `cctk scalability`: the robot from `--robot`, the module hardware
+/// from `--hardware` or, by default, from the `--robot` preset ([`hardware_choice`]).
+pub(crate) fn dispatch(cli: &Cli) -> Result<()> {
+    let robot = Robot::from_preset_or_file(cli.robot.as_deref().unwrap_or(DEFAULT_ROBOT))
+        .context("--robot")?;
+    match &cli.command {
+        Command::Hw {
+            hardware,
+            sim,
+            command,
+        } => {
+            let choice = hardware_choice(cli.robot.as_deref(), hardware.as_deref());
+            print_json(&run(&robot, choice, sim.as_deref(), command)?, cli.pretty)
+        }
+        Command::Scalability { table, hardware } => {
+            let choice = hardware_choice(cli.robot.as_deref(), hardware.as_deref());
+            let out = scalability_cmd(&robot, choice, *table)?;
+            if *table {
+                print!("{out}");
+                Ok(())
+            } else {
+                print_json(&out, cli.pretty)
+            }
+        }
+        _ => bail!("not a hardware command"),
+    }
+}
+
+/// `--hardware` as given or, when it is absent and `--robot` names a preset (or is absent:
+/// the default robot), the name of that preset's hardware ([`HardwarePreset::for_robot`]).
+/// `None` for a robot read from a file without `--hardware`.
+pub(crate) fn hardware_choice<'a>(
+    robot_arg: Option<&str>,
+    hardware_arg: Option<&'a str>,
+) -> Option<&'a str> {
+    hardware_arg.or_else(|| {
+        RobotPreset::from_name(robot_arg.unwrap_or(DEFAULT_ROBOT))
+            .map(|p| HardwarePreset::for_robot(p).name())
+    })
+}
+
+/// The module hardware: a preset name (`origami-gen1`, `origami-gen2`), a JSON file of
+/// [`ModuleHardware`], or, for `None`, [`HardwarePreset::FOR_ROBOT_FILES`] (the second
+/// generation), validated.
+pub(crate) fn hardware(choice: Option<&str>) -> Result<ModuleHardware> {
+    let hw = match choice {
+        Some(name) => match HardwarePreset::from_name(name) {
+            Some(p) => p.hardware(),
+            None => json_file(Path::new(name))?,
+        },
+        None => HardwarePreset::FOR_ROBOT_FILES.hardware(),
     };
     hw.validate().context("--hardware")?;
     Ok(hw)
@@ -106,14 +155,15 @@ fn table_2_4(row: usize) -> serde_json::Value {
     json!({"max_horizontal_m": r[0], "rms_horizontal_m": r[1], "max_vertical_m": r[2], "rms_vertical_m": r[3]})
 }
 
-/// Runs one `hw` subcommand; returns its JSON.
+/// Runs one `hw` subcommand with the hardware `hardware_choice` ([`hardware`]); returns its
+/// JSON.
 pub(crate) fn run(
     robot: &Robot,
-    hw_file: Option<&Path>,
+    hardware_choice: Option<&str>,
     sim_file: Option<&Path>,
     command: &HwCommand,
 ) -> Result<String> {
-    let hw = hardware(robot, hw_file)?;
+    let hw = hardware(hardware_choice)?;
     let sim: SimSettings = match sim_file {
         Some(p) => json_file(p)?,
         None => SimSettings::default(),
@@ -205,13 +255,14 @@ fn scan_device(path: &Path) -> Result<String> {
     )
 }
 
-/// `cctk scalability`: JSON, or a readable table with `--table`.
+/// `cctk scalability` with the hardware `hardware_choice` ([`hardware`]): JSON, or a
+/// readable table with `--table`.
 pub(crate) fn scalability_cmd(
     robot: &Robot,
-    hw_file: Option<&Path>,
+    hardware_choice: Option<&str>,
     table: bool,
 ) -> Result<String> {
-    let hw = hardware(robot, hw_file)?;
+    let hw = hardware(hardware_choice)?;
     let r = scalability_report(&robot.sections()[0], &hw)?;
     if !table {
         let mut v = serde_json::to_value(&r)?;

@@ -78,7 +78,9 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                \"motor_torque\":{\"modules\":n,..},\"bus_addresses\":{\"modules\":n,..},
                \"interconnect_current\":{\"modules\":n,..},\"battery_minutes\":x,
                \"dissertation\":{same},\"printed_equations\":{same},\"hardware\":{..}}
-               --hardware FILE.json overrides the module parameters (cc_hw::ModuleHardware);
+               --hardware origami-gen1|origami-gen2|FILE.json chooses the module parameters
+               (cc_hw::ModuleHardware); default: origami-gen1 for --robot origami-gen1,
+               origami-gen2 for the other presets and for robots read from files;
                hw subcommands also take --sim FILE.json (cc_hw::SimSettings: gains, slack,
                cable stiffness, plant mismatch, noise; missing fields keep their defaults).
   sense dataset  -o FILE.csv [--seed N] [--noise X] [--load] [--test-sweep] [--module M] [--nominal]
@@ -196,9 +198,10 @@ enum Command {
     },
     /// Simulated module experiments, soak test and bus scan (cc-hw).
     Hw {
-        /// Module hardware parameters (JSON of cc_hw::ModuleHardware); default from --robot.
+        /// Module hardware: origami-gen1, origami-gen2 or a JSON file of cc_hw::ModuleHardware
+        /// [default: the --robot preset's; origami-gen2 for a robot read from a file].
         #[arg(long, global = true)]
-        hardware: Option<std::path::PathBuf>,
+        hardware: Option<String>,
         /// Simulation settings (JSON of cc_hw::SimSettings); default: cc_hw::SimSettings::default().
         #[arg(long, global = true)]
         sim: Option<std::path::PathBuf>,
@@ -210,9 +213,10 @@ enum Command {
         /// Print a readable table instead of JSON.
         #[arg(long)]
         table: bool,
-        /// Module hardware parameters (JSON of cc_hw::ModuleHardware); default from --robot.
+        /// Module hardware: origami-gen1, origami-gen2 or a JSON file of cc_hw::ModuleHardware
+        /// [default: the --robot preset's; origami-gen2 for a robot read from a file].
         #[arg(long)]
-        hardware: Option<std::path::PathBuf>,
+        hardware: Option<String>,
     },
     /// Touch-based wraps of an object read from stdin (section 5.2).
     Wrap {
@@ -268,6 +272,8 @@ fn dispatch(cli: &Cli) -> anyhow::Result<()> {
             };
             wrap::predict(robot.as_ref(), model, options, cli.pretty)
         }
+        // The module hardware defaults from the --robot preset, so these read --robot here.
+        Command::Hw { .. } | Command::Scalability { .. } => hw::dispatch(cli),
         _ => kinematics::run(cli),
     }
 }
