@@ -317,7 +317,8 @@ impl ModuleHardware {
     }
 
     /// The second-generation module (Table 3.1): 135 g, axial 261.25 N/m (the table's unit;
-    /// the text's "N/mm" would make the PET body a thousand times stiffer than gen 1),
+    /// the text's "N/mm", 261 250 N/m, would make the PET body 349 times stiffer than the
+    /// first generation's 748.2 N/m, where the table's unit makes it 2.9 times softer),
     /// torsion 0.448 N·m/deg. Chapter 3 measures no bending; the gen-1 bending figures are
     /// kept (same radial size and film), scaled for the actuated arm to halfway between 8
     /// and 18 cm.

@@ -7,12 +7,16 @@
 //! geared motors, encoders and a microcontroller, addressed over I2C. This crate speaks a
 //! documented, checksummed, sequence-numbered protocol to such modules ([`protocol`]), runs
 //! the same driver code against a Linux `/dev/i2c-N`, against scripted `embedded-hal-mock`
-//! transactions and against a physical simulation of the Table 2.1 motor ([`sim`]), and
-//! reproduces the chapter-2 experiments (Figs. 2.10–2.11, Tables 2.3–2.4) on that simulation.
+//! transactions and against a physical simulation of the Table 2.1 motor ([`sim`]), blocking
+//! or async ([`asynch`]).
 //!
 //! **Not here:** firmware for the modules (the simulator's device side documents what it must
-//! do), async drivers, and any claim that the simulated numbers are the robot's: they are a
-//! model's, with its assumptions listed in [`sim`] and [`hardware`].
+//! do); inverse kinematics (`cc-ik`: a driver user does not build a solver); the experiments
+//! that reproduce the dissertation on this simulation (the Fig. 2.10 step, the Table 2.4
+//! circle, the section 3.4 task-space loop, the soak run with bus faults, the printed
+//! Table 2.3), which live in the facade, `cc_toolkit::reproduce::module` and `::arm`; and any
+//! claim that the simulated numbers are the robot's: they are a model's, with its
+//! assumptions listed in [`sim`] and [`hardware`].
 //!
 //! # Main types
 //! | type | what it is |
@@ -25,8 +29,8 @@
 //! | [`SimModule`], [`SimBus`] | motor, PID, cable slack and stretch, encoder, magnetometer, faults; an `I2c` bus |
 //! | [`Arm`] | limits checked before the bus, a ledger of every command, watchdog, safe stop |
 //! | [`control`] | the open- and closed-loop cable controllers of Fig. 2.9 |
-//! | [`ModuleHardware`], [`MotorParams`] | masses, stiffnesses, motor, spool, power: presets for both generations |
-//! | [`scalability`](mod@scalability) | Table 2.3 and the battery life from first principles, beside the printed figures |
+//! | [`ModuleHardware`], [`MotorParams`], [`HardwarePreset`] | masses, stiffnesses, motor, spool, power: presets for both generations, chosen by name |
+//! | [`scalability`](mod@scalability) | Table 2.3's limits and the battery life from first principles |
 //! | [`HwError`] | invalid input or settings |
 //!
 //! # Example
@@ -66,24 +70,27 @@
 //! # Where this differs from the dissertation
 //! * **Addresses.** 7-bit I2C has 128 codes, but 16 are reserved: one bus addresses 112 modules.
 //! * **Scalability.** Eqs. 2.5/2.6 print `n!` and `(n−1)!` where the moment sum has triangular
-//!   numbers; the printed equations do reproduce the printed Table 2.3, and first principles
-//!   give 6 (axial, 1 cm strictly), 4 + 119 g (actuated base), 7 (torsion at 16.3°) where the
-//!   table has 7, 3 + 252 g and 5 ([`scalability`](mod@scalability)).
-//! * **Step and circle.** The simulated step rises in 0.3–0.45 s, set by the motor's no-load
-//!   speed on the 38 mm tendon travel, with no overshoot, like Fig. 2.10's 0.5 s. Closed loop
-//!   removes the simulated model error (3 % tendon radius, 0.5 mm zero offset, cable stretch)
-//!   almost entirely, so its circle errors are far below Table 2.4's, and the open-loop errors
-//!   are of the same millimetre order but distributed differently (mostly vertical, from the
-//!   length error): the real module's errors came from effects the model does not have
-//!   (friction, hysteresis of the folds, unmodelled disturbances). See [`control`].
+//!   numbers; first principles carry more modules in the actuated-base and torsion cases and
+//!   one fewer axially ([`scalability`](mod@scalability) explains each row).
+//! * **Magnetometer.** The simulated module carries section 4.2.1's magnet and sensor on its
+//!   body, with cc-sensing's exact field and sensor model ([`sim`]); the register reports the
+//!   field in the sensor's frame.
+//! * **Step, circle, task space, soak.** The simulated figures beside the dissertation's, and
+//!   why they differ, are in `RESULTS.md` at the repository root, sections «Step response
+//!   (Fig. 2.10)», «Circle tracking (Table 2.4)», «Scalability (Table 2.3)», «Task-space
+//!   feedback through the drivers (section 3.4)» and «Soak under bus faults»
+//!   (`cargo run --release --example reproduce -- module arm`).
 //!
 //! # Speed
 //! Criterion medians (`cargo bench --bench cc -- hw/`, release, this project's shared 2-core
 //! machine; an earlier run under more load measured about 1.5× these): a Targets frame
 //! encodes in 15 ns and decodes in 10 ns; one 100 Hz host tick (a command through the driver
 //! and the simulated bus, then 10 ms of physics and PID at 1 kHz) takes 3.2 µs, so the
-//! simulation runs about 3000× faster than real time; the section 2.4.4 arc measurement
-//! takes 78 ns; the whole scalability table 0.32 µs.
+//! simulation runs about 3000× faster than real time. Measured later by the same command
+//! under a load average of 6–7 on the two cores (the frame encode then took 27 ns, 1.8× its
+//! quiet median): the first-principles scalability table 0.24 µs, and the section 2.4.4
+//! plate estimate the closed loop runs (`hw/tick/measure_arc_from_plates`, cc-sensing's
+//! `mocap::from_plates` with its torsion and residual) 0.23 µs.
 //!
 //! # Features
 //! None in this crate. The root package's `linux-i2c` feature adds `linux-embedded-hal` for
