@@ -21,12 +21,14 @@
 //! the frame of the tip offset, which is what a study of the printed formula measures.
 //!
 //! # Why the simulated figures differ from the dissertation's
-//! The step rises in 0.3–0.45 s, set by the motor's no-load speed on the 38.6 mm travel of
-//! tendon 1 (`ω₀ r` = 79 mm/s), with no overshoot, like Fig. 2.10's 0.5 s. The simulated
-//! plant's error is almost a constant (the body about 1.3 mm longer than commanded: cable
-//! stretch under the 4–5 N spring load, the 0.5 mm zero offset, slack), which feedback
-//! removes, so the closed-loop circle errors are far below Table 2.4's, and the open-loop
-//! errors are of the same millimetre order but mostly vertical (the length error). The
+//! The step rises in 0.30–0.45 s (to the 10 ms control tick), set by the motor's no-load
+//! speed on the 38.6 mm travel of tendon 1 (`ω₀ r` = 79 mm/s), with no overshoot, like
+//! Fig. 2.10's 0.5 s. The simulated plant's error is almost a constant: open loop the body
+//! ends between 0.5 and 1.7 mm longer than commanded (at least the 0.5 mm zero offset, at
+//! most that plus the cable stretch under the spring's 5 N per cable, 1.0 mm, and half the
+//! 0.3 mm slack, over `sinc(θ/2)`). Feedback removes it, so the closed-loop circle errors are
+//! several times below Table 2.4's, and the open-loop errors are of the same millimetre order
+//! but mostly vertical (the length error). The
 //! dissertation's module kept most of its error under feedback ("no significant improvement",
 //! section 2.5), which points at friction, fold hysteresis and disturbances the model does not
 //! have. The largest horizontal error in both loops is the lag at the start of the sweep.

@@ -102,6 +102,8 @@ fn step_response_rises_in_about_half_a_second_without_overshoot() {
             // takes at least 0.8 × 0.49 s × (share of the move) ≳ 0.2 s, and the motor
             // under load is not 3× slower than free.
             assert!((0.2..0.7).contains(&rise), "{lk:?} {name}: rise {rise}");
+            // The module docs' 0.30–0.45 s, to the 10 ms tick the metrics are sampled at.
+            assert!((0.29..=0.46).contains(&rise), "{lk:?} {name}: rise {rise}");
             // Simulated truth has no noise: a 2 % excursion would be real overshoot.
             assert!(
                 m.overshoot < 0.02,
@@ -127,6 +129,11 @@ fn closed_loop_removes_the_steady_state_error_open_loop_leaves() {
         closed.kappa
     );
     assert!(closed.s.steady_state_error.abs() < 2e-4, "{:?}", closed.s);
+    // Open loop the body ends longer than commanded by at least the 0.5 mm zero offset and at
+    // most that plus the stretch at the spring's largest tension (748.2 N/m × 2 cm / 3 on a
+    // 5000 N/m cable: 1.0 mm) and half the 0.3 mm slack, over sinc(θ/2) = 0.989: 1.67 mm.
+    let e = open.s.steady_state_error;
+    assert!((0.5e-3..1.7e-3).contains(&e), "{e}");
 }
 
 #[test]
@@ -138,6 +145,30 @@ fn circle_tracking_closed_loop_beats_open_loop() {
     // Millimetre scale, as Table 2.4.
     for v in [open.max_horizontal_m, open.max_vertical_m] {
         assert!(v > 1e-5 && v < 5e-3, "{v}");
+    }
+    // The module docs' claims: open loop mostly vertical (the length error) and of the
+    // millimetre order; closed loop several (here: at least four) times below Table 2.4's.
+    assert!(
+        open.rms_vertical_m > 3.0 * open.rms_horizontal_m,
+        "{open:?}"
+    );
+    assert!((3e-4..3e-3).contains(&open.rms_vertical_m), "{open:?}");
+    let printed = module::TABLE_2_4[1];
+    assert!(closed.rms_horizontal_m < 0.25 * printed[1], "{closed:?}");
+    assert!(closed.rms_vertical_m < 0.25 * printed[3], "{closed:?}");
+    // The largest horizontal error is the lag at the start of the sweep (its first second).
+    for e in [open, closed] {
+        let worst = e
+            .samples
+            .iter()
+            .filter(|s| s.t >= e.lead_in_s)
+            .map(|s| {
+                let h = (s.tip[0] - s.desired_tip[0]).hypot(s.tip[1] - s.desired_tip[1]);
+                (h, s.t)
+            })
+            .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a });
+        assert!((worst.0 - e.max_horizontal_m).abs() < 1e-15);
+        assert!(worst.1 < e.lead_in_s + 1.0, "worst at {} s", worst.1);
     }
 }
 
