@@ -3,6 +3,7 @@
 mod cli;
 mod hw;
 mod plot;
+mod reproduce_hw;
 mod reproduce_ik;
 mod results;
 mod sensing;
