@@ -6,7 +6,14 @@ use std::path::Path;
 
 #[test]
 fn results_md_is_current() {
-    let areas = reproduce::run(&[], &Options::default()).expect("every study runs and holds");
+    // The pictures are drawn too (into a scratch directory), so their links match and the
+    // plotting code runs.
+    let scratch = std::env::temp_dir().join(format!("cc-results-{}", std::process::id()));
+    let opts = Options {
+        plots: Some(scratch.clone()),
+    };
+    let areas = reproduce::run(&[], &opts).expect("every study runs and holds");
+    std::fs::remove_dir_all(&scratch).expect("the scratch pictures can be removed");
     let fresh = mask_timings(&reproduce::results_markdown(&areas, Path::new("results")));
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("RESULTS.md");
     let committed = mask_timings(&std::fs::read_to_string(&path).expect("RESULTS.md exists"));
