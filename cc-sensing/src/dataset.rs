@@ -39,9 +39,10 @@
 //! [`Sample`], columns named after its fields with units (`s_m`, `bx_t`, …).
 
 use crate::encoder::Encoder;
-use crate::error::{SensingError, non_negative};
+use crate::error::SensingError;
 use crate::magnetometer::{Magnetometer, MovingAverage};
 use crate::placement::SensorPlacement;
+use cc_kinematics::param::{finite, non_negative, positive};
 use cc_kinematics::{ArcParams, ExpCoords, Real, Section, TendonMap, Vec3};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -242,14 +243,13 @@ impl SpiralSweep {
 
     /// Checks the fields.
     pub fn validate(&self) -> Result<(), SensingError> {
-        let pos = crate::error::positive;
-        pos("sweep.s_min [m]", self.s_min)?;
-        pos("sweep.s_max [m]", self.s_max)?;
+        positive("sweep.s_min [m]", self.s_min)?;
+        positive("sweep.s_max [m]", self.s_max)?;
         non_negative("sweep.theta_min [rad]", self.theta_min)?;
         non_negative("sweep.theta_max [rad]", self.theta_max)?;
         non_negative("sweep.point_period [s]", self.point_period)?;
         non_negative("sweep.reset_wait [s]", self.reset_wait)?;
-        crate::error::finite("sweep.offset", self.offset)?;
+        finite("sweep.offset", self.offset)?;
         if self.s_max < self.s_min || self.theta_max < self.theta_min {
             return Err(SensingError::Invalid {
                 field: "sweep.s_max / theta_max",

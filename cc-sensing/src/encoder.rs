@@ -22,8 +22,9 @@
 //! (section 4.4: "the actuation cable untaut/slacked, thus this change was not being
 //! recorded by the encoders").
 
-use crate::error::{SensingError, finite, positive};
+use crate::error::SensingError;
 use cc_kinematics::Real;
+use cc_kinematics::param::{finite, positive};
 use serde::{Deserialize, Serialize};
 
 /// One motor's encoder and spool.

@@ -77,43 +77,47 @@ pub enum SensingError {
     },
 }
 
-/// Checks that `value` is finite, or returns [`SensingError::Invalid`].
-pub(crate) fn finite(field: &'static str, value: f64) -> Result<f64, SensingError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(SensingError::Invalid {
-            field,
-            value,
-            reason: "must be finite",
-        })
+impl From<cc_kinematics::param::InvalidParameter> for SensingError {
+    /// A parameter that broke a [`cc_kinematics::param`] rule becomes
+    /// [`SensingError::Invalid`], keeping its name, value and rule.
+    fn from(e: cc_kinematics::param::InvalidParameter) -> Self {
+        Self::Invalid {
+            field: e.name,
+            value: e.value,
+            reason: e.rule,
+        }
     }
 }
 
-/// Checks that `value` is finite and `> 0`.
-pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64, SensingError> {
-    finite(field, value)?;
-    if value > 0.0 {
-        Ok(value)
-    } else {
-        Err(SensingError::Invalid {
-            field,
-            value,
-            reason: "must be > 0",
-        })
-    }
-}
+// `mocap.rs` (owned by another work stream) still calls `crate::error::non_negative`; this
+// keeps that path working until it calls `cc_kinematics::param` directly.
+#[allow(unused_imports)]
+pub(crate) use cc_kinematics::param::non_negative;
 
-/// Checks that `value` is finite and `>= 0`.
-pub(crate) fn non_negative(field: &'static str, value: f64) -> Result<f64, SensingError> {
-    finite(field, value)?;
-    if value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(SensingError::Invalid {
-            field,
-            value,
-            reason: "must be >= 0",
-        })
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::CylinderMagnet;
+
+    #[test]
+    fn parameter_errors_keep_name_value_and_rule() {
+        let bad = CylinderMagnet {
+            diameter: -0.01,
+            ..CylinderMagnet::dissertation()
+        };
+        match bad.validate() {
+            Err(SensingError::Invalid {
+                field,
+                value,
+                reason,
+            }) => {
+                assert_eq!(field, "magnet.diameter [m]");
+                assert_eq!(value, -0.01);
+                assert_eq!(reason, "must be positive and finite");
+            }
+            other => panic!("expected Invalid, got {other:?}"),
+        }
+        let e = SensingError::from(cc_kinematics::param::finite("x [m]", f64::NAN).unwrap_err());
+        assert_eq!(e.to_string(), "invalid x [m]: NaN (must be finite)");
     }
 }

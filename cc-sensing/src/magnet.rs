@@ -47,7 +47,8 @@
 //! 0–90° at that distance by the
 //! test `dipole_error_at_sensor_gap`): fine for a qualitative picture, not for the dataset.
 
-use crate::error::{SensingError, finite, positive};
+use crate::error::SensingError;
+use cc_kinematics::param::{finite, positive};
 use cc_kinematics::{Real, Vec3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::FRAC_PI_2;

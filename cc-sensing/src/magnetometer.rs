@@ -15,7 +15,8 @@
 //! A reading is `clamp(B + n, ±range)` rounded to the LSB grid; the sensor's own offset
 //! (and the Earth's field) can be added with [`Magnetometer::offset`].
 
-use crate::error::{SensingError, non_negative, positive};
+use crate::error::SensingError;
+use cc_kinematics::param::{finite, non_negative, positive};
 use cc_kinematics::{Real, Vec3};
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -84,7 +85,7 @@ impl Magnetometer {
         non_negative("magnetometer.noise_xy [T]", self.noise_xy)?;
         non_negative("magnetometer.noise_z [T]", self.noise_z)?;
         for o in self.offset {
-            crate::error::finite("magnetometer.offset [T]", o)?;
+            finite("magnetometer.offset [T]", o)?;
         }
         Ok(())
     }

@@ -107,13 +107,13 @@ impl MlpSettings {
                 reason: "at least one hidden layer, each with >= 1 neuron",
             });
         }
-        let pos = crate::error::positive;
+        let pos = cc_kinematics::param::positive;
         pos("mlp.mu", self.mu)?;
         pos("mlp.mu_decrease", self.mu_decrease)?;
         pos("mlp.mu_increase", self.mu_increase)?;
         pos("mlp.mu_max", self.mu_max)?;
-        crate::error::non_negative("mlp.min_gradient", self.min_gradient)?;
-        crate::error::non_negative("mlp.initial_alpha", self.initial_alpha)?;
+        cc_kinematics::param::non_negative("mlp.min_gradient", self.min_gradient)?;
+        cc_kinematics::param::non_negative("mlp.initial_alpha", self.initial_alpha)?;
         if self.mu_decrease >= 1.0 || self.mu_increase <= 1.0 {
             return Err(SensingError::Invalid {
                 field: "mlp.mu_decrease / mu_increase",

@@ -22,9 +22,10 @@
 //! magnet pair become closer"). Mounting errors ([`SensorPlacement::magnet_offset`],
 //! [`SensorPlacement::magnet_tilt`]) model fabrication variation.
 
-use crate::error::{SensingError, finite, positive};
+use crate::error::SensingError;
 use crate::magnet::CylinderMagnet;
 use cc_kinematics::math::pose;
+use cc_kinematics::param::{finite, positive};
 use cc_kinematics::{ExpCoords, Pose, Real, SectionShape, Vec3};
 use nalgebra::Rotation3;
 use serde::{Deserialize, Serialize};
