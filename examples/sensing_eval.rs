@@ -198,7 +198,6 @@ fn main() -> anyhow::Result<()> {
                 &MlpSettings {
                     epochs,
                     max_samples: (mlp_samples > 0).then_some(mlp_samples),
-                    progress: true,
                     initial_alpha: arg(&args, "--alpha-milli").map_or(0.0, |v| v as Real * 1e-3),
                     ..MlpSettings::table_4_1(features)
                 },

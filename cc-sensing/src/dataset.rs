@@ -453,8 +453,6 @@ pub struct DatasetSettings {
     pub fabrication_seed: u64,
     /// Seed of the per-sample noise (default: 1).
     pub seed: u64,
-    /// Show a progress bar on stderr when it is a terminal (default: false).
-    pub progress: bool,
 }
 
 impl Default for DatasetSettings {
@@ -471,7 +469,6 @@ impl Default for DatasetSettings {
             module: 0,
             fabrication_seed: 1,
             seed: 1,
-            progress: false,
         }
     }
 }
@@ -570,7 +567,23 @@ impl DatasetSettings {
     }
 
     /// Generates the dataset (module docs).
+    ///
+    /// # Errors
+    /// [`SensingError`] when a setting is invalid ([`validate`](Self::validate)) or a
+    /// commanded arc leaves the section's limits.
     pub fn generate(&self) -> Result<Dataset, SensingError> {
+        self.generate_with_progress(|_, _| {})
+    }
+
+    /// [`generate`](Self::generate), calling `progress(done, total)` after each sample
+    /// (sweep points, then load cases).
+    ///
+    /// # Errors
+    /// As [`generate`](Self::generate).
+    pub fn generate_with_progress(
+        &self,
+        mut progress: impl FnMut(usize, usize),
+    ) -> Result<Dataset, SensingError> {
         self.validate()?;
         let points = self.sweep.points()?;
         let built = self.built_module();
@@ -585,8 +598,8 @@ impl DatasetSettings {
             .load
             .as_ref()
             .map_or(0, |l| l.template_bend_angles.len() * l.repeats);
-        let bar = crate::progress::bar((points.len() + n_load) as u64, self.progress, "dataset");
-        let mut samples = Vec::with_capacity(points.len() + n_load);
+        let total = points.len() + n_load;
+        let mut samples = Vec::with_capacity(total);
         let counts = |l: [Real; 3]| -> Result<[i64; 3], SensingError> {
             Ok([
                 built.encoder.counts(l[0], reference[0])?,
@@ -617,7 +630,7 @@ impl DatasetSettings {
                 reading,
             ));
             t_end = p.time;
-            bar.inc(1);
+            progress(samples.len(), total);
         }
         if let Some(load) = &self.load {
             let lengths = nominal.lengths(&load.commanded);
@@ -647,11 +660,10 @@ impl DatasetSettings {
                         enc,
                         reading,
                     ));
-                    bar.inc(1);
+                    progress(samples.len(), total);
                 }
             }
         }
-        bar.finish_and_clear();
         Ok(Dataset { samples })
     }
 }
@@ -827,8 +839,14 @@ mod tests {
             load: Some(LoadCases::default()),
             ..DatasetSettings::default()
         };
-        let d = settings.generate().unwrap();
+        let mut calls = Vec::new();
+        let d = settings
+            .generate_with_progress(|done, total| calls.push((done, total)))
+            .unwrap();
         assert_eq!(d.len(), 20 + 15);
+        // One call per sample, counting up to the total.
+        assert_eq!(calls, (1..=35).map(|i| (i, 35)).collect::<Vec<_>>());
+        assert_eq!(settings.generate().unwrap(), d);
         let mut buf = Vec::new();
         d.write_csv(&mut buf).unwrap();
         let text = String::from_utf8(buf.clone()).unwrap();

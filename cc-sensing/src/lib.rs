@@ -122,7 +122,6 @@ pub mod mlp;
 pub mod mocap;
 pub mod model;
 mod placement;
-mod progress;
 
 pub use dataset::{
     Dataset, DatasetSettings, FeatureSet, LoadCases, Sample, SampleKind, SpiralSweep,

@@ -66,8 +66,6 @@ pub struct MlpSettings {
     pub initial_alpha: Real,
     /// Seed of the initial weights (default: 1).
     pub seed: u64,
-    /// Show a progress bar on stderr when it is a terminal (default: false).
-    pub progress: bool,
 }
 
 impl Default for MlpSettings {
@@ -95,7 +93,6 @@ impl MlpSettings {
             max_samples: None,
             initial_alpha: 0.0,
             seed: 1,
-            progress: false,
         }
     }
 
@@ -279,6 +276,16 @@ impl Mlp {
         features: FeatureSet,
         settings: &MlpSettings,
     ) -> Result<Self, SensingError> {
+        Self::train_with_progress(data, features, settings, |_, _| {})
+    }
+
+    /// [`train`](Self::train), calling `progress(epochs done, epoch limit)` after each epoch.
+    pub fn train_with_progress(
+        data: &Dataset,
+        features: FeatureSet,
+        settings: &MlpSettings,
+        mut progress: impl FnMut(usize, usize),
+    ) -> Result<Self, SensingError> {
         settings.validate()?;
         let samples: Vec<_> = match settings.max_samples {
             Some(m) if m > 0 && m < data.len() => {
@@ -364,7 +371,6 @@ impl Mlp {
         let mut mu = settings.mu;
         let mut gamma = np as Real;
         let mut status = TrainStatus::EpochLimit;
-        let bar = crate::progress::bar(settings.epochs as u64, settings.progress, "mlp");
         let mut epoch = 0;
         let mut ed = net.sse(&x, &t);
         while epoch < settings.epochs {
@@ -420,9 +426,8 @@ impl Mlp {
             alpha = gamma / (2.0 * ew);
             beta = ((n_err as Real - gamma).max(1.0)) / (2.0 * ed.max(Real::MIN_POSITIVE));
             epoch += 1;
-            bar.inc(1);
+            progress(epoch, settings.epochs);
         }
-        bar.finish_and_clear();
         net.set_flat(w.as_slice());
         net.report = TrainingReport {
             status,
@@ -671,8 +676,18 @@ mod tests {
             ..settings.clone()
         };
         let untrained = Mlp::train(&data, FeatureSet::Encoder, &zero).unwrap();
-        let net = Mlp::train(&data, FeatureSet::Encoder, &settings).unwrap();
+        let mut calls = Vec::new();
+        let net = Mlp::train_with_progress(&data, FeatureSet::Encoder, &settings, |e, n| {
+            calls.push((e, n));
+        })
+        .unwrap();
         let r = net.report();
+        // One call per epoch run, against the limit.
+        assert_eq!(calls, (1..=r.epochs).map(|e| (e, 100)).collect::<Vec<_>>());
+        assert_eq!(
+            Mlp::train(&data, FeatureSet::Encoder, &settings).unwrap(),
+            net
+        );
         assert!(r.epochs > 0 && r.parameters == 3 * 8 + 8 + 8 * 4 + 4 + 4 * 3 + 3);
         assert!(r.effective_parameters > 0.0 && r.effective_parameters <= r.parameters as Real);
         let e0 = crate::eval::evaluate(&untrained, &data.samples);

@@ -212,7 +212,6 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
                 module: *module,
                 fabrication_seed: *fabrication_seed,
                 load: load.then(LoadCases::default),
-                progress: true,
                 ..DatasetSettings::default()
             };
             settings.noise.scale = *noise;
@@ -222,7 +221,14 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
             if *nominal {
                 settings.fabrication = cc_sensing::dataset::FabricationSpread::none();
             }
-            let data = settings.generate().context("generating the dataset")?;
+            let bar = crate::progress::bar(settings.sweep.len() as u64, "dataset");
+            let data = settings
+                .generate_with_progress(|done, total| {
+                    bar.set_length(total as u64);
+                    bar.set_position(done as u64);
+                })
+                .context("generating the dataset")?;
+            bar.finish_and_clear();
             data.save(output)
                 .with_context(|| format!("writing {}", output.display()))?;
             let load_samples = data.of_kind(SampleKind::Load).len();
@@ -272,13 +278,16 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
                         epochs: *epochs,
                         max_samples: (*max_samples > 0).then_some(*max_samples),
                         seed: *seed,
-                        progress: true,
                         ..MlpSettings::table_4_1(fs)
                     };
                     if let Some(h) = hidden {
                         settings.hidden.clone_from(h);
                     }
-                    let net = Mlp::train(&train, fs, &settings)?;
+                    let bar = crate::progress::bar(settings.epochs as u64, "mlp");
+                    let net = Mlp::train_with_progress(&train, fs, &settings, |done, _| {
+                        bar.set_position(done as u64);
+                    })?;
+                    bar.finish_and_clear();
                     let rep = *net.report();
                     (ShapeModel::Mlp(net), Some(rep))
                 }
