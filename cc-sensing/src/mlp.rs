@@ -33,33 +33,51 @@ use crate::dataset::{Dataset, FeatureSet};
 use crate::error::SensingError;
 use crate::model::{Scaler, ShapeEstimator, design};
 use cc_kinematics::Real;
+use cc_kinematics::param::{non_negative, positive};
 use nalgebra::{DMatrix, DVector};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 
-/// MLP and training settings.
+/// MLP and training settings (module docs). Dimensionless: `μ`, `α` and the gradient refer
+/// to the objective `F` over standardized targets.
+///
+/// Missing fields take their defaults when read from JSON or TOML (`serde(default)`);
+/// unknown fields are refused. [`validate`](Self::validate) checks a value built by hand;
+/// [`Mlp::train`] calls it.
+///
+/// ```
+/// use cc_sensing::MlpSettings;
+///
+/// let settings: MlpSettings = serde_json::from_str(r#"{"hidden": [8, 4], "epochs": 20}"#)?;
+/// assert_eq!(settings.mu, MlpSettings::default().mu);
+/// settings.validate()?;
+/// assert!(MlpSettings { mu_increase: 0.5, ..settings }.validate().is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MlpSettings {
-    /// Hidden-layer widths (default: Table 4.1 for the encoder set, `[30, 15]`).
+    /// Hidden-layer widths, each `≥ 1`, at least one layer (default: `[30, 15]`, the
+    /// dissertation's network for encoder features).
     pub hidden: Vec<usize>,
     /// Epoch limit (default: 100; `trainbr`'s is 1000).
     pub epochs: usize,
-    /// Initial Marquardt parameter (default: 0.005).
+    /// Initial Marquardt parameter `μ > 0` (default: 0.005, `trainbr`'s `mu`).
     pub mu: Real,
-    /// Factor on success (default: 0.1).
+    /// Factor on `μ` after an accepted step, in `(0, 1)` (default: 0.1, `trainbr`'s `mu_dec`).
     pub mu_decrease: Real,
-    /// Factor on failure (default: 10).
+    /// Factor on `μ` after a rejected step, `> 1` (default: 10, `trainbr`'s `mu_inc`).
     pub mu_increase: Real,
-    /// Give up above this `μ` (default: 1e10).
+    /// Give up above this `μ > 0` (default: 1e10, `trainbr`'s `mu_max`).
     pub mu_max: Real,
-    /// Stop when `‖∇F‖` falls below this (default: 1e-7).
+    /// Stop when `‖∇F‖` falls below this, `≥ 0` (default: 1e-7, `trainbr`'s `min_grad`).
     pub min_gradient: Real,
-    /// Train on at most this many samples, evenly spaced (default: none = all). The cost of
-    /// an epoch is `O(n N²)` for `n` samples and `N` weights.
+    /// Train on at most this many samples, evenly spaced (default: none = all; `Some(0)`,
+    /// or a number not below the dataset's size, also takes all). The cost of an epoch is
+    /// `O(n N²)` for `n` samples and `N` weights.
     pub max_samples: Option<usize>,
-    /// Initial weight-decay coefficient `α` (default: 0, Foresee & Hagan). With `α = 0` the
+    /// Initial weight-decay coefficient `α ≥ 0` (default: 0, Foresee & Hagan). With `α = 0` the
     /// first Bayesian update counts every weight as well determined (`γ = N`), which
     /// collapses the network when the number of error terms is not well above `N`; a small
     /// positive value lets the first `γ` come from the Hessian.
@@ -70,7 +88,18 @@ pub struct MlpSettings {
 
 impl Default for MlpSettings {
     fn default() -> Self {
-        Self::table_4_1(FeatureSet::Encoder)
+        Self {
+            hidden: vec![30, 15],
+            epochs: 100,
+            mu: 0.005,
+            mu_decrease: 0.1,
+            mu_increase: 10.0,
+            mu_max: 1e10,
+            min_gradient: 1e-7,
+            max_samples: None,
+            initial_alpha: 0.0,
+            seed: 1,
+        }
     }
 }
 
@@ -84,19 +113,15 @@ impl MlpSettings {
         };
         Self {
             hidden,
-            epochs: 100,
-            mu: 0.005,
-            mu_decrease: 0.1,
-            mu_increase: 10.0,
-            mu_max: 1e10,
-            min_gradient: 1e-7,
-            max_samples: None,
-            initial_alpha: 0.0,
-            seed: 1,
+            ..Self::default()
         }
     }
 
-    fn validate(&self) -> Result<(), SensingError> {
+    /// Checks every field against the rule in its doc.
+    ///
+    /// # Errors
+    /// [`SensingError::Invalid`] naming the first field that breaks its rule.
+    pub fn validate(&self) -> Result<(), SensingError> {
         if self.hidden.is_empty() || self.hidden.contains(&0) {
             return Err(SensingError::Invalid {
                 field: "mlp.hidden",
@@ -104,20 +129,26 @@ impl MlpSettings {
                 reason: "at least one hidden layer, each with >= 1 neuron",
             });
         }
-        let pos = cc_kinematics::param::positive;
-        pos("mlp.mu", self.mu)?;
-        pos("mlp.mu_decrease", self.mu_decrease)?;
-        pos("mlp.mu_increase", self.mu_increase)?;
-        pos("mlp.mu_max", self.mu_max)?;
-        cc_kinematics::param::non_negative("mlp.min_gradient", self.min_gradient)?;
-        cc_kinematics::param::non_negative("mlp.initial_alpha", self.initial_alpha)?;
-        if self.mu_decrease >= 1.0 || self.mu_increase <= 1.0 {
+        positive("mlp.mu", self.mu)?;
+        positive("mlp.mu_decrease", self.mu_decrease)?;
+        if self.mu_decrease >= 1.0 {
             return Err(SensingError::Invalid {
-                field: "mlp.mu_decrease / mu_increase",
+                field: "mlp.mu_decrease",
                 value: self.mu_decrease,
-                reason: "need mu_decrease < 1 < mu_increase",
+                reason: "must be below 1 (it lowers mu after an accepted step)",
             });
         }
+        positive("mlp.mu_increase", self.mu_increase)?;
+        if self.mu_increase <= 1.0 {
+            return Err(SensingError::Invalid {
+                field: "mlp.mu_increase",
+                value: self.mu_increase,
+                reason: "must be above 1 (it raises mu after a rejected step)",
+            });
+        }
+        positive("mlp.mu_max", self.mu_max)?;
+        non_negative("mlp.min_gradient", self.min_gradient)?;
+        non_negative("mlp.initial_alpha", self.initial_alpha)?;
         Ok(())
     }
 }
@@ -616,6 +647,92 @@ mod tests {
         }
         .generate()
         .unwrap()
+    }
+
+    #[test]
+    fn settings_validate_every_rule() {
+        let ok = MlpSettings::default();
+        ok.validate().unwrap();
+        let bad = [
+            (
+                "mlp.hidden",
+                MlpSettings {
+                    hidden: vec![],
+                    ..ok.clone()
+                },
+            ),
+            (
+                "mlp.hidden",
+                MlpSettings {
+                    hidden: vec![4, 0],
+                    ..ok.clone()
+                },
+            ),
+            (
+                "mlp.mu",
+                MlpSettings {
+                    mu: Real::NAN,
+                    ..ok.clone()
+                },
+            ),
+            (
+                "mlp.mu_decrease",
+                MlpSettings {
+                    mu_decrease: 1.0,
+                    ..ok.clone()
+                },
+            ),
+            (
+                "mlp.mu_decrease",
+                MlpSettings {
+                    mu_decrease: 0.0,
+                    ..ok.clone()
+                },
+            ),
+            (
+                "mlp.mu_increase",
+                MlpSettings {
+                    mu_increase: 1.0,
+                    ..ok.clone()
+                },
+            ),
+            (
+                "mlp.mu_max",
+                MlpSettings {
+                    mu_max: Real::INFINITY,
+                    ..ok.clone()
+                },
+            ),
+            (
+                "mlp.min_gradient",
+                MlpSettings {
+                    min_gradient: -1e-9,
+                    ..ok.clone()
+                },
+            ),
+            (
+                "mlp.initial_alpha",
+                MlpSettings {
+                    initial_alpha: Real::NAN,
+                    ..ok.clone()
+                },
+            ),
+        ];
+        for (name, s) in bad {
+            match s.validate() {
+                Err(SensingError::Invalid { field, .. }) => assert_eq!(field, name),
+                other => panic!("{name}: {other:?}"),
+            }
+        }
+        // Edges that are allowed: no epochs, no gradient floor, any positive α.
+        MlpSettings {
+            epochs: 0,
+            min_gradient: 0.0,
+            initial_alpha: 1e3,
+            ..ok
+        }
+        .validate()
+        .unwrap();
     }
 
     /// Backpropagation against central differences: Jᵀe = ∇(½ Σ e²).
