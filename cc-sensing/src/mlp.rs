@@ -29,7 +29,7 @@
 //! short, on nalgebra's Cholesky, and `JᵀJ` is accumulated in blocks through nalgebra's
 //! `gemm` (matrixmultiply) so the full `n × N` Jacobian is never held.
 
-use crate::dataset::{Dataset, FeatureSet};
+use crate::dataset::{Dataset, FeatureSet, Sample};
 use crate::error::SensingError;
 use crate::model::{Scaler, ShapeEstimator, design};
 use cc_kinematics::Real;
@@ -232,6 +232,120 @@ fn widths(layers: &[Layer]) -> usize {
     layers.iter().map(|l| l.outputs).max().unwrap_or(0)
 }
 
+/// The training samples: all of `data`, or `max_samples` of them evenly spaced.
+fn training_subset(
+    data: &Dataset,
+    max_samples: Option<usize>,
+) -> Result<Vec<Sample>, SensingError> {
+    let samples: Vec<_> = match max_samples {
+        Some(m) if m > 0 && m < data.len() => {
+            let step = data.len() as Real / m as Real;
+            (0..m)
+                .map(|i| data.samples[(i as Real * step) as usize])
+                .collect()
+        }
+        _ => data.samples.clone(),
+    };
+    if samples.is_empty() {
+        return Err(SensingError::Empty {
+            what: "MLP training set",
+        });
+    }
+    Ok(samples)
+}
+
+/// Standardized features `x` and targets `t` of the training samples, with their scalers.
+struct Standardized {
+    x: Vec<[Real; 6]>,
+    t: Vec<[Real; 3]>,
+    input_scaler: Scaler,
+    output_scaler: Scaler,
+}
+
+impl Standardized {
+    fn new(samples: &[Sample], features: FeatureSet) -> Result<Self, SensingError> {
+        let (mut x, y) = design(samples, features);
+        let input_scaler = Scaler::fit(&x, features.len());
+        for p in &mut x {
+            input_scaler.apply(p);
+        }
+        let y6: Vec<[Real; 6]> = y
+            .iter()
+            .map(|t| [t[0], t[1], t[2], 0.0, 0.0, 0.0])
+            .collect();
+        let output_scaler = Scaler::fit(&y6, 3);
+        let t: Vec<[Real; 3]> = y6
+            .iter()
+            .map(|r| {
+                let mut r = *r;
+                output_scaler.apply(&mut r);
+                [r[0], r[1], r[2]]
+            })
+            .collect();
+        if x.iter()
+            .flatten()
+            .chain(t.iter().flatten())
+            .any(|v| !v.is_finite())
+        {
+            return Err(SensingError::Model(
+                "training features or labels are not finite".into(),
+            ));
+        }
+        Ok(Self {
+            x,
+            t,
+            input_scaler,
+            output_scaler,
+        })
+    }
+
+    fn len(&self) -> usize {
+        self.x.len()
+    }
+}
+
+/// The Bayesian hyper-parameters of `F = β E_D + α E_W` and the effective number of
+/// parameters `γ` (module docs, step 3).
+struct Evidence {
+    alpha: Real,
+    beta: Real,
+    gamma: Real,
+}
+
+impl Evidence {
+    /// `α` as given, `β = 1`, `γ = N` (Foresee & Hagan's start).
+    fn start(alpha: Real, parameters: usize) -> Self {
+        Self {
+            alpha,
+            beta: 1.0,
+            gamma: parameters as Real,
+        }
+    }
+
+    /// MacKay's update with the Gauss–Newton Hessian `β JᵀJ + α I` of the epoch:
+    /// `γ = N − α tr(H⁻¹)` (kept from the last epoch when `H` is not positive definite, `N`
+    /// while `α = 0`), clamped to `[1, N]`, then `α = γ / 2E_W`, `β = (n − γ) / 2E_D` at the
+    /// accepted weights `w` with `n` error terms.
+    fn update(&mut self, jtj: &DMatrix<Real>, w: &DVector<Real>, ed: Real, n_err: usize) {
+        let np = w.len();
+        let mut h = jtj * self.beta;
+        for i in 0..np {
+            h[(i, i)] += self.alpha;
+        }
+        if self.alpha > 0.0 {
+            if let Some(ch) = h.cholesky() {
+                self.gamma = np as Real - self.alpha * ch.inverse().trace();
+            }
+        } else {
+            self.gamma = np as Real;
+        }
+        self.gamma = self.gamma.clamp(1.0, np as Real);
+        let ew = w.norm_squared();
+        self.alpha = self.gamma / (2.0 * ew);
+        self.beta = ((n_err as Real - self.gamma).max(1.0)) / (2.0 * ed.max(Real::MIN_POSITIVE));
+    }
+}
+
 impl Mlp {
     /// The training report.
     pub fn report(&self) -> &TrainingReport {
@@ -302,6 +416,11 @@ impl Mlp {
     }
 
     /// Trains a network on `data` (module docs).
+    ///
+    /// # Errors
+    /// [`SensingError::Invalid`] for invalid settings ([`MlpSettings::validate`]),
+    /// [`SensingError::Empty`] for an empty dataset, [`SensingError::Model`] when a feature or
+    /// label is not finite. How training ended is [`TrainingReport::status`], not an error.
     pub fn train(
         data: &Dataset,
         features: FeatureSet,
@@ -311,6 +430,9 @@ impl Mlp {
     }
 
     /// [`train`](Self::train), calling `progress(epochs done, epoch limit)` after each epoch.
+    ///
+    /// # Errors
+    /// As [`train`](Self::train).
     pub fn train_with_progress(
         data: &Dataset,
         features: FeatureSet,
@@ -318,70 +440,78 @@ impl Mlp {
         mut progress: impl FnMut(usize, usize),
     ) -> Result<Self, SensingError> {
         settings.validate()?;
-        let samples: Vec<_> = match settings.max_samples {
-            Some(m) if m > 0 && m < data.len() => {
-                let step = data.len() as Real / m as Real;
-                (0..m)
-                    .map(|i| data.samples[(i as Real * step) as usize])
-                    .collect()
+        let set = Standardized::new(&training_subset(data, settings.max_samples)?, features)?;
+        let mut net = Self::initial(features, &set, settings);
+        let np = net.parameters();
+        let n_err = 3 * set.len();
+        let mut w = DVector::from_vec(net.flat());
+        let mut evidence = Evidence::start(settings.initial_alpha, np);
+        let mut mu = settings.mu;
+        let mut status = TrainStatus::EpochLimit;
+        let mut epoch = 0;
+        let mut ed = net.sse(&set.x, &set.t);
+        while epoch < settings.epochs {
+            let (jtj, jte) = net.gauss_newton(&set.x, &set.t);
+            let grad = &jte * evidence.beta + &w * evidence.alpha;
+            if grad.norm() < settings.min_gradient {
+                status = TrainStatus::SmallGradient;
+                break;
             }
-            _ => data.samples.clone(),
+            let f = evidence.beta * ed + evidence.alpha * w.norm_squared();
+            let Some((w_new, ed_new)) =
+                net.marquardt_step(&set, &jtj, &grad, &w, f, &evidence, &mut mu, settings)
+            else {
+                net.set_flat(w.as_slice());
+                status = TrainStatus::MuLimit;
+                break;
+            };
+            w = w_new;
+            ed = ed_new;
+            evidence.update(&jtj, &w, ed, n_err);
+            epoch += 1;
+            progress(epoch, settings.epochs);
+        }
+        net.set_flat(w.as_slice());
+        net.report = TrainingReport {
+            status,
+            epochs: epoch,
+            parameters: np,
+            effective_parameters: evidence.gamma,
+            alpha: evidence.alpha,
+            beta: evidence.beta,
+            mse: ed / n_err as Real,
+            samples: set.len(),
         };
-        if samples.is_empty() {
-            return Err(SensingError::Empty {
-                what: "MLP training set",
-            });
-        }
-        let nin = features.len();
-        let (mut x, y) = design(&samples, features);
-        let input_scaler = Scaler::fit(&x, nin);
-        for p in &mut x {
-            input_scaler.apply(p);
-        }
-        let y6: Vec<[Real; 6]> = y
-            .iter()
-            .map(|t| [t[0], t[1], t[2], 0.0, 0.0, 0.0])
-            .collect();
-        let output_scaler = Scaler::fit(&y6, 3);
-        let t: Vec<[Real; 3]> = y6
-            .iter()
-            .map(|r| {
-                let mut r = *r;
-                output_scaler.apply(&mut r);
-                [r[0], r[1], r[2]]
-            })
-            .collect();
-        if x.iter()
-            .flatten()
-            .chain(t.iter().flatten())
-            .any(|v| !v.is_finite())
-        {
-            return Err(SensingError::Model(
-                "training features or labels are not finite".into(),
-            ));
-        }
+        Ok(net)
+    }
 
-        // Initial weights: uniform in ±1/√fan_in (radbas units then start in their active
-        // range for standardized inputs), biases uniform in ±1 to spread the centres.
+    /// The untrained network `features → hidden… → 3`: weights uniform in ±2/√fan_in
+    /// (radbas units then start in their active range for standardized inputs), biases
+    /// uniform in ±1 to spread the centres, drawn from `settings.seed`.
+    fn initial(features: FeatureSet, set: &Standardized, settings: &MlpSettings) -> Self {
         let mut rng = StdRng::seed_from_u64(settings.seed);
-        let mut sizes = vec![nin];
+        let mut sizes = vec![features.len()];
         sizes.extend(&settings.hidden);
         sizes.push(3);
-        let mut layers = Vec::new();
-        for w in sizes.windows(2) {
-            let (i, o) = (w[0], w[1]);
-            let lim = 2.0 / (i as Real).sqrt();
-            layers.push(Layer {
-                inputs: i,
-                outputs: o,
-                weights: (0..i * o).map(|_| rng.random_range(-lim..lim)).collect(),
-                biases: (0..o).map(|_| rng.random_range(-1.0..1.0)).collect(),
-            });
-        }
+        let layers = sizes
+            .windows(2)
+            .map(|w| {
+                let (i, o) = (w[0], w[1]);
+                let lim = 2.0 / (i as Real).sqrt();
+                let weights = (0..i * o).map(|_| rng.random_range(-lim..lim)).collect();
+                let biases = (0..o).map(|_| rng.random_range(-1.0..1.0)).collect();
+                Layer {
+                    inputs: i,
+                    outputs: o,
+                    weights,
+                    biases,
+                }
+            })
+            .collect();
         let mut net = Self {
             features,
-            input_scaler,
-            output_scaler,
+            input_scaler: set.input_scaler.clone(),
+            output_scaler: set.output_scaler.clone(),
             layers,
             report: TrainingReport {
                 status: TrainStatus::EpochLimit,
@@ -391,86 +521,50 @@ impl Mlp {
                 alpha: 0.0,
                 beta: 1.0,
                 mse: 0.0,
-                samples: samples.len(),
+                samples: set.len(),
             },
         };
-        let np = net.parameters();
-        net.report.parameters = np;
-        let n_err = 3 * samples.len();
-        let mut w = DVector::from_vec(net.flat());
-        let (mut alpha, mut beta) = (settings.initial_alpha, 1.0);
-        let mut mu = settings.mu;
-        let mut gamma = np as Real;
-        let mut status = TrainStatus::EpochLimit;
-        let mut epoch = 0;
-        let mut ed = net.sse(&x, &t);
-        while epoch < settings.epochs {
-            let (jtj, jte) = net.gauss_newton(&x, &t);
-            let ew = w.norm_squared();
-            let f = beta * ed + alpha * ew;
-            let grad = &jte * beta + &w * alpha;
-            if grad.norm() < settings.min_gradient {
-                status = TrainStatus::SmallGradient;
-                break;
+        net.report.parameters = net.parameters();
+        net
+    }
+
+    /// One Levenberg–Marquardt step from `w` (objective `f` there): solves
+    /// `(β JᵀJ + (α + μ) I) Δ = −∇F`, raising `μ` until `F` drops, and lowers `μ` after an
+    /// accepted step. Returns the new weights and their `E_D`, or `None` when `μ` passed
+    /// `μ_max` without a step that lowers `F` (the network then holds some rejected trial
+    /// weights: the caller restores `w`).
+    #[allow(clippy::too_many_arguments)]
+    fn marquardt_step(
+        &mut self,
+        set: &Standardized,
+        jtj: &DMatrix<Real>,
+        grad: &DVector<Real>,
+        w: &DVector<Real>,
+        f: Real,
+        evidence: &Evidence,
+        mu: &mut Real,
+        settings: &MlpSettings,
+    ) -> Option<(DVector<Real>, Real)> {
+        let (alpha, beta) = (evidence.alpha, evidence.beta);
+        while *mu <= settings.mu_max {
+            let mut a = jtj * beta;
+            for i in 0..w.len() {
+                a[(i, i)] += alpha + *mu;
             }
-            let mut accepted = None;
-            while mu <= settings.mu_max {
-                let mut a = &jtj * beta;
-                for i in 0..np {
-                    a[(i, i)] += alpha + mu;
+            if let Some(ch) = a.cholesky() {
+                let dw = ch.solve(&(-grad));
+                let w_new = w + dw;
+                self.set_flat(w_new.as_slice());
+                let ed_new = self.sse(&set.x, &set.t);
+                let f_new = beta * ed_new + alpha * w_new.norm_squared();
+                if f_new.is_finite() && f_new < f {
+                    *mu *= settings.mu_decrease;
+                    return Some((w_new, ed_new));
                 }
-                if let Some(ch) = a.cholesky() {
-                    let dw = ch.solve(&(-&grad));
-                    let w_new = &w + dw;
-                    net.set_flat(w_new.as_slice());
-                    let ed_new = net.sse(&x, &t);
-                    let f_new = beta * ed_new + alpha * w_new.norm_squared();
-                    if f_new.is_finite() && f_new < f {
-                        accepted = Some((w_new, ed_new));
-                        mu *= settings.mu_decrease;
-                        break;
-                    }
-                }
-                mu *= settings.mu_increase;
             }
-            let Some((w_new, ed_new)) = accepted else {
-                net.set_flat(w.as_slice());
-                status = TrainStatus::MuLimit;
-                break;
-            };
-            w = w_new;
-            ed = ed_new;
-            // Bayesian update with the Gauss–Newton Hessian of this epoch.
-            let mut h = &jtj * beta;
-            for i in 0..np {
-                h[(i, i)] += alpha;
-            }
-            if alpha > 0.0 {
-                if let Some(ch) = h.cholesky() {
-                    gamma = np as Real - alpha * ch.inverse().trace();
-                }
-            } else {
-                gamma = np as Real;
-            }
-            gamma = gamma.clamp(1.0, np as Real);
-            let ew = w.norm_squared();
-            alpha = gamma / (2.0 * ew);
-            beta = ((n_err as Real - gamma).max(1.0)) / (2.0 * ed.max(Real::MIN_POSITIVE));
-            epoch += 1;
-            progress(epoch, settings.epochs);
+            *mu *= settings.mu_increase;
         }
-        net.set_flat(w.as_slice());
-        net.report = TrainingReport {
-            status,
-            epochs: epoch,
-            parameters: np,
-            effective_parameters: gamma,
-            alpha,
-            beta,
-            mse: ed / n_err as Real,
-            samples: samples.len(),
-        };
-        Ok(net)
+        None
     }
 
     fn flat(&self) -> Vec<Real> {
