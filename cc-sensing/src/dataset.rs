@@ -28,11 +28,25 @@
 //!
 //! # Timing
 //! Section 4.2.2: 50 ms between points while `φ` advances, 5 s when the length changes
-//! "significantly from 0.15 to 0.12 m", about 15 minutes in all. The default sweep has two
-//! passes, each climbing seven length levels 0.12 → 0.15 m with five turns of `φ` per level
-//! (240 points per turn) while `θ` spirals between π/9 and π/4; the second pass is offset by
-//! half a step in `φ` and runs `θ` the other way. That is 16 800 points: 840 s of 50 ms
-//! steps plus two 5 s length resets, 14.2 minutes.
+//! "significantly from 0.15 to 0.12 m", about 15 minutes in all. The default sweep
+//! ([`SpiralSweep::default`]) has two passes, each climbing four length levels 0.12 → 0.15 m
+//! (10 mm apart) with nine turns of `φ` per level (239 points per turn, a 1.506° step) while
+//! `θ` spirals once between π/9 and π/4; the second pass is offset by half a step in `φ` and
+//! runs `θ` the other way. That is 2 passes × 4 levels × 9 turns × 239 points = 17 208
+//! points: 860.4 s of 50 ms steps plus two 5 s waits (one before each pass), 870.4 s or
+//! 14.5 minutes.
+//!
+//! ```
+//! use cc_sensing::SpiralSweep;
+//!
+//! let sweep = SpiralSweep::default();
+//! assert_eq!(sweep.len(), 2 * 4 * 9 * 239);
+//! assert_eq!(sweep.len(), 17_208);
+//! let points = sweep.points()?;
+//! let end = points[points.len() - 1].time + sweep.point_period;
+//! assert!((end - (17_208.0 * 0.05 + 2.0 * 5.0)).abs() < 1e-9);
+//! # Ok::<(), cc_sensing::SensingError>(())
+//! ```
 //!
 //! # Files
 //! CSV with a header row ([`Dataset::write_csv`], [`Dataset::read_csv`]), one row per
@@ -173,7 +187,7 @@ pub struct SpiralSweep {
     /// Turns of `φ` per length level, over which `θ` spirals once between its bounds
     /// (default: 9).
     pub turns_per_level: usize,
-    /// Points per turn of `φ` (default: 239, a prime near a 1.5° step; see the module docs).
+    /// Points per turn of `φ` (default: 239, a step of 1.506°; module docs).
     pub points_per_turn: usize,
     /// Passes over all levels (default: 2).
     pub passes: usize,
