@@ -15,13 +15,16 @@
 //! Training data: the default spiral sweep (17 208 points, 14.5 min of robot time) per module;
 //! test data: the coarser, offset test sweep (576 points) of the same module with fresh noise.
 
-use cc_sensing::dataset::{DatasetSettings, FeatureSet, LoadCases, SampleKind, SpiralSweep};
+use cc_sensing::dataset::{DatasetSettings, FeatureSet, SampleKind, SpiralSweep};
 use cc_sensing::eval::{Rms, angle_difference, evaluate};
 use cc_sensing::kinematics::math::pose;
 use cc_sensing::kinematics::{ArcParams, Pose, Real, Section, Vec3};
 use cc_sensing::mocap::{DissertationMocap, from_plates_dissertation, from_plates_exact};
-use cc_sensing::{Knn, KnnSettings, Mlp, MlpSettings, ShapeEstimator};
+use cc_sensing::{Knn, Mlp, MlpSettings, ShapeEstimator};
 use cc_toolkit::plot::{Panel, line_panels};
+use cc_toolkit::reproduce::sensing::{
+    fig_4_5_load_cases, table_4_1_knn, table_4_1_mlp, test_sweep,
+};
 use nalgebra::Rotation3;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -141,7 +144,7 @@ fn main() -> anyhow::Result<()> {
         };
         let train = base.generate()?;
         let test = DatasetSettings {
-            sweep: SpiralSweep::dissertation_test(),
+            sweep: test_sweep(),
             seed: 200 + m as u64,
             ..base.clone()
         }
@@ -152,9 +155,9 @@ fn main() -> anyhow::Result<()> {
                 turns_per_level: 1,
                 points_per_turn: 1,
                 passes: 1,
-                ..SpiralSweep::dissertation_test()
+                ..test_sweep()
             },
-            load: Some(LoadCases::default()),
+            load: Some(fig_4_5_load_cases()),
             seed: 300 + m as u64,
             ..base
         }
@@ -190,7 +193,7 @@ fn main() -> anyhow::Result<()> {
             if only.is_some_and(|o| o != features) {
                 continue;
             }
-            let knn = Knn::train(train, features, KnnSettings::table_4_1())?;
+            let knn = Knn::train(train, features, table_4_1_knn())?;
             let t = Instant::now();
             let mlp = Mlp::train(
                 train,
@@ -199,7 +202,7 @@ fn main() -> anyhow::Result<()> {
                     epochs,
                     max_samples: (mlp_samples > 0).then_some(mlp_samples),
                     initial_alpha: arg(&args, "--alpha-milli").map_or(0.0, |v| v as Real * 1e-3),
-                    ..MlpSettings::table_4_1(features)
+                    ..table_4_1_mlp(features)
                 },
             )?;
             let train_s = t.elapsed().as_secs_f64();
@@ -243,7 +246,7 @@ fn main() -> anyhow::Result<()> {
         println!("| model / features | s (mm) | θ (°) | φ (°) |");
         println!("| --- | --- | --- | --- |");
         for features in FeatureSet::ALL {
-            let knn = Knn::train(&data[0].0, features, KnnSettings::table_4_1())?;
+            let knn = Knn::train(&data[0].0, features, table_4_1_knn())?;
             let r = evaluate(&knn, &data[1].1.samples);
             println!("{}", row(&format!("KNN / {} / 0 → 1", features.name()), &r));
         }
@@ -282,7 +285,7 @@ fn main() -> anyhow::Result<()> {
         let mut last = Rms::default();
         for n in [1, 10, 20, 30, 40, 50] {
             let sub = train.every_nth(n);
-            let knn = Knn::train(&sub, features, KnnSettings::table_4_1())?;
+            let knn = Knn::train(&sub, features, table_4_1_knn())?;
             let r = evaluate(&knn, &test.samples);
             println!(
                 "| {n} | {} | {} | {:.2} | {:.2} | {:.2} |",
@@ -343,7 +346,7 @@ fn main() -> anyhow::Result<()> {
             .map_or(Real::NAN, |r| r.1)
     };
     let knn_enc = evaluate(
-        &Knn::train(train, FeatureSet::Encoder, KnnSettings::table_4_1())?,
+        &Knn::train(train, FeatureSet::Encoder, table_4_1_knn())?,
         &test.samples,
     );
     assert!(

@@ -1,10 +1,11 @@
 //! cc-sensing: KNN queries on 50 000 samples, MLP inference, magnet fields.
 
+use cc_toolkit::reproduce::sensing::{table_4_1_knn, table_4_1_mlp, test_sweep};
 use cc_toolkit::sensing::dataset::{DatasetSettings, FeatureSet, SpiralSweep};
 use cc_toolkit::sensing::kinematics::{ArcParams, Vec3};
 use cc_toolkit::sensing::mlp::MlpWorkspace;
 use cc_toolkit::sensing::{
-    CylinderMagnet, Dataset, Knn, KnnSettings, Mlp, MlpSettings, SensorPlacement, ShapeEstimator,
+    CylinderMagnet, Dataset, Knn, Mlp, MlpSettings, SensorPlacement, ShapeEstimator,
 };
 use criterion::{BenchmarkId, Criterion, criterion_group};
 use std::hint::black_box;
@@ -14,7 +15,7 @@ fn data() -> (Dataset, Dataset) {
     let mut train = DatasetSettings {
         sweep: SpiralSweep {
             turns_per_level: 27,
-            ..SpiralSweep::dissertation_training()
+            ..SpiralSweep::default()
         },
         ..DatasetSettings::default()
     }
@@ -22,7 +23,7 @@ fn data() -> (Dataset, Dataset) {
     .expect("dataset");
     train.samples.truncate(50_000);
     let test = DatasetSettings {
-        sweep: SpiralSweep::dissertation_test(),
+        sweep: test_sweep(),
         seed: 2,
         ..DatasetSettings::default()
     }
@@ -46,7 +47,7 @@ fn knn(c: &mut Criterion) {
     let (train, test) = data();
     let mut g = c.benchmark_group("sensing/knn_query_50k");
     for f in FeatureSet::ALL {
-        let model = Knn::train(&train, f, KnnSettings::table_4_1()).expect("knn");
+        let model = Knn::train(&train, f, table_4_1_knn()).expect("knn");
         assert_eq!(model.len(), 50_000);
         let xs = features(&test, f);
         let mut i = 0;
@@ -69,7 +70,7 @@ fn mlp(c: &mut Criterion) {
         let settings = MlpSettings {
             epochs: 2,
             max_samples: Some(300),
-            ..MlpSettings::table_4_1(f)
+            ..table_4_1_mlp(f)
         };
         let net = Mlp::train(&test, f, &settings).expect("mlp");
         let xs = features(&test, f);

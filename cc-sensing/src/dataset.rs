@@ -1,6 +1,8 @@
-//! Training and test data as in section 4.2.2: a spiral sweep of one module, sensor features
-//! from the models of this crate, labels from the forward model, and the external-load cases
-//! of section 4.2.4.
+//! Simulated sensor datasets of one module, the method of section 4.2.2: a spiral sweep,
+//! sensor features from the models of this crate, labels from the forward model, and
+//! external-load cases as in section 4.2.4. The sweep, fabrication spread, noise and load cases
+//! are parameters ([`DatasetSettings`]); the dissertation's test sweep and curvature templates
+//! are in `cc_toolkit::reproduce::sensing`.
 //!
 //! # The simulated experiment
 //! For each commanded arc `q_c` of the sweep ([`SpiralSweep`]):
@@ -18,13 +20,11 @@
 //!    saturation and LSB ([`Magnetometer`]), through the robot's moving average
 //!    ([`MovingAverage`]) along the time series.
 //!
-//! Under an **external load** ([`LoadCases`]), the module starts at the commanded
-//! `(0.14 m, π/9, 0)` and is pushed onto a curvature template: the encoders keep the
-//! commanded lengths (the inner cables go slack, [`crate::cable_slack`]), while the body and
-//! the magnet take the template's arc `(0.14 m, θ_t, 0)`. Fig. 4.5 gives the templates'
-//! range, κ ∈ [3.74, 11.22] 1/m at s = 0.14 m, i.e. θ ∈ [π/6, π/2]; the number of templates is
-//! not stated, so the default is five equally spaced angles (π/6, π/4, π/3, 5π/12, π/2), each
-//! repeated three times (section 4.2.4), read after a 10 s wait (the filter has settled).
+//! Under an **external load** ([`LoadCases`]), the module starts at a commanded arc
+//! `(s_c, θ_c, φ_c)` and is pushed onto a curvature template: the encoders keep the commanded
+//! lengths (the inner cables go slack, [`crate::cable_slack`]), while the body and the magnet
+//! take the template's arc `(s_c, θ_t, φ_c)`. Each template is read `repeats` times, each
+//! after a 10 s wait (the moving average then holds only readings of the static field).
 //!
 //! # Timing
 //! Section 4.2.2: 50 ms between points while `φ` advances, 5 s when the length changes
@@ -170,7 +170,8 @@ impl Sample {
     }
 }
 
-/// The spiral sweep of section 4.2.2 (module docs). Lengths in m, angles in rad, times in s.
+/// A spiral sweep as in section 4.2.2 (module docs); the defaults are the training sweep
+/// described there. Lengths in m, angles in rad, times in s.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SpiralSweep {
@@ -195,14 +196,28 @@ pub struct SpiralSweep {
     pub point_period: Real,
     /// Wait for the long length change from `s_max` back to `s_min`, s (default: 5).
     pub reset_wait: Real,
-    /// Offset of `φ` and of the levels, as a fraction of one step (default: 0). A test sweep
-    /// uses 0.5 so that its points fall between the training points.
+    /// Offset of `φ`, as a fraction of one `φ` step (default: 0); pass `p` adds another
+    /// `p/2` of a step. An offset of 0.5 puts the points of a sweep between those of a sweep
+    /// with the same `points_per_turn`.
     pub offset: Real,
 }
 
 impl Default for SpiralSweep {
+    /// The training sweep of section 4.2.2 (module docs): 17 208 points, 14.5 min.
     fn default() -> Self {
-        Self::dissertation_training()
+        Self {
+            s_min: 0.12,
+            s_max: 0.15,
+            s_levels: 4,
+            theta_min: PI / 9.0,
+            theta_max: FRAC_PI_4,
+            turns_per_level: 9,
+            points_per_turn: 239,
+            passes: 2,
+            point_period: 0.05,
+            reset_wait: 5.0,
+            offset: 0.0,
+        }
     }
 }
 
@@ -218,43 +233,6 @@ pub struct SweepPoint {
 }
 
 impl SpiralSweep {
-    /// The training sweep of section 4.2.2 (module docs): 17 208 points, 14.5 min.
-    pub fn dissertation_training() -> Self {
-        Self {
-            s_min: 0.12,
-            s_max: 0.15,
-            s_levels: 4,
-            theta_min: PI / 9.0,
-            theta_max: FRAC_PI_4,
-            turns_per_level: 9,
-            points_per_turn: 239,
-            passes: 2,
-            point_period: 0.05,
-            reset_wait: 5.0,
-            offset: 0.0,
-        }
-    }
-
-    /// A test sweep "with coarser increments … within the range of the training data"
-    /// (section 4.2.4): four length levels (0.12, 0.13, 0.14, 0.15 m, a subset of the
-    /// training levels), two turns per level, 72 points per turn (5°), one pass, `φ` offset
-    /// by half a step. 576 points.
-    ///
-    /// The length levels coincide with training levels on purpose: the dissertation's KNN
-    /// length error of 0.18 mm is impossible with a one-neighbour search if test lengths
-    /// fell between training levels 5 mm apart (the error would be up to 2.5 mm), so its test
-    /// lengths must have been commanded on the training grid.
-    pub fn dissertation_test() -> Self {
-        Self {
-            s_levels: 4,
-            turns_per_level: 2,
-            points_per_turn: 72,
-            passes: 1,
-            offset: 0.5,
-            ..Self::dissertation_training()
-        }
-    }
-
     /// Checks the fields.
     pub fn validate(&self) -> Result<(), SensingError> {
         positive("sweep.s_min [m]", self.s_min)?;
@@ -406,27 +384,17 @@ impl Default for NoiseSettings {
     }
 }
 
-/// The external-load experiment (module docs).
+/// External-load cases (module docs): a commanded arc and the curvature templates the module
+/// is pushed onto. No defaults: every field is part of the experiment.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct LoadCases {
-    /// Commanded arc before pushing (default: 0.14 m, π/9, 0).
+    /// Commanded arc before pushing; its length and direction are the templates' too.
     pub commanded: ArcParams,
-    /// Bending angles of the templates at the commanded length, rad
-    /// (default: π/6, π/4, π/3, 5π/12, π/2, i.e. κ = 3.74 … 11.22 1/m at 0.14 m).
+    /// Bending angles `θ_t` of the templates at the commanded length, rad.
     pub template_bend_angles: Vec<Real>,
-    /// Repetitions per template (default: 3).
+    /// Readings per template.
     pub repeats: usize,
-}
-
-impl Default for LoadCases {
-    fn default() -> Self {
-        Self {
-            commanded: ArcParams::from_bend_angle(0.14, PI / 9.0, 0.0),
-            template_bend_angles: (0..5).map(|i| PI / 6.0 + i as Real * PI / 12.0).collect(),
-            repeats: 3,
-        }
-    }
 }
 
 impl LoadCases {
@@ -476,7 +444,7 @@ impl Default for DatasetSettings {
             placement: SensorPlacement::origami_gen2(),
             encoder: Encoder::pololu_150(),
             magnetometer: Magnetometer::mlx90393(),
-            sweep: SpiralSweep::dissertation_training(),
+            sweep: SpiralSweep::default(),
             noise: NoiseSettings::default(),
             fabrication: FabricationSpread::default(),
             load: None,
@@ -816,7 +784,7 @@ mod tests {
 
     #[test]
     fn default_sweep_has_the_dissertations_range_and_timing() {
-        let sweep = SpiralSweep::dissertation_training();
+        let sweep = SpiralSweep::default();
         let pts = sweep.points().unwrap();
         assert_eq!(pts.len(), 17_208);
         let total = pts.last().unwrap().time + sweep.point_period;
@@ -831,13 +799,6 @@ mod tests {
             assert!((PI / 9.0 - 1e-12..=FRAC_PI_4 + 1e-12).contains(&t));
             assert!((0.0..TAU).contains(&f));
         }
-        let test = SpiralSweep::dissertation_test().points().unwrap();
-        assert_eq!(test.len(), 576);
-        let curv = LoadCases::default().template_curvatures();
-        assert!(
-            (curv[0] - 3.74).abs() < 0.005 && (curv[4] - 11.22).abs() < 0.005,
-            "{curv:?}"
-        );
     }
 
     #[test]
@@ -850,7 +811,11 @@ mod tests {
                 passes: 1,
                 ..SpiralSweep::default()
             },
-            load: Some(LoadCases::default()),
+            load: Some(LoadCases {
+                commanded: ArcParams::from_bend_angle(0.14, PI / 9.0, 0.0),
+                template_bend_angles: (0..5).map(|i| PI / 6.0 + i as Real * PI / 12.0).collect(),
+                repeats: 3,
+            }),
             ..DatasetSettings::default()
         };
         let mut calls = Vec::new();

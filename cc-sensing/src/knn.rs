@@ -1,6 +1,7 @@
 //! K-nearest-neighbour regression on a k-d tree ([`kiddo`]'s immutable tree, exact search).
 //!
-//! Defaults as Table 4.1: one neighbour, Euclidean distance. Features are standardized with
+//! Defaults as the dissertation's best KNN (its Table 4.1): one neighbour, Euclidean
+//! distance ([`KnnSettings::default`]). Features are standardized with
 //! the training set's means and standard deviations by default
 //! ([`KnnSettings::standardize`]): encoder counts (hundreds to thousands) and fields (mT)
 //! would otherwise make the combined set an encoder-only search. The dissertation does
@@ -23,7 +24,7 @@ use std::num::NonZeroUsize;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Distance {
-    /// `√Σ(xᵢ − yᵢ)²` (Table 4.1).
+    /// `√Σ(xᵢ − yᵢ)²` (the default).
     #[default]
     Euclidean,
     /// `Σ|xᵢ − yᵢ|`.
@@ -36,9 +37,10 @@ pub enum Distance {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct KnnSettings {
-    /// Number of neighbours `k ≥ 1` (default: 1, Table 4.1).
+    /// Number of neighbours, `1 ≤ k ≤` the number of training samples (default: 1, the
+    /// dissertation's choice).
     pub k: usize,
-    /// Distance (default: Euclidean, Table 4.1).
+    /// Distance (default: Euclidean, the dissertation's choice).
     pub distance: Distance,
     /// Standardize features with the training statistics (default: true).
     pub standardize: bool,
@@ -46,13 +48,6 @@ pub struct KnnSettings {
 
 impl Default for KnnSettings {
     fn default() -> Self {
-        Self::table_4_1()
-    }
-}
-
-impl KnnSettings {
-    /// Table 4.1: one neighbour, Euclidean.
-    pub fn table_4_1() -> Self {
         Self {
             k: 1,
             distance: Distance::Euclidean,
@@ -386,7 +381,7 @@ mod tests {
     #[test]
     fn recalls_training_labels_and_round_trips() {
         let data = data();
-        let knn = Knn::train(&data, FeatureSet::Both, KnnSettings::table_4_1()).unwrap();
+        let knn = Knn::train(&data, FeatureSet::Both, KnnSettings::default()).unwrap();
         for s in data.samples.iter().step_by(7) {
             let mut x = [0.0; 6];
             FeatureSet::Both.extract(s, &mut x);

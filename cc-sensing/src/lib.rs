@@ -27,16 +27,19 @@
 //! use cc_sensing::dataset::{DatasetSettings, FeatureSet, SpiralSweep};
 //! use cc_sensing::{Knn, KnnSettings, evaluate};
 //!
-//! // A small sweep (the default one is 17 208 points) and a test sweep of the same module.
-//! let sweep = SpiralSweep { turns_per_level: 2, ..SpiralSweep::dissertation_training() };
+//! // A small training sweep (the default one has 17 208 points), and a coarser test sweep of
+//! // the same module with fresh noise, its directions half a step off the training ones.
+//! let sweep = SpiralSweep { turns_per_level: 2, ..SpiralSweep::default() };
 //! let train = DatasetSettings { sweep, ..DatasetSettings::default() }.generate()?;
-//! let test = DatasetSettings {
-//!     sweep: SpiralSweep::dissertation_test(),
-//!     seed: 2,
-//!     ..DatasetSettings::default()
-//! }
-//! .generate()?;
-//! let knn = Knn::train(&train, FeatureSet::Encoder, KnnSettings::table_4_1())?;
+//! let sweep = SpiralSweep {
+//!     turns_per_level: 2,
+//!     points_per_turn: 72,
+//!     passes: 1,
+//!     offset: 0.5,
+//!     ..SpiralSweep::default()
+//! };
+//! let test = DatasetSettings { sweep, seed: 2, ..DatasetSettings::default() }.generate()?;
+//! let knn = Knn::train(&train, FeatureSet::Encoder, KnnSettings::default())?;
 //! let rms = evaluate(&knn, &test.samples);
 //! assert!(rms.s_m < 1e-3 && rms.theta_rad < 3f64.to_radians());
 //! # Ok::<(), cc_sensing::SensingError>(())

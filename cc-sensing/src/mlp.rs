@@ -5,8 +5,9 @@
 //! `x → standardize → [W₁, b₁, radbas] → … → [W_L, b_L, linear] → unstandardize → (s, u, v)`
 //! with `radbas(n) = exp(−n²)` on every hidden layer (section 4.2.3) and a linear output layer
 //! (`feedforwardnet`'s default). Targets are standardized too (MATLAB maps them to [−1, 1]
-//! with `mapminmax`; standardizing serves the same purpose). Hidden sizes default to
-//! Table 4.1 per feature set ([`MlpSettings::table_4_1`]).
+//! with `mapminmax`; standardizing serves the same purpose). The hidden sizes are a setting
+//! ([`MlpSettings::hidden`]); the dissertation's per feature set are in
+//! `cc_toolkit::reproduce::sensing`.
 //!
 //! # Training (Foresee & Hagan 1997; MacKay 1992)
 //! Minimize `F(w) = β E_D + α E_W`, `E_D = Σ e²` over all samples and outputs,
@@ -104,19 +105,6 @@ impl Default for MlpSettings {
 }
 
 impl MlpSettings {
-    /// Table 4.1: `[30, 15]` (encoder), `[30, 30]` (magnet), `[36, 18, 9]` (both).
-    pub fn table_4_1(features: FeatureSet) -> Self {
-        let hidden = match features {
-            FeatureSet::Encoder => vec![30, 15],
-            FeatureSet::Magnet => vec![30, 30],
-            FeatureSet::Both => vec![36, 18, 9],
-        };
-        Self {
-            hidden,
-            ..Self::default()
-        }
-    }
-
     /// Checks every field against the rule in its doc.
     ///
     /// # Errors

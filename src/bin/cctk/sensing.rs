@@ -2,11 +2,12 @@
 
 use anyhow::{Context, Result, bail};
 use cc_kinematics::{Real, Robot, Vec3};
-use cc_sensing::dataset::{DatasetSettings, FeatureSet, LoadCases, SampleKind, SpiralSweep};
+use cc_sensing::dataset::{DatasetSettings, FeatureSet, SampleKind};
 use cc_sensing::{
     CylinderMagnet, Dataset, Distance, Knn, KnnSettings, Mlp, MlpSettings, ShapeEstimator,
     ShapeModel, evaluate,
 };
+use cc_toolkit::reproduce::sensing as dissertation;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -211,12 +212,12 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
                 seed: *seed,
                 module: *module,
                 fabrication_seed: *fabrication_seed,
-                load: load.then(LoadCases::default),
+                load: load.then(dissertation::fig_4_5_load_cases),
                 ..DatasetSettings::default()
             };
             settings.noise.scale = *noise;
             if *test_sweep {
-                settings.sweep = SpiralSweep::dissertation_test();
+                settings.sweep = dissertation::test_sweep();
             }
             if *nominal {
                 settings.fabrication = cc_sensing::dataset::FabricationSpread::none();
@@ -269,7 +270,7 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
                     let settings = KnnSettings {
                         k: *k,
                         distance,
-                        ..KnnSettings::table_4_1()
+                        ..KnnSettings::default()
                     };
                     (ShapeModel::Knn(Knn::train(&train, fs, settings)?), None)
                 }
@@ -278,7 +279,7 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
                         epochs: *epochs,
                         max_samples: (*max_samples > 0).then_some(*max_samples),
                         seed: *seed,
-                        ..MlpSettings::table_4_1(fs)
+                        ..dissertation::table_4_1_mlp(fs)
                     };
                     if let Some(h) = hidden {
                         settings.hidden.clone_from(h);
