@@ -347,44 +347,14 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
 
 /// Predictions against truth, three panels (s, θ, φ), like Fig. 4.8.
 fn plot_predictions(path: &Path, m: &ShapeModel, data: &Dataset) -> Result<()> {
-    use cc_toolkit::plot::{Panel, line_panels};
-    let est = m.estimate_batch(&data.samples);
-    type Get = fn(&cc_kinematics::ArcParams) -> Real;
-    let parts: [(&str, &str, Get); 3] = [
-        ("arc length", "s (mm)", |a| 1e3 * a.length),
-        ("bending angle", "θ (°)", |a| a.bend_angle().to_degrees()),
-        ("bending direction", "φ (°)", |a| {
-            a.bend_direction
-                .rem_euclid(std::f64::consts::TAU)
-                .to_degrees()
-        }),
-    ];
-    let panels: Vec<Panel> = parts
-        .iter()
-        .map(|(title, unit, f)| Panel {
-            title: format!("{} {}: {title}", m.kind(), m.features().name()),
-            x_label: "sample".into(),
-            y_label: (*unit).into(),
-            series: vec![
-                (
-                    "truth".into(),
-                    data.samples
-                        .iter()
-                        .enumerate()
-                        .map(|(i, s)| (i as Real, f(&s.arc())))
-                        .collect(),
-                ),
-                (
-                    "predicted".into(),
-                    est.iter()
-                        .enumerate()
-                        .map(|(i, a)| (i as Real, f(&a.canonical())))
-                        .collect(),
-                ),
-            ],
-        })
-        .collect();
-    line_panels(path, (1500, 380), 3, &panels)
+    let what = format!("{} {}", m.kind(), m.features().name());
+    let panels = dissertation::prediction_panels(
+        &what,
+        "sample",
+        &data.samples,
+        &m.estimate_batch(&data.samples),
+    );
+    cc_toolkit::plot::line_panels(path, (1500, 380), 3, &panels)
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
