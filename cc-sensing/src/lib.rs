@@ -63,37 +63,20 @@
 //! | field vs magpylib 6.3.0, 90 points, two magnets | worst relative difference 7.1e-14 | `cargo test -p cc-sensing --test it -- --nocapture` |
 //! | dipole error at the 15 mm gap (on axis, the worst direction) | +18.7 % | same |
 //!
-//! Chapter 4 in simulation (`cargo run --release --example sensing_eval`, defaults: one
-//! module, MLPs on 1000 samples for at most 40 epochs, 100 s), test RMS of `(s, θ, φ)`:
-//!
-//! | model / features | s (mm) | θ (°) | φ (°) |
-//! | --- | --- | --- | --- |
-//! | KNN / encoder | 0.13 | 0.62 | 0.62 |
-//! | MLP / encoder | 0.11 | 0.19 | 0.33 |
-//! | KNN / magnet | 0.14 | 0.79 | 7.07 |
-//! | MLP / magnet | 0.67 | 0.52 | 7.02 |
-//! | KNN / both | 0.14 | 0.70 | 3.37 |
-//! | MLP / both | 0.13 | 0.29 | 1.45 |
-//! | dissertation's best (Table 4.2) | 0.18 (KNN-CM) | 0.29 (KNN-C) | 1.87 (KNN-C) |
-//!
-//! Under external load (five templates, κ = 3.74 … 11.22 1/m), curvature RMS in 1/m:
-//! encoder KNN 5.64, MLP 5.65 (the dissertation: 5.89, 5.86); magnet KNN 2.99, MLP 0.82
-//! (4.34, 3.01); both KNN 3.49, MLP 4.93 (5.52, 3.20). As in the dissertation, encoders
-//! cannot see a load and the magnet can; unlike it, the MLP beats the KNN without load
-//! here (the simulated body has no hysteresis or module-to-module stiffness scatter beyond
-//! [`dataset::FabricationSpread`]), and the combined MLP is not the best under load.
-//!
-//! Across modules (KNN trained on module 0's sweep, tested on module 1's test sweep,
-//! `--modules 2`): encoder 0.15 mm, 1.25°, 0.64°; magnet 11.5 mm, 13.0°, 92°; both 7.8 mm,
-//! 12.5°, 72°. The magnet features do not transfer between modules with the default
-//! mounting scatter (0.3 mm, 1°, 2 % remanence): those errors are of the size of the
-//! dissertation's worst cases (MLP-M 15.48 mm, 13.37°, 110.2°).
-//!
-//! With larger MLP training (`--mlp-samples 3000 --epochs 100 --modules 2`, 605 s), module
-//! 0 / 1: MLP encoder 0.10 / 0.10 mm, 0.18 / 0.18°, 0.32 / 0.34°; MLP magnet 1.21 / 0.71 mm,
-//! 0.50 / 0.47°, 6.97 / 6.98°; MLP both 0.25 / 0.22 mm, 0.35 / 0.35°, 1.49 / 1.71°; under
-//! load MLP magnet 0.36 / 0.93 1/m, MLP both 4.92 / 4.34 1/m. Every MLP stopped at the epoch
-//! limit, so these are not converged `trainbr` runs.
+//! The chapter 4 figures in simulation (Table 4.2 and Figs. 4.8–4.11 with the dissertation's
+//! beside ours, the density and cross-module studies, section 2.4.4 with tracker noise) are
+//! produced by `cc_toolkit::reproduce::sensing` and kept in `RESULTS.md` at the repository
+//! root, sections «Shape regressors without and with external load (Table 4.2, Figs. 4.8,
+//! 4.9, 4.11)», «KNN against training density (Fig. 4.10, Table 4.3)», «KNN across modules
+//! (fabrication variation)» and «Shape from motion capture (section 2.4.4)»
+//! (`cargo run --release --example reproduce -- sensing`). In short, and checked by those
+//! studies: as in the dissertation, encoders cannot see an external load and the magnet can;
+//! unlike it, the MLP beats the KNN without load (the simulated body has no hysteresis or
+//! module-to-module stiffness scatter beyond [`dataset::FabricationSpread`]), the magnet-only
+//! MLP rather than the combined one is the best under load, and the magnet features do not
+//! transfer from one module to another. The MLPs there train on 1000 samples for at most 40
+//! epochs and stop at that limit: they are not converged `trainbr` runs (the study's budget is
+//! a setting).
 //!
 //! # Where this differs from the dissertation
 //! * Section 2.4.4's formulas read `φ` in the world frame; [`mocap`] gives the exact inverse
@@ -102,7 +85,8 @@
 //!   with a 0.10 m stroke they must ride on the body, and that is how they are modelled
 //!   ([`SensorPlacement`]).
 //! * The sweep's levels and turns, the test sweep, the number of curvature templates and all
-//!   noise levels are not given; the choices are documented in [`dataset`]. The dissertation's
+//!   noise levels are not given; the choices are documented in [`dataset`] and, for the test
+//!   sweep and the templates, in `cc_toolkit::reproduce::sensing`. The dissertation's
 //!   "Table 4.3" is the density study (its Fig. 4.10); the external-load result is Fig. 4.11.
 //! * The MLP standardizes targets where MATLAB uses `mapminmax`, and the number of samples
 //!   and epochs used for training is an option (the full problem costs minutes per epoch on

@@ -886,6 +886,21 @@ fn check_regressor_claims(r: &RegressorResults, sec: &mut Section) -> Result<()>
             )
         })?;
     }
+    if let (Some(m), Some(b)) = (
+        get(Method::Mlp, FeatureSet::Magnet),
+        get(Method::Mlp, FeatureSet::Both),
+    ) {
+        claims.push(
+            "unlike in the dissertation, the magnet-only MLP, not the combined one, has the \
+             lowest curvature error of the MLPs under load",
+        );
+        ensure(m.load.kappa_per_m < b.load.kappa_per_m, || {
+            format!(
+                "magnet MLP {:?} vs combined MLP {:?} under load",
+                m.load, b.load
+            )
+        })?;
+    }
     let extremes = r.extremes().ok_or("the regressor study has no runs")?;
     let best: [Real; 3] = std::array::from_fn(|i| table_units(&extremes[i].0.test)[i]);
     claims.push(
