@@ -12,6 +12,13 @@ fn refused(args: &[&str], stdin: &str) -> String {
     err
 }
 
+/// The arguments of `cctk sense eval --model MODEL --data DATA EXTRA…`.
+fn eval_args<'a>(model: &'a str, data: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["sense", "eval", "--model", model, "--data", data];
+    args.extend_from_slice(extra);
+    args
+}
+
 fn tmp(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("sensing-cli");
     std::fs::create_dir_all(&dir).unwrap();
@@ -70,18 +77,11 @@ fn dataset_train_eval_round_trip() {
     assert_eq!(out["model"], "knn");
     let svg = tmp("pred.svg");
     let ev = ok_json(
-        &[
-            "sense",
-            "eval",
-            "--model",
+        &eval_args(
             knn_s,
-            "--data",
             test_s,
-            "--samples",
-            "sweep",
-            "--plot",
-            svg.to_str().unwrap(),
-        ],
+            &["--samples", "sweep", "--plot", svg.to_str().unwrap()],
+        ),
         "",
     );
     let rms = &ev["rms"];
@@ -93,19 +93,7 @@ fn dataset_train_eval_round_trip() {
     assert!(rms["theta_rad"].as_f64().unwrap() < 0.035, "{ev}");
     assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
     // Under load the encoders do not see the bend: a large curvature error.
-    let ev = ok_json(
-        &[
-            "sense",
-            "eval",
-            "--model",
-            knn_s,
-            "--data",
-            test_s,
-            "--samples",
-            "load",
-        ],
-        "",
-    );
+    let ev = ok_json(&eval_args(knn_s, test_s, &["--samples", "load"]), "");
     assert!(ev["rms"]["kappa_per_m"].as_f64().unwrap() > 3.0, "{ev}");
 
     let mlp = tmp("mlp.json");
@@ -135,56 +123,16 @@ fn dataset_train_eval_round_trip() {
         out["training"]["parameters"],
         6 * 6 + 6 + 6 * 4 + 4 + 4 * 3 + 3
     );
-    let ev = ok_json(
-        &[
-            "sense",
-            "eval",
-            "--model",
-            mlp.to_str().unwrap(),
-            "--data",
-            test_s,
-        ],
-        "",
-    );
+    let ev = ok_json(&eval_args(mlp.to_str().unwrap(), test_s, &[]), "");
     assert_eq!(ev["samples"], 591);
 
     // Refusals: a missing file, a malformed model, a bad section.
-    refused(
-        &[
-            "sense",
-            "eval",
-            "--model",
-            "/nonexistent.json",
-            "--data",
-            test_s,
-        ],
-        "",
-    );
+    refused(&eval_args("/nonexistent.json", test_s, &[]), "");
     let bad = tmp("bad.json");
     std::fs::write(&bad, "{\"model\":\"mlp\"}").unwrap();
-    refused(
-        &[
-            "sense",
-            "eval",
-            "--model",
-            bad.to_str().unwrap(),
-            "--data",
-            test_s,
-        ],
-        "",
-    );
+    refused(&eval_args(bad.to_str().unwrap(), test_s, &[]), "");
     refused(&["sense", "dataset", "-o", train_s, "--section", "7"], "");
-    refused(
-        &[
-            "sense",
-            "eval",
-            "--model",
-            knn_s,
-            "--data",
-            bad.to_str().unwrap(),
-        ],
-        "",
-    );
+    refused(&eval_args(knn_s, bad.to_str().unwrap(), &[]), "");
 }
 
 #[test]
