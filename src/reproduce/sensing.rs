@@ -282,6 +282,22 @@ pub const MOCAP_PAIRS: usize = 2000;
 /// about 50 mm across.
 pub const MOCAP_NOISE: (Real, Real) = (2e-4, 2e-4 / 0.05);
 
+/// How much worse than the printed formulas an estimator that reads `φ` in the measured base
+/// frame may be, on a level base: `√(1 + (s_max σ_R)² / (2 σ_p²))`.
+///
+/// On a level base the printed formulas read the world frame, which is the base frame without
+/// noise: their horizontal tip offset carries the noise of two plate positions, `√2 σ_p` per
+/// axis. Reading the offset in the measured base frame adds the base's orientation error,
+/// which turns the chord (length ≤ s) by `σ_R` per axis: at most `s σ_R` more per horizontal
+/// axis. (Reading `φ` from the relative rotation instead gives `σ_φ ≈ √2 σ_R / θ`, the noise of
+/// an offset `s θ / 2` with `s σ_R / √2` per axis: inside the same bound.) At origami-gen2's
+/// longest `s = 0.18 m` the bound is 2.73.
+pub fn mocap_level_phi_bound() -> Real {
+    let (sp, sr) = MOCAP_NOISE;
+    let s_max = KinematicSection::origami_gen2().length_max;
+    (1.0 + (s_max * sr).powi(2) / (2.0 * sp * sp)).sqrt()
+}
+
 /// One row of the motion-capture study: a base pose and a band of bend angles.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MocapRow {
@@ -411,15 +427,17 @@ pub fn mocap(_opts: &Options) -> Result<Section> {
     // the chord is the arc and its length error is that component. The bend angle is the angle
     // between two normals each tilted by σ_R per axis: √2 σ_R in the bending plane.
     let (chord, tilt) = (2f64.sqrt() * sp, 2f64.sqrt() * sr);
+    let level_bound = mocap_level_phi_bound();
     paragraph(
         &mut sec,
         format!(
             "Checked: both estimators' s error at small bends is the chord's noise √2 σ_p = {:.3} mm \
          and their θ error the normals' √2 σ_R = {:.3}°, within 10 % (the RMS of {MOCAP_PAIRS} \
          samples is good to 2 %), and they agree on s and θ within 5 %; from a level base the \
-         library's φ error is at most twice the printed one; from the tilted base the printed φ \
-         error is more than three times the library's in every band (it reads the base's \
-         heading as bending direction).",
+         library's φ error is below {level_bound:.2} times the printed one (it reads φ in the \
+         measured base frame, whose orientation noise turns the chord by up to s σ_R); from the \
+         tilted base the printed φ error is more than three times the library's in every band \
+         (it reads the base's heading as bending direction).",
             chord * 1e3,
             tilt.to_degrees()
         ),
@@ -445,7 +463,7 @@ pub fn mocap(_opts: &Options) -> Result<Section> {
             || format!("{band}: the estimators disagree on s or θ: {r:?}"),
         )?;
         if r.base == "level" {
-            ensure(r.library.phi_rad < 2.0 * r.printed.phi_rad, || {
+            ensure(r.library.phi_rad < level_bound * r.printed.phi_rad, || {
                 format!("{band}: the library's φ is far worse than the printed one: {r:?}")
             })?;
         } else {

@@ -5,8 +5,8 @@
 use cc_toolkit::reproduce::Options;
 use cc_toolkit::reproduce::sensing::{
     self, FIG_4_10_EVERY_NTH, MOCAP_NOISE, Method, SensingStudy, cross_module_results,
-    density_results, fig_4_5_load_cases, mocap_results, regressor_results, table_4_1_knn,
-    table_4_1_mlp, test_sweep,
+    density_results, fig_4_5_load_cases, mocap_level_phi_bound, mocap_results, regressor_results,
+    table_4_1_knn, table_4_1_mlp, test_sweep,
 };
 use cc_toolkit::sensing::dataset::{DatasetSettings, FeatureSet, SpiralSweep};
 use cc_toolkit::sensing::{Distance, Mlp, MlpSettings};
@@ -108,7 +108,11 @@ fn mocap_study_measures_the_printed_formulas() {
             assert!((e.theta_rad / tilt - 1.0).abs() < 0.1, "{r:?}");
         }
         if r.base == "level" {
-            assert!(r.library.phi_rad < 2.0 * r.printed.phi_rad, "{r:?}");
+            // The base frame's orientation noise may cost the library's estimator up to
+            // √(1 + (0.18 m · σ_R)² / 2σ_p²) = √(1 + 3.6² / 2) = 2.73 times the printed noise.
+            let bound = (1.0 + 3.6f64.powi(2) / 2.0).sqrt();
+            assert!((mocap_level_phi_bound() - bound).abs() < 1e-12);
+            assert!(r.library.phi_rad < bound * r.printed.phi_rad, "{r:?}");
         } else {
             // The base is turned 30° and tilted 20°: the printed φ reads tens of degrees of
             // the heading, far above the ≤ 10° the noise gives the library's estimator.
