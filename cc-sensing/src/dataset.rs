@@ -1,6 +1,8 @@
-//! Training and test data as in section 4.2.2: a spiral sweep of one module, sensor features
-//! from the models of this crate, labels from the forward model, and the external-load cases
-//! of section 4.2.4.
+//! Simulated sensor datasets of one module, the method of section 4.2.2: a spiral sweep,
+//! sensor features from the models of this crate, labels from the forward model, and
+//! external-load cases as in section 4.2.4. The sweep, fabrication spread, noise and load cases
+//! are parameters ([`DatasetSettings`]); the dissertation's test sweep and curvature templates
+//! are in `cc_toolkit::reproduce::sensing`.
 //!
 //! # The simulated experiment
 //! For each commanded arc `q_c` of the sweep ([`SpiralSweep`]):
@@ -18,30 +20,43 @@
 //!    saturation and LSB ([`Magnetometer`]), through the robot's moving average
 //!    ([`MovingAverage`]) along the time series.
 //!
-//! Under an **external load** ([`LoadCases`]), the module starts at the commanded
-//! `(0.14 m, π/9, 0)` and is pushed onto a curvature template: the encoders keep the
-//! commanded lengths (the inner cables go slack, [`crate::cable_slack`]), while the body and
-//! the magnet take the template's arc `(0.14 m, θ_t, 0)`. Fig. 4.5 gives the templates'
-//! range, κ ∈ [3.74, 11.22] 1/m at s = 0.14 m, i.e. θ ∈ [π/6, π/2]; the number of templates is
-//! not stated, so the default is five equally spaced angles (π/6, π/4, π/3, 5π/12, π/2), each
-//! repeated three times (section 4.2.4), read after a 10 s wait (the filter has settled).
+//! Under an **external load** ([`LoadCases`]), the module starts at a commanded arc
+//! `(s_c, θ_c, φ_c)` and is pushed onto a curvature template: the encoders keep the commanded
+//! lengths (the inner cables go slack, [`crate::cable_slack`]), while the body and the magnet
+//! take the template's arc `(s_c, θ_t, φ_c)`. Each template is read `repeats` times, each
+//! after a 10 s wait (the moving average then holds only readings of the static field).
 //!
 //! # Timing
 //! Section 4.2.2: 50 ms between points while `φ` advances, 5 s when the length changes
-//! "significantly from 0.15 to 0.12 m", about 15 minutes in all. The default sweep has two
-//! passes, each climbing seven length levels 0.12 → 0.15 m with five turns of `φ` per level
-//! (240 points per turn) while `θ` spirals between π/9 and π/4; the second pass is offset by
-//! half a step in `φ` and runs `θ` the other way. That is 16 800 points: 840 s of 50 ms
-//! steps plus two 5 s length resets, 14.2 minutes.
+//! "significantly from 0.15 to 0.12 m", about 15 minutes in all. The default sweep
+//! ([`SpiralSweep::default`]) has two passes, each climbing four length levels 0.12 → 0.15 m
+//! (10 mm apart) with nine turns of `φ` per level (239 points per turn, a 1.506° step) while
+//! `θ` spirals once between π/9 and π/4; the second pass is offset by half a step in `φ` and
+//! runs `θ` the other way. That is 2 passes × 4 levels × 9 turns × 239 points = 17 208
+//! points: 860.4 s of 50 ms steps plus two 5 s waits (one before each pass), 870.4 s or
+//! 14.5 minutes.
+//!
+//! ```
+//! use cc_sensing::SpiralSweep;
+//!
+//! let sweep = SpiralSweep::default();
+//! assert_eq!(sweep.len(), 2 * 4 * 9 * 239);
+//! assert_eq!(sweep.len(), 17_208);
+//! let points = sweep.points()?;
+//! let end = points[points.len() - 1].time + sweep.point_period;
+//! assert!((end - (17_208.0 * 0.05 + 2.0 * 5.0)).abs() < 1e-9);
+//! # Ok::<(), cc_sensing::SensingError>(())
+//! ```
 //!
 //! # Files
 //! CSV with a header row ([`Dataset::write_csv`], [`Dataset::read_csv`]), one row per
 //! [`Sample`], columns named after its fields with units (`s_m`, `bx_t`, …).
 
 use crate::encoder::Encoder;
-use crate::error::{SensingError, non_negative};
+use crate::error::SensingError;
 use crate::magnetometer::{Magnetometer, MovingAverage};
 use crate::placement::SensorPlacement;
+use cc_kinematics::param::{finite, non_negative, positive};
 use cc_kinematics::{ArcParams, ExpCoords, Real, Section, TendonMap, Vec3};
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -155,7 +170,8 @@ impl Sample {
     }
 }
 
-/// The spiral sweep of section 4.2.2 (module docs). Lengths in m, angles in rad, times in s.
+/// A spiral sweep as in section 4.2.2 (module docs); the defaults are the training sweep
+/// described there. Lengths in m, angles in rad, times in s.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SpiralSweep {
@@ -172,7 +188,7 @@ pub struct SpiralSweep {
     /// Turns of `φ` per length level, over which `θ` spirals once between its bounds
     /// (default: 9).
     pub turns_per_level: usize,
-    /// Points per turn of `φ` (default: 239, a prime near a 1.5° step; see the module docs).
+    /// Points per turn of `φ` (default: 239, a step of 1.506°; module docs).
     pub points_per_turn: usize,
     /// Passes over all levels (default: 2).
     pub passes: usize,
@@ -180,14 +196,28 @@ pub struct SpiralSweep {
     pub point_period: Real,
     /// Wait for the long length change from `s_max` back to `s_min`, s (default: 5).
     pub reset_wait: Real,
-    /// Offset of `φ` and of the levels, as a fraction of one step (default: 0). A test sweep
-    /// uses 0.5 so that its points fall between the training points.
+    /// Offset of `φ`, as a fraction of one `φ` step (default: 0); pass `p` adds another
+    /// `p/2` of a step. An offset of 0.5 puts the points of a sweep between those of a sweep
+    /// with the same `points_per_turn`.
     pub offset: Real,
 }
 
 impl Default for SpiralSweep {
+    /// The training sweep of section 4.2.2 (module docs): 17 208 points, 14.5 min.
     fn default() -> Self {
-        Self::dissertation_training()
+        Self {
+            s_min: 0.12,
+            s_max: 0.15,
+            s_levels: 4,
+            theta_min: PI / 9.0,
+            theta_max: FRAC_PI_4,
+            turns_per_level: 9,
+            points_per_turn: 239,
+            passes: 2,
+            point_period: 0.05,
+            reset_wait: 5.0,
+            offset: 0.0,
+        }
     }
 }
 
@@ -203,53 +233,15 @@ pub struct SweepPoint {
 }
 
 impl SpiralSweep {
-    /// The training sweep of section 4.2.2 (module docs): 17 208 points, 14.5 min.
-    pub fn dissertation_training() -> Self {
-        Self {
-            s_min: 0.12,
-            s_max: 0.15,
-            s_levels: 4,
-            theta_min: PI / 9.0,
-            theta_max: FRAC_PI_4,
-            turns_per_level: 9,
-            points_per_turn: 239,
-            passes: 2,
-            point_period: 0.05,
-            reset_wait: 5.0,
-            offset: 0.0,
-        }
-    }
-
-    /// A test sweep "with coarser increments … within the range of the training data"
-    /// (section 4.2.4): four length levels (0.12, 0.13, 0.14, 0.15 m, a subset of the
-    /// training levels), two turns per level, 72 points per turn (5°), one pass, `φ` offset
-    /// by half a step. 576 points.
-    ///
-    /// The length levels coincide with training levels on purpose: the dissertation's KNN
-    /// length error of 0.18 mm is impossible with a one-neighbour search if test lengths
-    /// fell between training levels 5 mm apart (the error would be up to 2.5 mm), so its test
-    /// lengths must have been commanded on the training grid.
-    pub fn dissertation_test() -> Self {
-        Self {
-            s_levels: 4,
-            turns_per_level: 2,
-            points_per_turn: 72,
-            passes: 1,
-            offset: 0.5,
-            ..Self::dissertation_training()
-        }
-    }
-
     /// Checks the fields.
     pub fn validate(&self) -> Result<(), SensingError> {
-        let pos = crate::error::positive;
-        pos("sweep.s_min [m]", self.s_min)?;
-        pos("sweep.s_max [m]", self.s_max)?;
+        positive("sweep.s_min [m]", self.s_min)?;
+        positive("sweep.s_max [m]", self.s_max)?;
         non_negative("sweep.theta_min [rad]", self.theta_min)?;
         non_negative("sweep.theta_max [rad]", self.theta_max)?;
         non_negative("sweep.point_period [s]", self.point_period)?;
         non_negative("sweep.reset_wait [s]", self.reset_wait)?;
-        crate::error::finite("sweep.offset", self.offset)?;
+        finite("sweep.offset", self.offset)?;
         if self.s_max < self.s_min || self.theta_max < self.theta_min {
             return Err(SensingError::Invalid {
                 field: "sweep.s_max / theta_max",
@@ -392,27 +384,17 @@ impl Default for NoiseSettings {
     }
 }
 
-/// The external-load experiment (module docs).
+/// External-load cases (module docs): a commanded arc and the curvature templates the module
+/// is pushed onto. No defaults: every field is part of the experiment.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(deny_unknown_fields)]
 pub struct LoadCases {
-    /// Commanded arc before pushing (default: 0.14 m, π/9, 0).
+    /// Commanded arc before pushing; its length and direction are the templates' too.
     pub commanded: ArcParams,
-    /// Bending angles of the templates at the commanded length, rad
-    /// (default: π/6, π/4, π/3, 5π/12, π/2, i.e. κ = 3.74 … 11.22 1/m at 0.14 m).
+    /// Bending angles `θ_t` of the templates at the commanded length, rad.
     pub template_bend_angles: Vec<Real>,
-    /// Repetitions per template (default: 3).
+    /// Readings per template.
     pub repeats: usize,
-}
-
-impl Default for LoadCases {
-    fn default() -> Self {
-        Self {
-            commanded: ArcParams::from_bend_angle(0.14, PI / 9.0, 0.0),
-            template_bend_angles: (0..5).map(|i| PI / 6.0 + i as Real * PI / 12.0).collect(),
-            repeats: 3,
-        }
-    }
 }
 
 impl LoadCases {
@@ -453,8 +435,6 @@ pub struct DatasetSettings {
     pub fabrication_seed: u64,
     /// Seed of the per-sample noise (default: 1).
     pub seed: u64,
-    /// Show a progress bar on stderr when it is a terminal (default: false).
-    pub progress: bool,
 }
 
 impl Default for DatasetSettings {
@@ -464,14 +444,13 @@ impl Default for DatasetSettings {
             placement: SensorPlacement::origami_gen2(),
             encoder: Encoder::pololu_150(),
             magnetometer: Magnetometer::mlx90393(),
-            sweep: SpiralSweep::dissertation_training(),
+            sweep: SpiralSweep::default(),
             noise: NoiseSettings::default(),
             fabrication: FabricationSpread::default(),
             load: None,
             module: 0,
             fabrication_seed: 1,
             seed: 1,
-            progress: false,
         }
     }
 }
@@ -570,7 +549,23 @@ impl DatasetSettings {
     }
 
     /// Generates the dataset (module docs).
+    ///
+    /// # Errors
+    /// [`SensingError`] when a setting is invalid ([`validate`](Self::validate)) or a
+    /// commanded arc leaves the section's limits.
     pub fn generate(&self) -> Result<Dataset, SensingError> {
+        self.generate_with_progress(|_, _| {})
+    }
+
+    /// [`generate`](Self::generate), calling `progress(done, total)` after each sample
+    /// (sweep points, then load cases).
+    ///
+    /// # Errors
+    /// As [`generate`](Self::generate).
+    pub fn generate_with_progress(
+        &self,
+        mut progress: impl FnMut(usize, usize),
+    ) -> Result<Dataset, SensingError> {
         self.validate()?;
         let points = self.sweep.points()?;
         let built = self.built_module();
@@ -585,8 +580,8 @@ impl DatasetSettings {
             .load
             .as_ref()
             .map_or(0, |l| l.template_bend_angles.len() * l.repeats);
-        let bar = crate::progress::bar((points.len() + n_load) as u64, self.progress, "dataset");
-        let mut samples = Vec::with_capacity(points.len() + n_load);
+        let total = points.len() + n_load;
+        let mut samples = Vec::with_capacity(total);
         let counts = |l: [Real; 3]| -> Result<[i64; 3], SensingError> {
             Ok([
                 built.encoder.counts(l[0], reference[0])?,
@@ -617,7 +612,7 @@ impl DatasetSettings {
                 reading,
             ));
             t_end = p.time;
-            bar.inc(1);
+            progress(samples.len(), total);
         }
         if let Some(load) = &self.load {
             let lengths = nominal.lengths(&load.commanded);
@@ -647,11 +642,10 @@ impl DatasetSettings {
                         enc,
                         reading,
                     ));
-                    bar.inc(1);
+                    progress(samples.len(), total);
                 }
             }
         }
-        bar.finish_and_clear();
         Ok(Dataset { samples })
     }
 }
@@ -790,7 +784,7 @@ mod tests {
 
     #[test]
     fn default_sweep_has_the_dissertations_range_and_timing() {
-        let sweep = SpiralSweep::dissertation_training();
+        let sweep = SpiralSweep::default();
         let pts = sweep.points().unwrap();
         assert_eq!(pts.len(), 17_208);
         let total = pts.last().unwrap().time + sweep.point_period;
@@ -805,13 +799,6 @@ mod tests {
             assert!((PI / 9.0 - 1e-12..=FRAC_PI_4 + 1e-12).contains(&t));
             assert!((0.0..TAU).contains(&f));
         }
-        let test = SpiralSweep::dissertation_test().points().unwrap();
-        assert_eq!(test.len(), 576);
-        let curv = LoadCases::default().template_curvatures();
-        assert!(
-            (curv[0] - 3.74).abs() < 0.005 && (curv[4] - 11.22).abs() < 0.005,
-            "{curv:?}"
-        );
     }
 
     #[test]
@@ -824,11 +811,21 @@ mod tests {
                 passes: 1,
                 ..SpiralSweep::default()
             },
-            load: Some(LoadCases::default()),
+            load: Some(LoadCases {
+                commanded: ArcParams::from_bend_angle(0.14, PI / 9.0, 0.0),
+                template_bend_angles: (0..5).map(|i| PI / 6.0 + i as Real * PI / 12.0).collect(),
+                repeats: 3,
+            }),
             ..DatasetSettings::default()
         };
-        let d = settings.generate().unwrap();
+        let mut calls = Vec::new();
+        let d = settings
+            .generate_with_progress(|done, total| calls.push((done, total)))
+            .unwrap();
         assert_eq!(d.len(), 20 + 15);
+        // One call per sample, counting up to the total.
+        assert_eq!(calls, (1..=35).map(|i| (i, 35)).collect::<Vec<_>>());
+        assert_eq!(settings.generate().unwrap(), d);
         let mut buf = Vec::new();
         d.write_csv(&mut buf).unwrap();
         let text = String::from_utf8(buf.clone()).unwrap();

@@ -5,6 +5,7 @@ mod hw;
 mod plot;
 mod reproduce_hw;
 mod reproduce_ik;
+mod reproduce_sensing;
 mod results;
 mod sensing;
 mod wrap;

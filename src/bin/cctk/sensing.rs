@@ -2,11 +2,12 @@
 
 use anyhow::{Context, Result, bail};
 use cc_kinematics::{Real, Robot, Vec3};
-use cc_sensing::dataset::{DatasetSettings, FeatureSet, LoadCases, SampleKind, SpiralSweep};
+use cc_sensing::dataset::{DatasetSettings, FeatureSet, SampleKind};
 use cc_sensing::{
     CylinderMagnet, Dataset, Distance, Knn, KnnSettings, Mlp, MlpSettings, ShapeEstimator,
     ShapeModel, evaluate,
 };
+use cc_toolkit::reproduce::sensing as dissertation;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -211,18 +212,24 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
                 seed: *seed,
                 module: *module,
                 fabrication_seed: *fabrication_seed,
-                load: load.then(LoadCases::default),
-                progress: true,
+                load: load.then(dissertation::fig_4_5_load_cases),
                 ..DatasetSettings::default()
             };
             settings.noise.scale = *noise;
             if *test_sweep {
-                settings.sweep = SpiralSweep::dissertation_test();
+                settings.sweep = dissertation::test_sweep();
             }
             if *nominal {
                 settings.fabrication = cc_sensing::dataset::FabricationSpread::none();
             }
-            let data = settings.generate().context("generating the dataset")?;
+            let bar = crate::progress::bar(settings.sweep.len() as u64, "dataset");
+            let data = settings
+                .generate_with_progress(|done, total| {
+                    bar.set_length(total as u64);
+                    bar.set_position(done as u64);
+                })
+                .context("generating the dataset")?;
+            bar.finish_and_clear();
             data.save(output)
                 .with_context(|| format!("writing {}", output.display()))?;
             let load_samples = data.of_kind(SampleKind::Load).len();
@@ -263,7 +270,7 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
                     let settings = KnnSettings {
                         k: *k,
                         distance,
-                        ..KnnSettings::table_4_1()
+                        ..KnnSettings::default()
                     };
                     (ShapeModel::Knn(Knn::train(&train, fs, settings)?), None)
                 }
@@ -272,13 +279,16 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
                         epochs: *epochs,
                         max_samples: (*max_samples > 0).then_some(*max_samples),
                         seed: *seed,
-                        progress: true,
-                        ..MlpSettings::table_4_1(fs)
+                        ..dissertation::table_4_1_mlp(fs)
                     };
                     if let Some(h) = hidden {
                         settings.hidden.clone_from(h);
                     }
-                    let net = Mlp::train(&train, fs, &settings)?;
+                    let bar = crate::progress::bar(settings.epochs as u64, "mlp");
+                    let net = Mlp::train_with_progress(&train, fs, &settings, |done, _| {
+                        bar.set_position(done as u64);
+                    })?;
+                    bar.finish_and_clear();
                     let rep = *net.report();
                     (ShapeModel::Mlp(net), Some(rep))
                 }
@@ -337,44 +347,14 @@ pub(crate) fn sense(robot: &Robot, command: &SenseCommand, pretty: bool) -> Resu
 
 /// Predictions against truth, three panels (s, θ, φ), like Fig. 4.8.
 fn plot_predictions(path: &Path, m: &ShapeModel, data: &Dataset) -> Result<()> {
-    use cc_toolkit::plot::{Panel, line_panels};
-    let est = m.estimate_batch(&data.samples);
-    type Get = fn(&cc_kinematics::ArcParams) -> Real;
-    let parts: [(&str, &str, Get); 3] = [
-        ("arc length", "s (mm)", |a| 1e3 * a.length),
-        ("bending angle", "θ (°)", |a| a.bend_angle().to_degrees()),
-        ("bending direction", "φ (°)", |a| {
-            a.bend_direction
-                .rem_euclid(std::f64::consts::TAU)
-                .to_degrees()
-        }),
-    ];
-    let panels: Vec<Panel> = parts
-        .iter()
-        .map(|(title, unit, f)| Panel {
-            title: format!("{} {}: {title}", m.kind(), m.features().name()),
-            x_label: "sample".into(),
-            y_label: (*unit).into(),
-            series: vec![
-                (
-                    "truth".into(),
-                    data.samples
-                        .iter()
-                        .enumerate()
-                        .map(|(i, s)| (i as Real, f(&s.arc())))
-                        .collect(),
-                ),
-                (
-                    "predicted".into(),
-                    est.iter()
-                        .enumerate()
-                        .map(|(i, a)| (i as Real, f(&a.canonical())))
-                        .collect(),
-                ),
-            ],
-        })
-        .collect();
-    line_panels(path, (1500, 380), 3, &panels)
+    let what = format!("{} {}", m.kind(), m.features().name());
+    let panels = dissertation::prediction_panels(
+        &what,
+        "sample",
+        &data.samples,
+        &m.estimate_batch(&data.samples),
+    );
+    cc_toolkit::plot::line_panels(path, (1500, 380), 3, &panels)
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
