@@ -10,8 +10,8 @@
 //! [`ControlSettings::rate`], so the same controller drives a [`crate::SimModule`] directly,
 //! a module behind the simulated bus and the I2C driver, or a real module. The measured arc
 //! comes from any sensor; [`CableController::tick_from_plates`] takes it from motion capture
-//! through section 2.4.4's estimator ([`cc_sensing::mocap::from_plates`], φ in the base-plate
-//! frame). The closed loop holds its correction while any tendon error exceeds
+//! through section 2.4.4's estimator ([`cc_sensing::mocap::from_plates`], the bending plane
+//! from the plate normals in the base-plate frame). The closed loop holds its correction while any tendon error exceeds
 //! [`ControlSettings::gate`] (during a slew the error is the feed-forward's lag, and
 //! integrating it would overshoot), and never commands outside the section's limits.
 //!
@@ -219,8 +219,8 @@ impl CableController {
     }
 
     /// One tick closed on motion capture: the arc from the base and tip plate poses by
-    /// section 2.4.4's estimator ([`from_plates`] with `mocap`, whose dead zone is in metres
-    /// of horizontal tip offset), then [`tick`](Self::tick) with it. Returns the
+    /// section 2.4.4's estimator ([`from_plates`] with `mocap`, whose dead zone is on the bend
+    /// angle), then [`tick`](Self::tick) with it. Returns the
     /// acknowledgement and the estimate.
     ///
     /// # Errors

@@ -89,10 +89,6 @@ impl From<cc_kinematics::param::InvalidParameter> for SensingError {
     }
 }
 
-// `mocap.rs` (owned by another work stream) still calls `crate::error::non_negative`; this
-// keeps that path working until it calls `cc_kinematics::param` directly.
-#[allow(unused_imports)]
-pub(crate) use cc_kinematics::param::non_negative;
 
 #[cfg(test)]
 mod tests {

@@ -15,10 +15,11 @@
 //! | [`scalability`] | Table 2.3 ([`dissertation_table_2_3`]), eqs. 2.5–2.6 ([`printed_equations`]) | [`scalability_report`] → [`ScalabilityReport`] |
 //!
 //! [`printed_plate_estimate`] is section 2.4.4's estimator as the dissertation prints it, with
-//! `φ` read from the world (camera) frame; the library's estimator,
-//! [`cc_sensing::mocap::from_plates`], reads it in the base plate's frame. Both share the
-//! cosine rule and the dead zone ([`cc_sensing::mocap::arc_from_chord`]): they differ only in
-//! the frame of the tip offset, which is what a study of the printed formula measures.
+//! `φ` read from the tip offset in the world (camera) frame; the library's estimator,
+//! [`cc_sensing::mocap::from_plates`], reads the bending plane from the plate normals in the
+//! base plate's frame. Both share `θ` from the normals and the cosine rule for `s`
+//! ([`cc_sensing::mocap::arc_length_from_chord`]); the mocap study of `reproduce::sensing`
+//! measures what the printed `φ` costs.
 //!
 //! # Why the simulated figures differ from the dissertation's
 //! The step rises in 0.30–0.45 s (to the 10 ms control tick), set by the motor's no-load
@@ -49,7 +50,7 @@ use cc_hw::scalability::ScalabilityTable;
 use cc_hw::{HwError, ModuleHardware};
 use cc_kinematics::{ArcParams, Pose, Real};
 use cc_sensing::SensingError;
-use cc_sensing::mocap::{MocapEstimate, MocapSettings, arc_from_chord, bend_angle};
+use cc_sensing::mocap::{MocapEstimate, arc_length_from_chord, bend_angle};
 use serde::Serialize;
 
 /// The command that reruns this module's studies.
@@ -57,19 +58,22 @@ const RERUN: &str = "cargo run --release --example reproduce -- module";
 
 /// Section 2.4.4 as printed: `θ = atan(‖t_n × b_n‖ / t_n · b_n)`, `l = ‖p_b − p_t‖`,
 /// `ρ = √(l² / 2(1 − cos θ))`, `κ = 1/ρ`, `φ = atan((p_ty − p_by)/(p_tx − p_bx))` with world
-/// (camera) coordinates, and the dead zone on the world horizontal offset. Equal to the
-/// library's [`cc_sensing::mocap::from_plates`] when the base plate is level with its `x`
-/// axis along the camera's; biased by the base's heading otherwise.
+/// (camera) coordinates, and a dead zone of `dead_zone_m` (m) on the world horizontal offset
+/// ("even a slight difference in tip and base positions will result in a non-zero φ
+/// reading"; the dissertation gives no value, [`PRINTED_DEAD_ZONE_M`] is the one used here).
+/// Equal to the library's [`cc_sensing::mocap::from_plates`] outside both dead zones when the
+/// base plate is level with its `x` axis along the camera's; biased by the base's heading
+/// otherwise.
 ///
 /// The torsion is reported as 0 (the printed formulas cannot see it); the position residual
 /// is the distance from the measured tip to the fitted arc's tip placed on the base plate.
 ///
 /// # Errors
-/// [`SensingError::Invalid`] for non-finite poses or a negative dead zone.
+/// [`SensingError::Invalid`] for non-finite poses or a negative or non-finite dead zone.
 pub fn printed_plate_estimate(
     base: &Pose,
     tip: &Pose,
-    settings: &MocapSettings,
+    dead_zone_m: Real,
 ) -> Result<MocapEstimate, SensingError> {
     let finite = |p: &Pose| {
         p.translation.vector.iter().all(|x| x.is_finite())
@@ -82,8 +86,17 @@ pub fn printed_plate_estimate(
             reason: "pose must be finite",
         });
     }
-    let world_chord = tip.translation.vector - base.translation.vector;
-    let arc = arc_from_chord(bend_angle(base, tip), &world_chord, settings)?;
+    cc_kinematics::param::non_negative("printed dead zone [m]", dead_zone_m)?;
+    let theta = bend_angle(base, tip);
+    let d = tip.translation.vector - base.translation.vector;
+    let s = arc_length_from_chord(d.norm(), theta);
+    let kappa = if theta == 0.0 || s == 0.0 { 0.0 } else { theta / s };
+    let phi = if d.x.hypot(d.y) < dead_zone_m {
+        0.0
+    } else {
+        d.y.atan2(d.x)
+    };
+    let arc = ArcParams::new(s, kappa, phi);
     let fitted = base * arc.to_exp().transform();
     Ok(MocapEstimate {
         arc,
@@ -91,6 +104,10 @@ pub fn printed_plate_estimate(
         position_residual: (fitted.translation.vector - tip.translation.vector).norm(),
     })
 }
+
+/// The dead zone of [`printed_plate_estimate`] in the studies, m: 0.5 mm, of the order of the
+/// tracker's sub-millimetre noise (the dissertation gives none).
+pub const PRINTED_DEAD_ZONE_M: Real = 5e-4;
 
 /// Table 2.4 as printed, m: (max horizontal, RMS horizontal, max vertical, RMS vertical),
 /// open loop then closed loop.

@@ -14,8 +14,8 @@ use cc_toolkit::reproduce::arm::{
     self, SoakReport, SoakSettings, TaskSpaceSettings, soak, task_space_tracking,
 };
 use cc_toolkit::reproduce::module::{
-    self, Rig, Tracker, fig_2_10_target, printed_equations, printed_plate_estimate, step_metrics,
-    step_study,
+    self, PRINTED_DEAD_ZONE_M, Rig, Tracker, fig_2_10_target, printed_equations,
+    printed_plate_estimate, step_metrics, step_study,
 };
 use nalgebra::Rotation3;
 use rand::rngs::StdRng;
@@ -41,7 +41,7 @@ fn printed_formulas_are_exact_with_a_world_aligned_base() {
             rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
         );
         let tip = a.to_exp().transform();
-        let e = printed_plate_estimate(&Pose::identity(), &tip, &MocapSettings::default()).unwrap();
+        let e = printed_plate_estimate(&Pose::identity(), &tip, PRINTED_DEAD_ZONE_M).unwrap();
         let want = a.canonical();
         assert!((e.arc.length - want.length).abs() < 1e-12);
         assert!((e.arc.bend_angle() - want.bend_angle()).abs() < 1e-12);
@@ -64,7 +64,7 @@ fn printed_phi_is_world_frame() {
         Rotation3::from_axis_angle(&Vec3::z_axis(), 0.7),
     );
     let tip = base * a.to_exp().transform();
-    let d = printed_plate_estimate(&base, &tip, &MocapSettings::default()).unwrap();
+    let d = printed_plate_estimate(&base, &tip, PRINTED_DEAD_ZONE_M).unwrap();
     let x = from_plates(&base, &tip, &MocapSettings::default()).unwrap();
     assert!((wrap(d.arc.bend_direction - 1.0)).abs() < 1e-12);
     assert!((x.arc.bend_direction - 0.3).abs() < 1e-12);
@@ -78,10 +78,10 @@ fn printed_phi_is_world_frame() {
 fn printed_estimate_refuses_bad_input() {
     let mut p = Pose::identity();
     p.translation.vector.x = Real::NAN;
-    assert!(printed_plate_estimate(&Pose::identity(), &p, &MocapSettings::default()).is_err());
+    assert!(printed_plate_estimate(&Pose::identity(), &p, PRINTED_DEAD_ZONE_M).is_err());
     let behind = pose(Vec3::new(0.0, 0.0, -0.1), Rotation3::identity());
-    let bad = MocapSettings { dead_zone: -1.0 };
-    assert!(printed_plate_estimate(&Pose::identity(), &behind, &bad).is_err());
+    assert!(printed_plate_estimate(&Pose::identity(), &behind, -1.0).is_err());
+    assert!(printed_plate_estimate(&Pose::identity(), &behind, Real::NAN).is_err());
 }
 
 #[test]

@@ -24,8 +24,8 @@ pub struct Tracker {
     pub position_noise: Real,
     /// Orientation noise, rad, standard deviation per axis (default: `1e-3`).
     pub orientation_noise: Real,
-    /// The estimator (default: [`MocapSettings::default`], a 0.5 mm dead zone, which at the
-    /// step's `s = 4.5 cm` is a 0.02 rad bend).
+    /// The estimator (default: φ read as 0 below a 0.02 rad bend, the dissertation's filter
+    /// "around zero", whose value it does not give).
     pub mocap: MocapSettings,
     /// Seed of the noise (default: `7`).
     pub seed: u64,
@@ -36,7 +36,7 @@ impl Default for Tracker {
         Self {
             position_noise: 1e-4,
             orientation_noise: 1e-3,
-            mocap: MocapSettings::default(),
+            mocap: MocapSettings { dead_zone: 0.02 },
             seed: 7,
         }
     }

@@ -16,17 +16,18 @@ use std::f64::consts::PI;
 /// Section 2.4.4's formulas as printed: `θ` from the plate normals, `s` from the chord by the
 /// cosine rule, `φ` from the tip offset in **world** coordinates, 0 inside a 0.5 mm dead zone.
 fn printed_estimate(base: &Pose, tip: &Pose) -> std::result::Result<ArcParams, SensingError> {
-    let settings = cc_sensing::mocap::DissertationMocap::default();
-    Ok(cc_sensing::mocap::from_plates_dissertation(base, tip, &settings)?.arc)
+    use crate::reproduce::module::{PRINTED_DEAD_ZONE_M, printed_plate_estimate};
+    Ok(printed_plate_estimate(base, tip, PRINTED_DEAD_ZONE_M)?.arc)
 }
 
 /// The library's estimator of the arc from plate poses, and its name in the table.
 fn library_estimate(base: &Pose, tip: &Pose) -> std::result::Result<ArcParams, SensingError> {
-    Ok(cc_sensing::mocap::from_plates_exact(base, tip)?.arc)
+    let settings = cc_sensing::mocap::MocapSettings::default();
+    Ok(cc_sensing::mocap::from_plates(base, tip, &settings)?.arc)
 }
 
 /// How [`library_estimate`] is called in the text.
-const LIBRARY_ESTIMATOR: &str = "`cc_sensing::mocap::from_plates_exact`";
+const LIBRARY_ESTIMATOR: &str = "`cc_sensing::mocap::from_plates`";
 
 /// Pose pairs per row of the motion-capture study.
 pub const MOCAP_PAIRS: usize = 2000;
