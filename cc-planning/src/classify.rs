@@ -25,10 +25,11 @@
 //! descriptor per object.
 
 use crate::descriptor::{ChordHistogram, DescriptorSettings};
-use crate::error::PlanError;
+use crate::error::{PlanError, at_least_one};
 use crate::objects::{ObjectClass, ObjectFamilies, ObjectSpec, WrapObject};
 use crate::wrap::{Wrap, WrapMode, WrapProblem, WrapSettings};
 use cc_kinematics::nalgebra::{Rotation3, Translation3, Vector3};
+use cc_kinematics::param;
 use cc_kinematics::{ArcParams, Pose, Real, Robot};
 use linfa::composing::platt_scaling::{PlattParams, platt_newton_method};
 use linfa::prelude::*;
@@ -100,28 +101,12 @@ impl Perturbation {
     }
 
     fn validate(&self) -> Result<(), PlanError> {
-        for (name, v) in [
-            ("position", self.position),
-            ("yaw", self.yaw),
-            ("yaw_spread", self.yaw_spread),
-            ("shape_length", self.shape_length),
-            ("shape_bend", self.shape_bend),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(PlanError::Setting {
-                    name,
-                    value: v,
-                    reason: "a standard deviation must be finite and non-negative",
-                });
-            }
-        }
-        if !(0.0..=1.0).contains(&self.miss_probability) {
-            return Err(PlanError::Setting {
-                name: "miss_probability",
-                value: self.miss_probability,
-                reason: "must be in [0, 1]",
-            });
-        }
+        param::non_negative("position", self.position)?;
+        param::non_negative("yaw", self.yaw)?;
+        param::non_negative("yaw_spread", self.yaw_spread)?;
+        param::non_negative("shape_length", self.shape_length)?;
+        param::non_negative("shape_bend", self.shape_bend)?;
+        param::fraction("miss_probability", self.miss_probability)?;
         Ok(())
     }
 }
@@ -204,13 +189,7 @@ pub fn trial<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Result<Trial, PlanError> {
     noise.validate()?;
-    if settings.wraps == 0 {
-        return Err(PlanError::Setting {
-            name: "wraps",
-            value: 0.0,
-            reason: "at least one wrap",
-        });
-    }
+    at_least_one("wraps", settings.wraps)?;
     let nominal = match object.pose {
         Some(p) => p,
         None => WrapProblem::default_placement(robot, &object.spec, settings.mode)?,
@@ -387,6 +366,24 @@ pub struct SvmSettings {
     pub platt_folds: usize,
 }
 
+impl SvmSettings {
+    /// Checks `c` (positive and finite) and `platt_folds` (at least 2).
+    ///
+    /// # Errors
+    /// [`PlanError::Setting`] naming the field.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        param::positive("c", self.c)?;
+        if self.platt_folds < 2 {
+            return Err(PlanError::Setting {
+                name: "platt_folds",
+                value: self.platt_folds as Real,
+                reason: "must be at least 2",
+            });
+        }
+        Ok(())
+    }
+}
+
 impl Default for SvmSettings {
     fn default() -> Self {
         Self {
@@ -470,12 +467,7 @@ impl ShapeClassifier {
                 });
             }
         }
-        if !(svm.c.is_finite() && svm.c > 0.0) || svm.platt_folds < 2 {
-            return Err(ClassifyError::Svm(format!(
-                "C must be positive (got {}) and platt_folds at least 2 (got {})",
-                svm.c, svm.platt_folds
-            )));
-        }
+        svm.validate()?;
         let mut mean = vec![0.0; d];
         for x in descriptors {
             for (m, v) in mean.iter_mut().zip(x) {

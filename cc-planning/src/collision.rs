@@ -11,7 +11,8 @@
 //! clearance is a lower bound on the true one, never an overestimate. Each rigid connector
 //! (including the last one, up to the tool frame) is one more capsule at the body radius.
 
-use crate::error::PlanError;
+use crate::error::{PlanError, at_least_one};
+use cc_kinematics::param;
 use cc_kinematics::{ArcParams, Pose, Real, Robot, SectionShape};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose as PPose, Vector as PVec};
@@ -122,17 +123,13 @@ fn build(
         name: what.to_owned(),
         reason,
     };
-    let positive = |v: Real, name: &str| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(bad(format!("{name} must be positive and finite, got {v}")))
-        }
-    };
+    let positive =
+        |name: &'static str, v: Real| param::positive(name, v).map_err(|e| bad(e.to_string()));
     let leaf = match shape {
         ObstacleShape::Box { half_extents } => {
-            for (i, h) in half_extents.iter().enumerate() {
-                positive(*h, &format!("half_extents[{i}]"))?;
+            let names = ["half_extents[0]", "half_extents[1]", "half_extents[2]"];
+            for (name, h) in names.into_iter().zip(half_extents) {
+                positive(name, *h)?;
             }
             SharedShape::new(Cuboid::new(PVec::new(
                 half_extents[0],
@@ -144,8 +141,8 @@ fn build(
             radius,
             half_height,
         } => {
-            positive(*radius, "radius")?;
-            positive(*half_height, "half_height")?;
+            positive("radius", *radius)?;
+            positive("half_height", *half_height)?;
             // parry's cylinder runs along y: turn it onto z.
             let turn = PPose::from_parts(
                 PVec::ZERO,
@@ -172,7 +169,7 @@ fn build(
             return Ok(());
         }
         ObstacleShape::Capsule { a, b, radius } => {
-            positive(*radius, "radius")?;
+            positive("radius", *radius)?;
             if a.iter().chain(b).any(|v| !v.is_finite()) {
                 return Err(bad("a capsule end is not finite".into()));
             }
@@ -251,13 +248,7 @@ pub fn robot_capsules_with<S: SectionShape>(
     base: &Pose,
     per_module: usize,
 ) -> Result<Vec<RobotCapsule>, PlanError> {
-    if per_module == 0 {
-        return Err(PlanError::Setting {
-            name: "per_module",
-            value: 0.0,
-            reason: "at least one capsule per module",
-        });
-    }
+    at_least_one("per_module", per_module)?;
     let samples = robot.backbone(q, per_module)?;
     let mut out = Vec::with_capacity(q.len() * (per_module + 1));
     for w in samples.windows(2) {

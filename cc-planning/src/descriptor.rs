@@ -21,6 +21,7 @@
 //! maximum lengths of the wrapping sections, a property of the arm, not of the object.
 
 use crate::error::PlanError;
+use cc_kinematics::param;
 use cc_kinematics::{ArcParams, Real, Robot, Vec3};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -89,13 +90,7 @@ impl ChordHistogram {
     /// An empty histogram with chord lengths binned over `[0, max_length]` (m).
     pub fn new(settings: DescriptorSettings, max_length: Real) -> Result<Self, PlanError> {
         settings.validate()?;
-        if !(max_length.is_finite() && max_length > 0.0) {
-            return Err(PlanError::Setting {
-                name: "max_length",
-                value: max_length,
-                reason: "must be positive and finite",
-            });
-        }
+        param::positive("max_length", max_length)?;
         Ok(Self {
             settings,
             max_length,

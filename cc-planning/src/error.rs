@@ -1,6 +1,7 @@
 //! Errors for input the caller must fix, and refused plans.
 
 use cc_kinematics::KinematicsError;
+use cc_kinematics::param::InvalidParameter;
 
 /// Invalid planning input, or a plan that cannot be executed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -82,4 +83,28 @@ pub enum PlanError {
     /// A kinematic map failed (a bug or an invalid robot).
     #[error(transparent)]
     Kinematics(#[from] KinematicsError),
+}
+
+/// A scalar setting that broke its rule ([`cc_kinematics::param`]) is a
+/// [`PlanError::Setting`] with the same name, value and rule.
+impl From<InvalidParameter> for PlanError {
+    fn from(e: InvalidParameter) -> Self {
+        Self::Setting {
+            name: e.name,
+            value: e.value,
+            reason: e.rule,
+        }
+    }
+}
+
+/// `n` if it is at least one: the counts of the settings (steps, capsules, wraps, modules).
+pub(crate) fn at_least_one(name: &'static str, n: usize) -> Result<usize, PlanError> {
+    if n == 0 {
+        return Err(PlanError::Setting {
+            name,
+            value: 0.0,
+            reason: "must be at least 1",
+        });
+    }
+    Ok(n)
 }

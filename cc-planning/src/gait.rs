@@ -11,7 +11,8 @@
 //! (a 2 s period) is assumed. Modules are at length `s` (default: the midpoint of the
 //! module's range); schedules are converted to tendon lengths with each module's map.
 
-use crate::error::PlanError;
+use crate::error::{PlanError, at_least_one};
+use cc_kinematics::param;
 use cc_kinematics::{ArcParams, Real, Robot};
 use serde::{Deserialize, Serialize};
 
@@ -83,6 +84,9 @@ impl GaitParams {
     }
 }
 
+/// Most samples a schedule may hold (`duration × rate`).
+const MAX_SAMPLES: Real = 1e7;
+
 /// One sample of a gait schedule.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GaitSample {
@@ -97,6 +101,11 @@ pub struct GaitSample {
 /// The schedule of `modules` modules of `robot` (the first `modules` sections, or the first
 /// section repeated when the robot has fewer) over `duration` seconds at `rate_hz` samples per
 /// second. Every sample is checked against the module limits.
+///
+/// # Errors
+/// [`PlanError::Setting`] for a non-positive or non-finite duration, rate, bend or gait rate,
+/// a non-finite offset, no modules, or more than 10⁷ samples; a kinematics error when a
+/// sample leaves the module limits.
 pub fn gait_schedule(
     robot: &Robot,
     params: &GaitParams,
@@ -104,28 +113,19 @@ pub fn gait_schedule(
     duration: Real,
     rate_hz: Real,
 ) -> Result<Vec<GaitSample>, PlanError> {
-    for (name, v) in [
-        ("duration", duration),
-        ("rate", rate_hz),
-        ("bend", params.bend),
-        ("offset", params.offset),
-        ("gait rate", params.rate),
-    ] {
-        if !v.is_finite() || (v <= 0.0 && name != "offset") {
-            return Err(PlanError::Setting {
-                name: "gait parameter",
-                value: v,
-                reason: "must be finite (and positive, except the offset)",
-            });
-        }
-    }
-    if modules == 0 {
-        return Err(PlanError::Setting {
-            name: "modules",
-            value: 0.0,
-            reason: "must be at least 1",
-        });
-    }
+    param::positive("duration [s]", duration)?;
+    param::positive("rate [Hz]", rate_hz)?;
+    param::positive("bend [rad]", params.bend)?;
+    param::finite("offset [rad]", params.offset)?;
+    param::positive("gait rate [rad/s]", params.rate)?;
+    // The schedule holds every sample: refuse a request that could not fit in memory.
+    param::at_most(
+        "duration × rate",
+        duration * rate_hz,
+        MAX_SAMPLES,
+        "must be at most 1e7 samples",
+    )?;
+    at_least_one("modules", modules)?;
     let mut d = robot.description().clone();
     let proto = d.sections[0].clone();
     d.sections = (0..modules)

@@ -39,9 +39,10 @@
 //! the path, closest-point distance) and the tip error (distance of the last module's tip
 //! plate from the path).
 
-use crate::error::PlanError;
+use crate::error::{PlanError, at_least_one};
 use crate::path::DesiredPath;
 use cc_kinematics::nalgebra::{DMatrix, DVector};
+use cc_kinematics::param;
 use cc_kinematics::{ArcParams, ExpCoords, Point, Real, Robot, SectionShape};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -150,20 +151,9 @@ impl<'a> GrowthProblem<'a> {
         path: &'a DesiredPath,
         settings: GrowSettings,
     ) -> Result<Self, PlanError> {
-        if settings.steps == 0 || settings.points_per_module == 0 {
-            return Err(PlanError::Setting {
-                name: "steps / points_per_module",
-                value: 0.0,
-                reason: "must be at least 1",
-            });
-        }
-        if !(0.0..=1.0).contains(&settings.path_weight) {
-            return Err(PlanError::Setting {
-                name: "path_weight",
-                value: settings.path_weight,
-                reason: "must be in [0, 1]",
-            });
-        }
+        at_least_one("steps", settings.steps)?;
+        at_least_one("points_per_module", settings.points_per_module)?;
+        param::fraction("path_weight", settings.path_weight)?;
         let n = robot.section_count();
         let mut connectors = Vec::with_capacity(n);
         for (m, sec) in robot.sections().iter().enumerate() {
@@ -177,14 +167,7 @@ impl<'a> GrowthProblem<'a> {
             }
             connectors.push(t.z);
         }
-        let d = settings.insertion;
-        if !(d.is_finite() && d >= 0.0) {
-            return Err(PlanError::Setting {
-                name: "insertion",
-                value: d,
-                reason: "must be finite and non-negative",
-            });
-        }
+        let d = param::non_negative("insertion", settings.insertion)?;
         let first = path.segments()[0];
         if d > 0.0 && (first.curvature != 0.0 || first.length < d - 1e-12) {
             return Err(PlanError::Segment {

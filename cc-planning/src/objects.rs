@@ -28,6 +28,7 @@
 use crate::collision::{Obstacle, ObstacleShape, Part};
 use crate::error::PlanError;
 use cc_kinematics::nalgebra::{Matrix3, Rotation3, Translation3, Vector3};
+use cc_kinematics::param;
 use cc_kinematics::{Pose, Real};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -141,40 +142,47 @@ impl ObjectSpec {
         }
     }
 
-    /// Checks every dimension.
+    /// Checks every dimension: positive and finite, at most 5 m (a tabletop object), and a
+    /// bottle's neck narrower and shorter than the bottle.
+    ///
+    /// # Errors
+    /// [`PlanError::Obstacle`] naming the object class, the dimension and its rule.
     pub fn validate(&self) -> Result<(), PlanError> {
         let bad = |reason: String| PlanError::Obstacle {
             name: self.class().name().to_owned(),
             reason,
         };
-        for (i, v) in self.size().iter().enumerate() {
-            if !(v.is_finite() && *v > 0.0) {
-                return Err(bad(format!(
-                    "dimension {i} must be positive and finite, got {v}"
-                )));
+        let check = |name: &'static str, v: Real| {
+            param::positive(name, v)
+                .and_then(|v| {
+                    param::at_most(name, v, 5.0, "is not a tabletop object (at most 5 m)")
+                })
+                .map_err(|e| bad(e.to_string()))
+        };
+        match self {
+            Self::Bottle {
+                diameter,
+                height,
+                neck,
+            } => {
+                check("diameter", *diameter)?;
+                check("height", *height)?;
+                if let Some(n) = neck {
+                    check("neck.diameter", n.diameter)?;
+                    check("neck.length", n.length)?;
+                    if !(n.diameter < *diameter && n.length < *height) {
+                        return Err(bad(format!(
+                            "neck diameter must be in (0, {diameter}) and length in (0, {height}), got {} and {}",
+                            n.diameter, n.length
+                        )));
+                    }
+                }
             }
-            if *v > 5.0 {
-                return Err(bad(format!(
-                    "dimension {i} = {v} m is not a tabletop object"
-                )));
+            Self::Box { size } | Self::Teapot { size } => {
+                for (name, v) in ["size[0]", "size[1]", "size[2]"].into_iter().zip(size) {
+                    check(name, *v)?;
+                }
             }
-        }
-        if let Self::Bottle {
-            diameter,
-            height,
-            neck: Some(n),
-        } = self
-            && !(n.diameter.is_finite()
-                && n.length.is_finite()
-                && n.diameter > 0.0
-                && n.diameter < *diameter
-                && n.length > 0.0
-                && n.length < *height)
-        {
-            return Err(bad(format!(
-                "neck diameter must be in (0, {diameter}) and length in (0, {height}), got {} and {}",
-                n.diameter, n.length
-            )));
         }
         Ok(())
     }

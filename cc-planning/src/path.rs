@@ -6,6 +6,7 @@
 //! curvature in 1/m, directions in radians.
 
 use crate::error::PlanError;
+use cc_kinematics::param;
 use cc_kinematics::{ArcParams, Point, Pose, Real, Robot, SectionShape, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -46,24 +47,13 @@ impl DesiredPath {
             return Err(PlanError::EmptyPath);
         }
         for (i, s) in segments.iter().enumerate() {
-            for (name, v) in [
-                ("length", s.length),
-                ("curvature", s.curvature),
-                ("direction", s.direction),
-            ] {
-                if !v.is_finite() {
-                    return Err(PlanError::Segment {
-                        index: i,
-                        reason: format!("{name} is not finite ({v})"),
-                    });
-                }
-            }
-            if s.length <= 0.0 {
-                return Err(PlanError::Segment {
-                    index: i,
-                    reason: format!("length {} m must be positive", s.length),
-                });
-            }
+            let segment = |e: param::InvalidParameter| PlanError::Segment {
+                index: i,
+                reason: e.to_string(),
+            };
+            param::positive("length", s.length).map_err(segment)?;
+            param::finite("curvature", s.curvature).map_err(segment)?;
+            param::finite("direction", s.direction).map_err(segment)?;
             for (m, sec) in robot.sections().iter().enumerate() {
                 let k = s.curvature.abs();
                 if let Some(kmax) = sec.curvature_max

@@ -49,9 +49,10 @@
 //! angles spread evenly over `±`[`WrapSettings::lift_angle`].
 
 use crate::collision::{Obstacle, RobotCapsule, Scene, robot_capsules_with};
-use crate::error::PlanError;
+use crate::error::{PlanError, at_least_one};
 use crate::objects::WrapObject;
 use cc_kinematics::math::sinc;
+use cc_kinematics::param;
 use cc_kinematics::{ArcParams, Pose, Real, Robot};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -144,85 +145,19 @@ impl Default for WrapSettings {
 
 impl WrapSettings {
     fn validate(&self) -> Result<(), PlanError> {
-        let check = |name: &'static str, v: Real, ok: bool, reason: &'static str| {
-            if v.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(PlanError::Setting {
-                    name,
-                    value: v,
-                    reason,
-                })
-            }
-        };
-        check(
-            "bend_step",
-            self.bend_step,
-            self.bend_step > 0.0,
-            "must be positive",
-        )?;
-        check(
-            "extend_step",
-            self.extend_step,
-            self.extend_step > 0.0,
-            "must be positive",
-        )?;
-        check(
-            "max_steps",
-            self.max_steps as Real,
-            self.max_steps > 0,
-            "must be at least 1",
-        )?;
-        check(
-            "capsules_per_module",
-            self.capsules_per_module as Real,
-            self.capsules_per_module > 0,
-            "must be at least 1",
-        )?;
-        check(
-            "contact_resolution",
-            self.contact_resolution,
-            self.contact_resolution > 0.0,
-            "must be positive",
-        )?;
-        check(
-            "lift_angle",
-            self.lift_angle,
-            self.lift_angle >= 0.0,
-            "must be non-negative",
-        )?;
-        check(
-            "wrap_direction",
-            self.wrap_direction,
-            true,
-            "must be finite",
-        )?;
+        param::positive("bend_step", self.bend_step)?;
+        param::positive("extend_step", self.extend_step)?;
+        at_least_one("max_steps", self.max_steps)?;
+        at_least_one("capsules_per_module", self.capsules_per_module)?;
+        param::positive("contact_resolution", self.contact_resolution)?;
+        param::non_negative("lift_angle", self.lift_angle)?;
+        param::finite("wrap_direction", self.wrap_direction)?;
         let t = &self.touch;
-        check(
-            "touch.patch_length",
-            t.patch_length,
-            t.patch_length > 0.0,
-            "must be positive",
-        )?;
-        check(
-            "touch.margin",
-            t.margin,
-            t.margin >= 0.0,
-            "must be non-negative",
-        )?;
-        check(
-            "touch.miss_probability",
-            t.miss_probability,
-            (0.0..=1.0).contains(&t.miss_probability),
-            "must be in [0, 1]",
-        )?;
+        param::positive("touch.patch_length", t.patch_length)?;
+        param::non_negative("touch.margin", t.margin)?;
+        param::fraction("touch.miss_probability", t.miss_probability)?;
         if let SensorPlacement::Fraction(f) = t.placement {
-            check(
-                "touch.placement",
-                f,
-                (0.0..=1.0).contains(&f),
-                "the fraction must be in [0, 1]",
-            )?;
+            param::fraction("touch.placement", f)?;
         }
         Ok(())
     }
@@ -620,14 +555,8 @@ impl WrapProblem {
                 reason: "spatial wraps need a lift angle",
             });
         }
-        if let Some(l) = lift
-            && !l.is_finite()
-        {
-            return Err(PlanError::Setting {
-                name: "lift",
-                value: l,
-                reason: "must be finite",
-            });
+        if let Some(l) = lift {
+            param::finite("lift", l)?;
         }
         let lift = if self.mode == WrapMode::Planar {
             None

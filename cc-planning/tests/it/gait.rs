@@ -34,5 +34,9 @@ fn sidewinding_rotates_the_bending_plane() {
     // Bends beyond a module's limit are refused (gen 1 bends at most 38.2°).
     assert!(gait_schedule(&Robot::origami_gen1(), &p, 2, 1.0, 4.0).is_err());
     assert!(gait_schedule(&robot, &p, 0, 1.0, 4.0).is_err());
-    assert!(gait_schedule(&robot, &p, 2, f64::NAN, 4.0).is_err());
+    let e = gait_schedule(&robot, &p, 2, f64::NAN, 4.0).unwrap_err();
+    assert!(e.to_string().contains("duration"), "{e}");
+    // More samples than memory holds are refused, not attempted (1e300 s at 4 Hz).
+    let e = gait_schedule(&robot, &p, 2, 1e300, 4.0).unwrap_err();
+    assert!(e.to_string().contains("samples"), "{e}");
 }
