@@ -36,6 +36,7 @@ use linfa::prelude::*;
 use linfa_svm::Svm;
 use ndarray::{Array1, Array2};
 use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -169,14 +170,14 @@ pub struct Trial {
     pub descriptor: Vec<Real>,
 }
 
+/// A zero-mean Gaussian draw of standard deviation `sigma`; nothing is drawn for `sigma = 0`,
+/// so a disabled disturbance leaves the random stream of the others unchanged.
 fn gauss<R: Rng + ?Sized>(rng: &mut R, sigma: Real) -> Real {
     if sigma == 0.0 {
         return 0.0;
     }
-    // Box–Muller; rand 0.9 without rand_distr.
-    let u1: Real = rng.random::<Real>().max(1e-300);
-    let u2: Real = rng.random();
-    sigma * (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    let z: Real = StandardNormal.sample(rng);
+    sigma * z
 }
 
 /// Wraps `object` (its pose, or the default placement perturbed by `noise`) and makes its

@@ -1,6 +1,6 @@
 //! Wrapping, the contact model, the descriptor and the classifier.
 
-use cc_kinematics::nalgebra::{Rotation3, Translation3, Vector3};
+use cc_kinematics::nalgebra::{Matrix3, Rotation3, Translation3, Vector3};
 use cc_kinematics::{ArcParams, Pose, Robot, SectionShape};
 use cc_planning::classify::{
     ClassifyError, Confusion, DatasetSettings, Perturbation, ShapeClassifier, SvmSettings,
@@ -505,38 +505,60 @@ fn coarse_steps_near_the_length_limit_do_not_panic() {
     }
 }
 
-/// A spatial wrap of a teapot (the seed proptest found) in which the object is in the way of
-/// an extending section: the length stops at first contact instead of being realised.
+/// A spatial wrap of a teapot in which the object is in the way of an extending section: the
+/// length stops at first contact instead of being realised. The object is the one of the
+/// case proptest found (`random_wraps_are_physical`, seed 431: its size and its perturbed
+/// pose, to 0.1 mm and 0.1°), written out so that the case does not depend on the noise
+/// draws; the wrap with the upper lift meets it, without missed touches.
 #[test]
 fn an_extension_into_the_object_stops_at_first_contact() {
-    let (p, t, _) = random_trial(431, ObjectClass::Teapot, true);
+    let spec = ObjectSpec::Teapot {
+        size: [0.2088, 0.1393, 0.1757],
+    };
+    // Object z along base y, object x along base z, turned by −41.3° about its vertical.
+    let upright = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0);
+    let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), (-41.3f64).to_radians());
+    let pose = Pose::from_parts(
+        Translation3::new(0.1568, -0.0878, 0.1867),
+        Rotation3::from_matrix_unchecked(upright * turn.into_inner()),
+    );
+    let settings = DatasetSettings::spatial();
+    let p = WrapProblem::new(
+        Robot::wrap_arm_4(),
+        &WrapObject {
+            spec,
+            pose: Some(pose),
+        },
+        WrapMode::Spatial,
+        settings.wrap,
+    )
+    .unwrap();
+    let wrap = p.wrap(Some(p.settings().lift_angle), &mut rng(0)).unwrap();
     let scene = Scene::new(vec![p.obstacle().clone()]).unwrap();
     let k = p.settings().capsules_per_module;
     let mut blocked = 0;
-    for w in &t.wraps {
-        check_wrap_physics(&p, w);
-        for st in &w.steps {
-            for (i, (c, a)) in st.commanded.iter().zip(&st.actual).enumerate() {
-                if a.length >= c.length - 1e-9 {
-                    continue;
-                }
-                blocked += 1;
-                // At first contact: a little longer at the same bend meets the object (the
-                // bisection stops within contact_resolution · length_max).
-                let tol = p.settings().contact_resolution * p.robot().sections()[i].length_max;
-                let mut q = st.actual.clone();
-                q[i] = ArcParams::from_bend_angle(
-                    (a.length + 2.0 * tol).min(c.length),
-                    a.bend_angle(),
-                    a.bend_direction,
-                );
-                let caps = robot_capsules_with(p.robot(), &q, &Pose::identity(), k).unwrap();
-                assert!(
-                    scene.first_collision(&caps).is_some(),
-                    "section {i} stopped at {} short of contact",
-                    a.length
-                );
+    check_wrap_physics(&p, &wrap);
+    for st in &wrap.steps {
+        for (i, (c, a)) in st.commanded.iter().zip(&st.actual).enumerate() {
+            if a.length >= c.length - 1e-9 {
+                continue;
             }
+            blocked += 1;
+            // At first contact: a little longer at the same bend meets the object (the
+            // bisection stops within contact_resolution · length_max).
+            let tol = p.settings().contact_resolution * p.robot().sections()[i].length_max;
+            let mut q = st.actual.clone();
+            q[i] = ArcParams::from_bend_angle(
+                (a.length + 2.0 * tol).min(c.length),
+                a.bend_angle(),
+                a.bend_direction,
+            );
+            let caps = robot_capsules_with(p.robot(), &q, &Pose::identity(), k).unwrap();
+            assert!(
+                scene.first_collision(&caps).is_some(),
+                "section {i} stopped at {} short of contact",
+                a.length
+            );
         }
     }
     assert!(
