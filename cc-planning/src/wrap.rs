@@ -70,17 +70,20 @@ pub enum SensorPlacement {
     Fraction(Real),
 }
 
-/// Binary touch sensors, one per section.
+/// Binary touch sensors, one per section. Missing fields take their defaults when read.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct TouchSettings {
-    /// Where along each section.
+    /// Where along each section. Default [`SensorPlacement::Middle`] (the 3-section arm of
+    /// Fig. 5.4a).
     pub placement: SensorPlacement,
-    /// Length of the sensitive patch along the backbone, m.
+    /// Length of the sensitive patch along the backbone, m. Default 0.04 m.
     pub patch_length: Real,
-    /// How far beyond the body surface the patch detects the object, m (the bumper's travel).
+    /// How far beyond the body surface the patch detects the object, m (the bumper's
+    /// travel). Default 0.002 m.
     pub margin: Real,
     /// Probability that a reading misses a true contact (independent per reading).
+    /// Default 0.
     pub miss_probability: Real,
 }
 
@@ -105,26 +108,29 @@ pub enum WrapMode {
     Spatial,
 }
 
-/// Planner settings. Units: m, rad.
+/// Planner settings. Units: m, rad. Missing fields take their defaults when read (JSON,
+/// TOML); [`WrapSettings::validate`] checks them, and [`WrapProblem::new`] refuses settings
+/// that do not pass.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct WrapSettings {
-    /// Bend added per enclosing step, rad.
+    /// Bend added per enclosing step, rad. Default 0.05 rad.
     pub bend_step: Real,
-    /// Tip advance (or extension) per advancing step, m.
+    /// Tip advance (or extension) per advancing step, m. Default 0.005 m.
     pub extend_step: Real,
-    /// Step limit per wrap.
+    /// Step limit per wrap. Default 400 (the wraps of section 5.2 take at most about 60).
     pub max_steps: usize,
     /// Capsules per module in the contact checks (the sagitta inflation is
-    /// `s/θ (1 − cos(θ/2K))`: 0.4 mm at `K = 8` for the wrap arm at full bend).
+    /// `s/θ (1 − cos(θ/2K))`: 0.4 mm at `K = 8` for the wrap arm at full bend). Default 8.
     pub capsules_per_module: usize,
-    /// Bisection tolerance on the bend angle at first contact, rad.
+    /// Bisection tolerance on the bend angle at first contact, rad. Default 1e-3 rad.
     pub contact_resolution: Real,
-    /// Largest lift angle of spatial wraps, rad.
+    /// Largest lift angle of spatial wraps, rad. Default 0.35 rad.
     pub lift_angle: Real,
     /// Bending direction `φ` of the wrapping sections, rad (0: towards base `+x`).
+    /// Default 0.
     pub wrap_direction: Real,
-    /// Touch sensors.
+    /// Touch sensors. Default [`TouchSettings::default`].
     pub touch: TouchSettings,
 }
 
@@ -144,7 +150,25 @@ impl Default for WrapSettings {
 }
 
 impl WrapSettings {
-    fn validate(&self) -> Result<(), PlanError> {
+    /// Checks every field: positive and finite steps and contact resolution, counts of at
+    /// least one, a finite non-negative lift angle, a finite wrap direction, a positive patch
+    /// length, a non-negative margin, and a miss probability and placement fraction in
+    /// `[0, 1]`.
+    ///
+    /// ```
+    /// use cc_planning::WrapSettings;
+    ///
+    /// assert!(WrapSettings::default().validate().is_ok());
+    /// let bad = WrapSettings { bend_step: -0.1, ..WrapSettings::default() };
+    /// assert_eq!(
+    ///     bad.validate().unwrap_err().to_string(),
+    ///     "bend_step = -0.1 is invalid: must be positive and finite"
+    /// );
+    /// ```
+    ///
+    /// # Errors
+    /// [`PlanError::Setting`] naming the first field that breaks its rule.
+    pub fn validate(&self) -> Result<(), PlanError> {
         param::positive("bend_step", self.bend_step)?;
         param::positive("extend_step", self.extend_step)?;
         at_least_one("max_steps", self.max_steps)?;

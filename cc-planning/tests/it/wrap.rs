@@ -412,6 +412,40 @@ fn bad_wrap_input_is_refused() {
 }
 
 #[test]
+fn wrap_settings_read_missing_fields_as_defaults_and_validate() {
+    let s: WrapSettings =
+        serde_json::from_str(r#"{"bend_step": 0.1, "touch": {"placement": "distal"}}"#).unwrap();
+    let mut want = WrapSettings {
+        bend_step: 0.1,
+        ..WrapSettings::default()
+    };
+    want.touch.placement = cc_planning::SensorPlacement::Distal;
+    assert_eq!(s, want);
+    assert!(s.validate().is_ok());
+    // Every rule names its field.
+    let mut bad = WrapSettings::default();
+    bad.touch.placement = cc_planning::SensorPlacement::Fraction(1.5);
+    let e = bad.validate().unwrap_err().to_string();
+    assert!(e.contains("touch.placement") && e.contains("1.5"), "{e}");
+    let e = WrapSettings {
+        max_steps: 0,
+        ..WrapSettings::default()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("max_steps"), "{e}");
+    let e = WrapSettings {
+        lift_angle: f64::INFINITY,
+        ..WrapSettings::default()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("lift_angle"), "{e}");
+}
+
+#[test]
 fn classifier_learns_saves_and_refuses() {
     let robot = Robot::wrap_arm();
     let settings = DatasetSettings::default();
