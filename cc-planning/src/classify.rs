@@ -434,8 +434,137 @@ fn fit_binary(x: &Array2<Real>, y: &[bool], c: Real) -> Result<LinearSvm, Classi
     })
 }
 
+/// Descriptors and classes agree in number, every descriptor has `d` finite entries, and
+/// every class has at least two examples.
+fn check_training_data(
+    descriptors: &[Vec<Real>],
+    classes: &[ObjectClass],
+    d: usize,
+) -> Result<(), ClassifyError> {
+    let n = descriptors.len();
+    if classes.len() != n {
+        return Err(ClassifyError::Descriptor {
+            index: n.min(classes.len()),
+            reason: "descriptors and classes differ in number".into(),
+        });
+    }
+    for (i, x) in descriptors.iter().enumerate() {
+        if x.len() != d || x.iter().any(|v| !v.is_finite()) {
+            return Err(ClassifyError::Descriptor {
+                index: i,
+                reason: format!("needs {d} finite entries, has {}", x.len()),
+            });
+        }
+    }
+    for class in ObjectClass::ALL {
+        let count = classes.iter().filter(|&&c| c == class).count();
+        if count < 2 {
+            return Err(ClassifyError::TooFewExamples {
+                class: class.name(),
+                count,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Mean and standard deviation of every feature over the descriptors (population standard
+/// deviation; 1 for a constant feature, which is then only centred).
+fn standardisation(descriptors: &[Vec<Real>], d: usize) -> (Vec<Real>, Vec<Real>) {
+    let n = descriptors.len() as Real;
+    let mut mean = vec![0.0; d];
+    for x in descriptors {
+        for (m, v) in mean.iter_mut().zip(x) {
+            *m += v / n;
+        }
+    }
+    let mut scale = vec![0.0; d];
+    for x in descriptors {
+        for ((s, v), m) in scale.iter_mut().zip(x).zip(&mean) {
+            *s += (v - m).powi(2) / n;
+        }
+    }
+    for s in &mut scale {
+        *s = if *s > 1e-18 { s.sqrt() } else { 1.0 };
+    }
+    (mean, scale)
+}
+
+/// A descriptor centred and scaled feature by feature.
+fn standardise(x: &[Real], mean: &[Real], scale: &[Real]) -> Vec<Real> {
+    x.iter()
+        .zip(mean)
+        .zip(scale)
+        .map(|((v, m), s)| (v - m) / s)
+        .collect()
+}
+
+/// The one-vs-rest SVM of one class (`y`: which rows belong to it) on standardised `rows`,
+/// with its Platt coefficients fitted on cross-validated decision values.
+fn fit_class(
+    rows: &[Vec<Real>],
+    y: &[bool],
+    svm: &SvmSettings,
+) -> Result<LinearSvm, ClassifyError> {
+    let all: Vec<usize> = (0..rows.len()).collect();
+    let mut model = fit_binary(&matrix(rows, &all), y, svm.c)?;
+    let values = cross_validated_decisions(rows, y, svm, &model)?;
+    let params = PlattParams::<Real, ()>::default()
+        .check()
+        .map_err(|e| ClassifyError::Svm(e.to_string()))?;
+    let (a, b) = platt_newton_method(
+        Array1::from(values).view(),
+        Array1::from(y.to_vec()).view(),
+        &params,
+    )
+    .map_err(|e| ClassifyError::Svm(format!("Platt scaling: {e}")))?;
+    model.platt_a = a;
+    model.platt_b = b;
+    Ok(model)
+}
+
+/// The rows `idx` of `rows` as a matrix.
+fn matrix(rows: &[Vec<Real>], idx: &[usize]) -> Array2<Real> {
+    let d = rows.first().map_or(0, Vec::len);
+    Array2::from_shape_fn((idx.len(), d), |(i, k)| rows[idx[i]][k])
+}
+
+/// Decision values of every row by an SVM trained without its fold (`platt_folds` folds,
+/// row `i` in fold `i mod folds`). A fold whose training part lacks one of the labels uses
+/// the `full` model instead.
+fn cross_validated_decisions(
+    rows: &[Vec<Real>],
+    y: &[bool],
+    svm: &SvmSettings,
+    full: &LinearSvm,
+) -> Result<Vec<Real>, ClassifyError> {
+    let n = rows.len();
+    let folds = svm.platt_folds.min(n);
+    let mut values = vec![0.0; n];
+    for f in 0..folds {
+        let train: Vec<usize> = (0..n).filter(|i| i % folds != f).collect();
+        let yt: Vec<bool> = train.iter().map(|&i| y[i]).collect();
+        let m = if yt.iter().all(|&b| b) || yt.iter().all(|&b| !b) {
+            full.clone()
+        } else {
+            fit_binary(&matrix(rows, &train), &yt, svm.c)?
+        };
+        for i in (0..n).filter(|i| i % folds == f) {
+            values[i] = m.decision(&rows[i]);
+        }
+    }
+    Ok(values)
+}
+
 impl ShapeClassifier {
-    /// Trains on descriptors with their classes.
+    /// Trains on descriptors with their classes: checks the data, standardises every
+    /// feature, and fits one linear SVM per class with its Platt coefficients (module docs).
+    ///
+    /// # Errors
+    /// [`ClassifyError::Descriptor`] for descriptors of the wrong length or with non-finite
+    /// entries (or a class list of another length), [`ClassifyError::TooFewExamples`] for a
+    /// class with fewer than two examples, [`ClassifyError::Plan`] for invalid `svm`
+    /// settings, [`ClassifyError::Svm`] when the solver or the Platt fit fails.
     pub fn train(
         descriptors: &[Vec<Real>],
         classes: &[ObjectClass],
@@ -443,92 +572,20 @@ impl ShapeClassifier {
         robot: Option<cc_kinematics::RobotDescription>,
         svm: SvmSettings,
     ) -> Result<Self, ClassifyError> {
-        let n = descriptors.len();
-        let d = dataset.descriptor.len();
-        if classes.len() != n {
-            return Err(ClassifyError::Descriptor {
-                index: n.min(classes.len()),
-                reason: "descriptors and classes differ in number".into(),
-            });
-        }
-        for (i, x) in descriptors.iter().enumerate() {
-            if x.len() != d || x.iter().any(|v| !v.is_finite()) {
-                return Err(ClassifyError::Descriptor {
-                    index: i,
-                    reason: format!("needs {d} finite entries, has {}", x.len()),
-                });
-            }
-        }
-        for class in ObjectClass::ALL {
-            let count = classes.iter().filter(|&&c| c == class).count();
-            if count < 2 {
-                return Err(ClassifyError::TooFewExamples {
-                    class: class.name(),
-                    count,
-                });
-            }
-        }
+        check_training_data(descriptors, classes, dataset.descriptor.len())?;
         svm.validate()?;
-        let mut mean = vec![0.0; d];
-        for x in descriptors {
-            for (m, v) in mean.iter_mut().zip(x) {
-                *m += v / n as Real;
-            }
-        }
-        let mut scale = vec![0.0; d];
-        for x in descriptors {
-            for ((s, v), m) in scale.iter_mut().zip(x).zip(&mean) {
-                *s += (v - m).powi(2) / n as Real;
-            }
-        }
-        for s in &mut scale {
-            *s = if *s > 1e-18 { s.sqrt() } else { 1.0 };
-        }
-        let standard = |x: &[Real]| -> Vec<Real> {
-            x.iter()
-                .zip(&mean)
-                .zip(&scale)
-                .map(|((v, m), s)| (v - m) / s)
-                .collect()
-        };
-        let rows: Vec<Vec<Real>> = descriptors.iter().map(|x| standard(x)).collect();
-        let matrix =
-            |idx: &[usize]| Array2::from_shape_fn((idx.len(), d), |(i, k)| rows[idx[i]][k]);
-        let all: Vec<usize> = (0..n).collect();
-        let folds = svm.platt_folds.min(n);
-        let mut models = Vec::with_capacity(3);
-        for class in ObjectClass::ALL {
-            let y: Vec<bool> = classes.iter().map(|&c| c == class).collect();
-            let mut model = fit_binary(&matrix(&all), &y, svm.c)?;
-            // Cross-validated decision values for the Platt fit.
-            let mut values = vec![0.0; n];
-            for f in 0..folds {
-                let train: Vec<usize> = all.iter().copied().filter(|i| i % folds != f).collect();
-                let test: Vec<usize> = all.iter().copied().filter(|i| i % folds == f).collect();
-                let yt: Vec<bool> = train.iter().map(|&i| y[i]).collect();
-                let m = if yt.iter().all(|&b| b) || yt.iter().all(|&b| !b) {
-                    // A fold without both labels: fall back to the full model.
-                    model.clone()
-                } else {
-                    fit_binary(&matrix(&train), &yt, svm.c)?
-                };
-                for &i in &test {
-                    values[i] = m.decision(&rows[i]);
-                }
-            }
-            let params = PlattParams::<Real, ()>::default()
-                .check()
-                .map_err(|e| ClassifyError::Svm(e.to_string()))?;
-            let (a, b) = platt_newton_method(
-                Array1::from(values).view(),
-                Array1::from(y.clone()).view(),
-                &params,
-            )
-            .map_err(|e| ClassifyError::Svm(format!("Platt scaling: {e}")))?;
-            model.platt_a = a;
-            model.platt_b = b;
-            models.push(model);
-        }
+        let (mean, scale) = standardisation(descriptors, dataset.descriptor.len());
+        let rows: Vec<Vec<Real>> = descriptors
+            .iter()
+            .map(|x| standardise(x, &mean, &scale))
+            .collect();
+        let models = ObjectClass::ALL
+            .iter()
+            .map(|&class| {
+                let y: Vec<bool> = classes.iter().map(|&c| c == class).collect();
+                fit_class(&rows, &y, &svm)
+            })
+            .collect::<Result<_, _>>()?;
         Ok(Self {
             dataset,
             robot,
@@ -563,12 +620,7 @@ impl ShapeClassifier {
                 ),
             });
         }
-        let x: Vec<Real> = descriptor
-            .iter()
-            .zip(&self.mean)
-            .zip(&self.scale)
-            .map(|((v, m), s)| (v - m) / s)
-            .collect();
+        let x = standardise(descriptor, &self.mean, &self.scale);
         let raw: Vec<Real> = self.models.iter().map(|m| m.probability(&x)).collect();
         let sum: Real = raw.iter().sum();
         let p: Vec<Real> = if sum > 0.0 {

@@ -444,7 +444,8 @@ impl WrapProblem {
     }
 
     /// Moves the arm from `actual` towards `commanded`, section by section from the base,
-    /// stopping each bend at first contact (module docs).
+    /// stopping each bend at first contact (module docs), and returns what each section
+    /// reached.
     fn realise(
         &self,
         actual: &mut [ArcParams],
@@ -453,7 +454,6 @@ impl WrapProblem {
         commanded: &[Planar],
         phis: &[Real],
     ) -> Result<Vec<Planar>, PlanError> {
-        let res = self.settings.contact_resolution;
         let mut reached = previous.to_vec();
         // Sections before the first one whose command changed stay where they were: the
         // same command from the same proximal shape reaches the same place.
@@ -462,68 +462,98 @@ impl WrapProblem {
             return Ok(reached);
         };
         for i in first_change..actual.len() {
-            let c = commanded[i];
-            let phi = phis[i];
-            let limit = self.robot.sections()[i].bend_limit_at(c.s);
-            // Only section i and what it carries can meet the object anew.
-            let free = |theta: Real, q: &mut [ArcParams]| -> Result<bool, PlanError> {
-                q[i] = planar_arc(c.s, theta, phi);
-                Ok(!self.collides_from(q, i)?)
-            };
-            let target = c.theta.clamp(-limit, limit);
-            if free(target, actual)? {
-                reached[i] = Planar {
-                    s: c.s,
-                    theta: target,
-                };
-                continue;
-            }
-            let from = previous[i].theta.clamp(-limit, limit);
-            // A free bend `lo` and a blocked one `hi` bracket the first contact.
-            let (mut lo, mut hi) = if free(from, actual)? {
-                (from, target)
-            } else {
-                // Pushed in by a proximal motion: unbend until free.
-                let dir = if target >= from { -1.0 } else { 1.0 };
-                let mut hi = from;
-                let mut lo = None;
-                let mut th = from;
-                while (th - from).abs() < 2.0 * limit {
-                    th += dir * self.settings.bend_step;
-                    let t = th.clamp(-limit, limit);
-                    if free(t, actual)? {
-                        lo = Some(t);
-                        break;
-                    }
-                    hi = t;
-                    if t.abs() >= limit {
-                        break;
-                    }
-                }
-                match lo {
-                    Some(lo) => (lo, hi),
-                    None => {
-                        // The object blocks the change of length itself.
-                        let (s, theta) =
-                            self.stop_length_change(actual, i, previous[i], c.s, phi)?;
-                        actual[i] = planar_arc(s, theta, phi);
-                        reached[i] = Planar { s, theta };
-                        continue;
-                    }
-                }
-            };
-            while (hi - lo).abs() > res {
-                let mid = 0.5 * (lo + hi);
-                if free(mid, actual)? {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            actual[i] = planar_arc(c.s, lo, phi);
-            reached[i] = Planar { s: c.s, theta: lo };
+            reached[i] = self.move_section(actual, i, previous[i], commanded[i], phis[i])?;
         }
         Ok(reached)
+    }
+
+    /// Puts section `i` of `q` at length `s` and bend `theta` in the plane `phi`, and says
+    /// whether it and what it carries are free of the object (only they can meet it anew).
+    fn free_at(
+        &self,
+        q: &mut [ArcParams],
+        i: usize,
+        s: Real,
+        theta: Real,
+        phi: Real,
+    ) -> Result<bool, PlanError> {
+        q[i] = planar_arc(s, theta, phi);
+        Ok(!self.collides_from(q, i)?)
+    }
+
+    /// Moves section `i` from its `previous` shape towards the command `c`: the commanded
+    /// bend when it is free, else the first contact between a free and a blocked bend
+    /// (bisection to `contact_resolution`), else a length change stopped at first contact.
+    /// Leaves the section's shape in `actual[i]` and returns it.
+    fn move_section(
+        &self,
+        actual: &mut [ArcParams],
+        i: usize,
+        previous: Planar,
+        c: Planar,
+        phi: Real,
+    ) -> Result<Planar, PlanError> {
+        let limit = self.robot.sections()[i].bend_limit_at(c.s);
+        let target = c.theta.clamp(-limit, limit);
+        if self.free_at(actual, i, c.s, target, phi)? {
+            return Ok(Planar {
+                s: c.s,
+                theta: target,
+            });
+        }
+        let from = previous.theta.clamp(-limit, limit);
+        // A free bend `lo` and a blocked one `hi` bracket the first contact.
+        let (mut lo, mut hi) = if self.free_at(actual, i, c.s, from, phi)? {
+            (from, target)
+        } else if let Some(bracket) = self.unbend_until_free(actual, i, c.s, from, target, phi)? {
+            bracket
+        } else {
+            // The object blocks the change of length itself.
+            let (s, theta) = self.stop_length_change(actual, i, previous, c.s, phi)?;
+            actual[i] = planar_arc(s, theta, phi);
+            return Ok(Planar { s, theta });
+        };
+        while (hi - lo).abs() > self.settings.contact_resolution {
+            let mid = 0.5 * (lo + hi);
+            if self.free_at(actual, i, c.s, mid, phi)? {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        actual[i] = planar_arc(c.s, lo, phi);
+        Ok(Planar { s: c.s, theta: lo })
+    }
+
+    /// Section `i` at length `s` is pushed into the object at its previous bend `from` (by a
+    /// proximal motion): unbends it, away from the `target` bend, in `bend_step`s until free.
+    /// Returns the first free bend and the last blocked one, or `None` when no bend within
+    /// the limit is free.
+    fn unbend_until_free(
+        &self,
+        actual: &mut [ArcParams],
+        i: usize,
+        s: Real,
+        from: Real,
+        target: Real,
+        phi: Real,
+    ) -> Result<Option<(Real, Real)>, PlanError> {
+        let limit = self.robot.sections()[i].bend_limit_at(s);
+        let dir = if target >= from { -1.0 } else { 1.0 };
+        let mut hi = from;
+        let mut th = from;
+        while (th - from).abs() < 2.0 * limit {
+            th += dir * self.settings.bend_step;
+            let t = th.clamp(-limit, limit);
+            if self.free_at(actual, i, s, t, phi)? {
+                return Ok(Some((t, hi)));
+            }
+            hi = t;
+            if t.abs() >= limit {
+                break;
+            }
+        }
+        Ok(None)
     }
 
     /// Section `i` can take no free bend at the commanded length `s_cmd`: the object is in
@@ -567,11 +597,58 @@ impl WrapProblem {
 
     /// One wrap from the start configuration with lift `lift` (spatial) or `None` (planar).
     /// `rng` draws the sensor misses.
+    ///
+    /// Each step reads the sensors on the actual shape, records the step, plans the next
+    /// commands from what was sensed (advancing or enclosing, module docs), and moves the arm
+    /// towards them, stopping at first contact; the wrap ends when no command changes or the
+    /// steps run out.
+    ///
+    /// # Errors
+    /// [`PlanError::Setting`] for a missing (spatial) or non-finite lift;
+    /// [`PlanError::StartCollision`] when the object overlaps the start configuration.
     pub fn wrap<R: Rng + ?Sized>(
         &self,
         lift: Option<Real>,
         rng: &mut R,
     ) -> Result<Wrap, PlanError> {
+        let lift = self.checked_lift(lift)?;
+        let start = self.start(lift);
+        if self.collides(&start)? {
+            return Err(PlanError::StartCollision {
+                object: self.obstacle.name.clone(),
+            });
+        }
+        let phis = self.wrap_directions();
+        let mut commands = self.start_commands(&start, lift);
+        let mut reached = commands.clone();
+        let mut actual = start;
+        let mut steps: Vec<WrapStep> = Vec::new();
+        let mut frozen = self.first_wrapping();
+        let stop = loop {
+            let step = self.sense(&commands, &actual, &phis, rng)?;
+            frozen = frozen.max(self.first_sensing(&step.sensed).unwrap_or(0));
+            let previous = commands.clone();
+            let mut moved = false;
+            for (i, c) in commands.iter_mut().enumerate().skip(frozen) {
+                if let Some(next) = self.next_command(i, *c, step.sensed[i]) {
+                    *c = next;
+                    moved = true;
+                }
+            }
+            steps.push(step);
+            if !moved {
+                break self.stop_reason(&reached, &steps[steps.len() - 1]);
+            }
+            if steps.len() > self.settings.max_steps {
+                break WrapStop::StepLimit;
+            }
+            reached = self.realise(&mut actual, &reached, &previous, &commands, &phis)?;
+        };
+        Ok(Wrap { lift, steps, stop })
+    }
+
+    /// The lift of a wrap: required (and finite) for spatial wraps, ignored for planar ones.
+    fn checked_lift(&self, lift: Option<Real>) -> Result<Option<Real>, PlanError> {
         if self.mode == WrapMode::Spatial && lift.is_none() {
             return Err(PlanError::Setting {
                 name: "lift",
@@ -582,21 +659,18 @@ impl WrapProblem {
         if let Some(l) = lift {
             param::finite("lift", l)?;
         }
-        let lift = if self.mode == WrapMode::Planar {
+        Ok(if self.mode == WrapMode::Planar {
             None
         } else {
             lift
-        };
-        let sections = self.robot.sections();
-        let n = sections.len();
+        })
+    }
+
+    /// Bending direction of every section: the lift section bends towards base `+y`, the
+    /// wrapping sections in the wrap plane.
+    fn wrap_directions(&self) -> Vec<Real> {
         let first = self.first_wrapping();
-        let start = self.start(lift);
-        if self.collides(&start)? {
-            return Err(PlanError::StartCollision {
-                object: self.obstacle.name.clone(),
-            });
-        }
-        let phis: Vec<Real> = (0..n)
+        (0..self.robot.sections().len())
             .map(|i| {
                 if i < first {
                     FRAC_PI_2
@@ -604,8 +678,15 @@ impl WrapProblem {
                     self.settings.wrap_direction
                 }
             })
-            .collect();
-        let mut cmd: Vec<Planar> = start
+            .collect()
+    }
+
+    /// The planner's view of the start: every section at its start length, straight, the
+    /// lift section at its (clamped) lift.
+    fn start_commands(&self, start: &[ArcParams], lift: Option<Real>) -> Vec<Planar> {
+        let sections = self.robot.sections();
+        let first = self.first_wrapping();
+        start
             .iter()
             .enumerate()
             .map(|(i, a)| Planar {
@@ -619,89 +700,87 @@ impl WrapProblem {
                     0.0
                 },
             })
+            .collect()
+    }
+
+    /// Reads the sensors on the `actual` shape (a true contact is missed with the touch
+    /// settings' probability, drawn from `rng`) and records the step.
+    fn sense<R: Rng + ?Sized>(
+        &self,
+        commands: &[Planar],
+        actual: &[ArcParams],
+        phis: &[Real],
+        rng: &mut R,
+    ) -> Result<WrapStep, PlanError> {
+        let contacts = self.contacts(actual)?;
+        let miss = self.settings.touch.miss_probability;
+        let sensed = contacts
+            .iter()
+            .map(|&c| c && (miss == 0.0 || rng.random::<Real>() >= miss))
             .collect();
-        let mut act = cmd.clone();
-        let mut actual = start.clone();
-        let mut steps = Vec::new();
-        let mut frozen = first;
-        let (ds, dth) = (self.settings.extend_step, self.settings.bend_step);
-        let eps = 1e-12;
-        let stop = loop {
-            let contacts = self.contacts(&actual)?;
-            let miss = self.settings.touch.miss_probability;
-            let sensed: Vec<bool> = contacts
+        Ok(WrapStep {
+            commanded: commands
                 .iter()
-                .map(|&c| c && (miss == 0.0 || rng.random::<Real>() >= miss))
-                .collect();
-            steps.push(WrapStep {
-                commanded: cmd
-                    .iter()
-                    .zip(&phis)
-                    .map(|(c, &p)| planar_arc(c.s, c.theta, p))
-                    .collect(),
-                actual: actual.clone(),
-                contacts,
-                sensed: sensed.clone(),
-            });
-            // Sections before the most proximal one in contact have done their part.
-            if let Some(j) = (first..n).find(|&j| sensed[j]) {
-                frozen = frozen.max(j);
-            }
-            // Every other section advances (in contact) or encloses (free); one that can do
-            // neither holds. The wrap ends when no section can move.
-            let mut moved = false;
-            let old_cmd = cmd.clone();
-            for i in frozen..n {
-                let sec = &sections[i];
-                let c = cmd[i];
-                let smax = sec.length_max;
-                let next = if sensed[i] {
-                    (c.s < smax - eps).then(|| {
-                        let (s1, th1) = extrapolate(c.s, c.theta, ds);
-                        // At least a quarter step forward, never past the maximum (a
-                        // `clamp` here would panic within a quarter step of `smax`).
-                        let s1 = s1.max(c.s + 0.25 * ds).min(smax);
-                        Planar {
-                            s: s1,
-                            theta: th1.min(sec.bend_limit_at(s1)),
-                        }
-                    })
-                } else if c.theta < sec.bend_limit_at(c.s) - eps {
-                    Some(Planar {
-                        s: c.s,
-                        theta: (c.theta + dth).min(sec.bend_limit_at(c.s)),
-                    })
-                } else if c.s < smax - eps {
-                    let s1 = (c.s + ds).min(smax);
-                    Some(Planar {
-                        s: s1,
-                        theta: c.theta.min(sec.bend_limit_at(s1)),
-                    })
-                } else {
-                    None
-                };
-                if let Some(p) = next {
-                    cmd[i] = p;
-                    moved = true;
+                .zip(phis)
+                .map(|(c, &p)| planar_arc(c.s, c.theta, p))
+                .collect(),
+            actual: actual.to_vec(),
+            contacts,
+            sensed,
+        })
+    }
+
+    /// The most proximal wrapping section that senses the object: the sections before it
+    /// have done their part and hold.
+    fn first_sensing(&self, sensed: &[bool]) -> Option<usize> {
+        (self.first_wrapping()..sensed.len()).find(|&j| sensed[j])
+    }
+
+    /// The next command of section `i` from its command `c` (module docs): advancing when it
+    /// senses the object, enclosing when not, `None` when it is at its limits and holds.
+    fn next_command(&self, i: usize, c: Planar, sensed: bool) -> Option<Planar> {
+        const EPS: Real = 1e-12;
+        let sec = &self.robot.sections()[i];
+        let (ds, dth) = (self.settings.extend_step, self.settings.bend_step);
+        let smax = sec.length_max;
+        if sensed {
+            (c.s < smax - EPS).then(|| {
+                let (s1, th1) = extrapolate(c.s, c.theta, ds);
+                // At least a quarter step forward, never past the maximum (a `clamp` here
+                // would panic within a quarter step of `smax`).
+                let s1 = s1.max(c.s + 0.25 * ds).min(smax);
+                Planar {
+                    s: s1,
+                    theta: th1.min(sec.bend_limit_at(s1)),
                 }
-            }
-            if !moved {
-                let turn: Real = act[first..].iter().map(|p| p.theta).sum();
-                let touching = steps
-                    .last()
-                    .is_some_and(|st: &WrapStep| st.contacts[first..].iter().any(|&c| c));
-                break if touching && turn >= std::f64::consts::PI {
-                    WrapStop::Wrapped
-                } else {
-                    WrapStop::NoFeasibleMotion
-                };
-            }
-            if steps.len() > self.settings.max_steps {
-                break WrapStop::StepLimit;
-            }
-            act = self.realise(&mut actual, &act, &old_cmd, &cmd, &phis)?;
-        };
-        Ok(Wrap { lift, steps, stop })
+            })
+        } else if c.theta < sec.bend_limit_at(c.s) - EPS {
+            Some(Planar {
+                s: c.s,
+                theta: (c.theta + dth).min(sec.bend_limit_at(c.s)),
+            })
+        } else if c.s < smax - EPS {
+            let s1 = (c.s + ds).min(smax);
+            Some(Planar {
+                s: s1,
+                theta: c.theta.min(sec.bend_limit_at(s1)),
+            })
+        } else {
+            None
+        }
+    }
+
+    /// Why a wrap that can move no further ended: [`WrapStop::Wrapped`] when its last step
+    /// touches the object and the wrapping sections' reached bends turn by at least π.
+    fn stop_reason(&self, reached: &[Planar], last: &WrapStep) -> WrapStop {
+        let first = self.first_wrapping();
+        let turn: Real = reached[first..].iter().map(|p| p.theta).sum();
+        let touching = last.contacts[first..].iter().any(|&c| c);
+        if touching && turn >= std::f64::consts::PI {
+            WrapStop::Wrapped
+        } else {
+            WrapStop::NoFeasibleMotion
+        }
     }
 
     /// `n` wraps of the object (spatial: lifts from [`WrapProblem::lifts`]).
