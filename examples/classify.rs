@@ -14,7 +14,8 @@ use cc_toolkit::kinematics::Robot;
 use cc_toolkit::planning::ObjectClass;
 use cc_toolkit::planning::WrapObject;
 use cc_toolkit::planning::classify::{
-    Confusion, DatasetSettings, Perturbation, ShapeClassifier, SvmSettings, simulate_dataset, trial,
+    Confusion, Perturbation, ShapeClassifier, SvmSettings, WrapDatasetSettings, simulate_dataset,
+    trial,
 };
 use cc_toolkit::planning::objects::{ObjectFamilies, dissertation_objects};
 use rand::SeedableRng;
@@ -33,12 +34,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (label, settings, robot) in [
         (
             "planar, 1 wrap, 3-section arm",
-            DatasetSettings::default(),
+            WrapDatasetSettings::default(),
             Robot::wrap_arm(),
         ),
         (
             "spatial, 3 wraps, 4-section arm",
-            DatasetSettings::spatial(),
+            WrapDatasetSettings::spatial(),
             Robot::wrap_arm_4(),
         ),
     ] {

@@ -52,7 +52,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Fig. 5.7: three spatial wraps (lifts −0.35, 0, 0.35 rad) of one object per family by
     // the 4-section arm with distal sensors, projected on the same plane.
     let spatial_out = out.replace(".svg", "_spatial.svg");
-    let settings = cc_toolkit::planning::classify::DatasetSettings::spatial().wrap;
+    let settings = cc_toolkit::planning::classify::WrapDatasetSettings::spatial().wrap;
     let mut panels = Vec::new();
     for (name, spec) in dissertation_objects() {
         if !["bottle1", "box1", "teapot1"].contains(&name) {

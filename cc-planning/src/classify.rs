@@ -21,7 +21,7 @@
 //! [`simulate_dataset`] draws objects from [`ObjectFamilies`], places each at the default
 //! placement perturbed by [`Perturbation`] (position and yaw of the object, missed touches,
 //! and noise on the measured final shape, as a tracker would report it), wraps it
-//! [`DatasetSettings::wraps`] times and accumulates the chords of the final shapes into one
+//! [`WrapDatasetSettings::wraps`] times and accumulates the chords of the final shapes into one
 //! descriptor per object.
 
 use crate::descriptor::{ChordHistogram, DescriptorSettings};
@@ -115,7 +115,7 @@ impl Perturbation {
 /// How descriptors are made from wraps.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
-pub struct DatasetSettings {
+pub struct WrapDatasetSettings {
     /// Planar or spatial wraps.
     pub mode: WrapMode,
     /// Wraps per object, accumulated into one descriptor.
@@ -128,7 +128,7 @@ pub struct DatasetSettings {
     pub source: ShapeSource,
 }
 
-impl Default for DatasetSettings {
+impl Default for WrapDatasetSettings {
     fn default() -> Self {
         Self {
             mode: WrapMode::Planar,
@@ -140,12 +140,12 @@ impl Default for DatasetSettings {
     }
 }
 
-impl DatasetSettings {
+impl WrapDatasetSettings {
     /// The dissertation's spatial setting: three wraps per object (section 5.2.8), touch
     /// sensors at the sections' distal ends as on the 4-section arm (section 5.2.2).
     pub fn spatial() -> Self {
         let mut wrap = WrapSettings::default();
-        wrap.touch.placement = crate::wrap::SensorPlacement::Distal;
+        wrap.touch.placement = crate::wrap::TouchPlacement::Distal;
         Self {
             mode: WrapMode::Spatial,
             wraps: 3,
@@ -185,7 +185,7 @@ fn gauss<R: Rng + ?Sized>(rng: &mut R, sigma: Real) -> Real {
 pub fn trial<R: Rng + ?Sized>(
     robot: &Robot,
     object: &WrapObject,
-    settings: &DatasetSettings,
+    settings: &WrapDatasetSettings,
     noise: &Perturbation,
     rng: &mut R,
 ) -> Result<Trial, PlanError> {
@@ -265,7 +265,7 @@ pub fn simulate_dataset(
     robot: &Robot,
     families: &ObjectFamilies,
     counts: [usize; 3],
-    settings: &DatasetSettings,
+    settings: &WrapDatasetSettings,
     noise: &Perturbation,
     seed: u64,
     mut progress: impl FnMut(usize, usize),
@@ -398,7 +398,7 @@ impl Default for SvmSettings {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ShapeClassifier {
     /// How the training descriptors were made (use the same for prediction).
-    pub dataset: DatasetSettings,
+    pub dataset: WrapDatasetSettings,
     /// The robot it was trained with.
     pub robot: Option<cc_kinematics::RobotDescription>,
     /// Feature means (standardisation).
@@ -568,7 +568,7 @@ impl ShapeClassifier {
     pub fn train(
         descriptors: &[Vec<Real>],
         classes: &[ObjectClass],
-        dataset: DatasetSettings,
+        dataset: WrapDatasetSettings,
         robot: Option<cc_kinematics::RobotDescription>,
         svm: SvmSettings,
     ) -> Result<Self, ClassifyError> {
@@ -599,7 +599,7 @@ impl ShapeClassifier {
     /// Trains on simulated trials.
     pub fn train_on(
         trials: &[Trial],
-        dataset: DatasetSettings,
+        dataset: WrapDatasetSettings,
         robot: Option<cc_kinematics::RobotDescription>,
         svm: SvmSettings,
     ) -> Result<Self, ClassifyError> {

@@ -88,7 +88,7 @@ pub use grow::{GrowPlan, GrowSettings, GrowStep, GrowthProblem, Planner, plan_gr
 pub use objects::{ObjectClass, ObjectSpec, WrapObject};
 pub use path::{DesiredPath, PathSegment};
 pub use wrap::{
-    SensorPlacement, TouchSettings, Wrap, WrapMode, WrapProblem, WrapSettings, WrapStop,
+    TouchPlacement, TouchSettings, Wrap, WrapMode, WrapProblem, WrapSettings, WrapStop,
 };
 
 pub use cc_kinematics as kinematics;

@@ -61,7 +61,7 @@ use std::f64::consts::FRAC_PI_2;
 /// Where each section's touch sensor sits along it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum SensorPlacement {
+pub enum TouchPlacement {
     /// Centred mid-section (the 3-section arm of Fig. 5.4a).
     Middle,
     /// Ending at the section's distal plate (the 4-section arm of Fig. 5.4b).
@@ -74,9 +74,9 @@ pub enum SensorPlacement {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct TouchSettings {
-    /// Where along each section. Default [`SensorPlacement::Middle`] (the 3-section arm of
+    /// Where along each section. Default [`TouchPlacement::Middle`] (the 3-section arm of
     /// Fig. 5.4a).
-    pub placement: SensorPlacement,
+    pub placement: TouchPlacement,
     /// Length of the sensitive patch along the backbone, m. Default 0.04 m.
     pub patch_length: Real,
     /// How far beyond the body surface the patch detects the object, m (the bumper's
@@ -90,7 +90,7 @@ pub struct TouchSettings {
 impl Default for TouchSettings {
     fn default() -> Self {
         Self {
-            placement: SensorPlacement::Middle,
+            placement: TouchPlacement::Middle,
             patch_length: 0.04,
             margin: 0.002,
             miss_probability: 0.0,
@@ -180,7 +180,7 @@ impl WrapSettings {
         param::positive("touch.patch_length", t.patch_length)?;
         param::non_negative("touch.margin", t.margin)?;
         param::fraction("touch.miss_probability", t.miss_probability)?;
-        if let SensorPlacement::Fraction(f) = t.placement {
+        if let TouchPlacement::Fraction(f) = t.placement {
             param::fraction("touch.placement", f)?;
         }
         Ok(())
@@ -423,9 +423,9 @@ impl WrapProblem {
             let s = q[i].length;
             let w = t.patch_length.min(s);
             let (a, b) = match t.placement {
-                SensorPlacement::Middle => (0.5 * (s - w), 0.5 * (s + w)),
-                SensorPlacement::Distal => (s - w, s),
-                SensorPlacement::Fraction(f) => {
+                TouchPlacement::Middle => (0.5 * (s - w), 0.5 * (s + w)),
+                TouchPlacement::Distal => (s - w, s),
+                TouchPlacement::Fraction(f) => {
                     let c = (f * s).clamp(w / 2.0, s - w / 2.0);
                     (c - w / 2.0, c + w / 2.0)
                 }

@@ -3,7 +3,7 @@
 use cc_kinematics::nalgebra::{Matrix3, Rotation3, Translation3, Vector3};
 use cc_kinematics::{ArcParams, Pose, Robot, SectionShape};
 use cc_planning::classify::{
-    ClassifyError, Confusion, DatasetSettings, Perturbation, ShapeClassifier, SvmSettings,
+    ClassifyError, Confusion, Perturbation, ShapeClassifier, SvmSettings, WrapDatasetSettings,
     simulate_dataset,
 };
 use cc_planning::collision::{ObstacleShape, Scene, robot_capsules_with};
@@ -266,11 +266,15 @@ fn random_trial(
     seed: u64,
     class: ObjectClass,
     spatial: bool,
-) -> (WrapProblem, cc_planning::classify::Trial, DatasetSettings) {
+) -> (
+    WrapProblem,
+    cc_planning::classify::Trial,
+    WrapDatasetSettings,
+) {
     let (robot, settings) = if spatial {
-        (Robot::wrap_arm_4(), DatasetSettings::spatial())
+        (Robot::wrap_arm_4(), WrapDatasetSettings::spatial())
     } else {
-        (Robot::wrap_arm(), DatasetSettings::default())
+        (Robot::wrap_arm(), WrapDatasetSettings::default())
     };
     let noise = Perturbation {
         yaw_spread: std::f64::consts::PI,
@@ -419,12 +423,12 @@ fn wrap_settings_read_missing_fields_as_defaults_and_validate() {
         bend_step: 0.1,
         ..WrapSettings::default()
     };
-    want.touch.placement = cc_planning::SensorPlacement::Distal;
+    want.touch.placement = cc_planning::TouchPlacement::Distal;
     assert_eq!(s, want);
     assert!(s.validate().is_ok());
     // Every rule names its field.
     let mut bad = WrapSettings::default();
-    bad.touch.placement = cc_planning::SensorPlacement::Fraction(1.5);
+    bad.touch.placement = cc_planning::TouchPlacement::Fraction(1.5);
     let e = bad.validate().unwrap_err().to_string();
     assert!(e.contains("touch.placement") && e.contains("1.5"), "{e}");
     let e = WrapSettings {
@@ -448,7 +452,7 @@ fn wrap_settings_read_missing_fields_as_defaults_and_validate() {
 #[test]
 fn classifier_learns_saves_and_refuses() {
     let robot = Robot::wrap_arm();
-    let settings = DatasetSettings::default();
+    let settings = WrapDatasetSettings::default();
     let train = simulate_dataset(
         &robot,
         &ObjectFamilies::default(),
@@ -556,7 +560,7 @@ fn an_extension_into_the_object_stops_at_first_contact() {
         Translation3::new(0.1568, -0.0878, 0.1867),
         Rotation3::from_matrix_unchecked(upright * turn.into_inner()),
     );
-    let settings = DatasetSettings::spatial();
+    let settings = WrapDatasetSettings::spatial();
     let p = WrapProblem::new(
         Robot::wrap_arm_4(),
         &WrapObject {

@@ -4,10 +4,10 @@ use crate::kinematics::{print_json, read_stdin};
 use anyhow::{Context, Result, bail};
 use cc_kinematics::{ArcParams, Real, Robot};
 use cc_planning::classify::{
-    DatasetSettings, Perturbation, ShapeClassifier, SvmSettings, simulate_dataset, trial,
+    Perturbation, ShapeClassifier, SvmSettings, WrapDatasetSettings, simulate_dataset, trial,
 };
 use cc_planning::objects::ObjectFamilies;
-use cc_planning::{SensorPlacement, Wrap, WrapMode, WrapObject, WrapProblem, WrapSettings};
+use cc_planning::{TouchPlacement, Wrap, WrapMode, WrapObject, WrapProblem, WrapSettings};
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -64,8 +64,8 @@ impl WrapOptions {
         let mut s = WrapSettings::default();
         s.touch.miss_probability = self.miss_probability;
         s.touch.placement = match (self.sensor, mode) {
-            (Some(Sensor::Middle), _) | (None, Mode::Planar) => SensorPlacement::Middle,
-            (Some(Sensor::Distal), _) | (None, Mode::Spatial) => SensorPlacement::Distal,
+            (Some(Sensor::Middle), _) | (None, Mode::Planar) => TouchPlacement::Middle,
+            (Some(Sensor::Distal), _) | (None, Mode::Spatial) => TouchPlacement::Distal,
         };
         s
     }
@@ -215,8 +215,8 @@ pub(crate) struct TrainOptions {
 /// `cctk classify train`.
 pub(crate) fn train(robot: &Robot, o: &TrainOptions, pretty: bool) -> Result<()> {
     let mut settings = match o.mode {
-        Mode::Planar => DatasetSettings::default(),
-        Mode::Spatial => DatasetSettings::spatial(),
+        Mode::Planar => WrapDatasetSettings::default(),
+        Mode::Spatial => WrapDatasetSettings::spatial(),
     };
     if let Some(w) = o.wraps {
         if w == 0 || w > 100 {
