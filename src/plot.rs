@@ -298,21 +298,30 @@ pub fn wrap_panel(
     }
     let step = 0.003;
     let mut object = Vec::new();
-    let (z0, z1, x0, x1) = (lo[0] - 0.3, hi[0] + 0.3, lo[1] - 0.3, hi[1] + 0.3);
-    let mut z = z0;
-    while z <= z1 {
-        let mut x = x0;
-        while x <= x1 {
-            let inside = (-40..=40).any(|k| {
-                let p = cc_kinematics::Point::new(x, k as Real * 0.005, z);
-                scene.contains(&p)
-            });
-            if inside {
-                object.push((z, x));
+    // Only grid points within the object's bounding box can be inside it: the others are
+    // skipped without a query (the grid itself is the same).
+    if let Some((bmin, bmax)) = scene.bounds() {
+        let ys: Vec<Real> = (-40..=40)
+            .map(|k| k as Real * 0.005)
+            .filter(|y| (bmin.y..=bmax.y).contains(y))
+            .collect();
+        let (z0, z1, x0, x1) = (lo[0] - 0.3, hi[0] + 0.3, lo[1] - 0.3, hi[1] + 0.3);
+        let mut z = z0;
+        while z <= z1 {
+            let mut x = x0;
+            while x <= x1 {
+                let inside = (bmin.z..=bmax.z).contains(&z)
+                    && (bmin.x..=bmax.x).contains(&x)
+                    && ys
+                        .iter()
+                        .any(|&y| scene.contains(&cc_kinematics::Point::new(x, y, z)));
+                if inside {
+                    object.push((z, x));
+                }
+                x += step;
             }
-            x += step;
+            z += step;
         }
-        z += step;
     }
     Ok(WrapPanel {
         title: title.to_owned(),

@@ -23,6 +23,10 @@ use serde::{Deserialize, Serialize};
 /// Capsules per module (chords along the arc).
 pub const CAPSULES_PER_MODULE: usize = 4;
 
+/// How far beyond an obstacle's bounding box a point may still count as inside it, m: far
+/// more than parry's point-query tolerance (a few ulps), far less than any feature here.
+pub const BOUNDS_MARGIN: Real = 1e-6;
+
 /// An obstacle shape, in its own frame (metres).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -373,11 +377,24 @@ impl Scene {
     }
 
     /// Whether a point (world frame, m) is inside any obstacle (meshes count as surfaces).
+    /// Only the obstacles whose bounding boxes (loosened by [`BOUNDS_MARGIN`]) hold the point
+    /// are queried.
     pub fn contains(&self, p: &cc_kinematics::Point) -> bool {
         let v = PVec::new(p.x, p.y, p.z);
-        self.shapes
-            .iter()
-            .any(|(_, pose, shape, _)| shape.as_ref().contains_point(pose, v))
+        self.shapes.iter().any(|(_, pose, shape, aabb)| {
+            aabb.loosened(BOUNDS_MARGIN).contains_local_point(v)
+                && shape.as_ref().contains_point(pose, v)
+        })
+    }
+
+    /// An axis-aligned box (world frame, m: lower and upper corners) holding every obstacle,
+    /// loosened by [`BOUNDS_MARGIN`]: no point outside it is [`Scene::contains`]ed. `None`
+    /// for an empty scene.
+    pub fn bounds(&self) -> Option<(cc_kinematics::Point, cc_kinematics::Point)> {
+        let mut all = self.shapes.iter().map(|s| s.3);
+        let first = all.next()?;
+        let b = all.fold(first, |a, b| a.merged(&b)).loosened(BOUNDS_MARGIN);
+        Some((from_vec(b.mins), from_vec(b.maxs)))
     }
 
     /// The nearest approach of the robot to the scene (`None` for an empty scene): the

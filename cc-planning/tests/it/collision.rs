@@ -149,3 +149,51 @@ fn scenes_are_traversed_with_positive_clearance_and_collisions_refused() {
     }
     assert!(err.to_string().contains("step") && err.to_string().contains("wall"));
 }
+
+#[test]
+fn scene_bounds_hold_the_obstacles() {
+    assert!(Scene::new(vec![]).unwrap().bounds().is_none());
+    // A box of half extents (0.1, 0.2, 0.3) at (1, 2, 3) and a sphere-like capsule of radius
+    // 0.05 at the origin: the box from (0.9, 1.8, 2.7) to (1.1, 2.2, 3.3) and the capsule's
+    // (−0.05, −0.05, −0.05), loosened by the margin.
+    let scene = Scene::new(vec![
+        Obstacle {
+            name: "box".into(),
+            pose: Pose::translation(1.0, 2.0, 3.0),
+            shape: ObstacleShape::Box {
+                half_extents: [0.1, 0.2, 0.3],
+            },
+        },
+        Obstacle {
+            name: "ball".into(),
+            pose: Pose::identity(),
+            shape: ObstacleShape::Capsule {
+                a: [0.0; 3],
+                b: [0.0; 3],
+                radius: 0.05,
+            },
+        },
+    ])
+    .unwrap();
+    let (lo, hi) = scene.bounds().unwrap();
+    let m = cc_planning::collision::BOUNDS_MARGIN;
+    for (got, want) in [
+        (lo.x, -0.05 - m),
+        (lo.y, -0.05 - m),
+        (lo.z, -0.05 - m),
+        (hi.x, 1.1 + m),
+        (hi.y, 2.2 + m),
+        (hi.z, 3.3 + m),
+    ] {
+        assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+    }
+    // Bounds prune the point queries, never the answer: corners inside, points just beyond
+    // a face outside.
+    assert!(scene.contains(&cc_kinematics::Point::new(
+        1.1 - 1e-9,
+        2.2 - 1e-9,
+        3.3 - 1e-9
+    )));
+    assert!(!scene.contains(&cc_kinematics::Point::new(1.1 + 1e-9, 2.0, 3.0)));
+    assert!(scene.contains(&cc_kinematics::Point::new(0.0, 0.0, 0.05 - 1e-9)));
+}
