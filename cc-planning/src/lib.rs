@@ -19,32 +19,14 @@
 //! | [`PlanError`] | invalid input and refused plans |
 
 //!
-//! # The inverted-S study (section 3.5), measured
-//! `cargo run --release --example grow_to_shape` (3 gen-2 modules without connector
-//! offsets, from 0.08 m, 100 growth steps; `S = 0.16 m`, `K = 4.9087 1/m`, `Φ = 0, π, π`):
-//!
-//! | planner | max path error | max tip error | time per step |
-//! | --- | --- | --- | --- |
-//! | full optimisation | 2.22 mm | 7.5e-13 mm | 133 µs |
-//! | heuristic (eq. 3.10) | 7.82 mm | 7.02 mm | 0.3 µs |
-//! | selective | 5.57 mm | 0.51 mm | 8 µs |
-//!
-//! The dissertation's simulation: 0.0041 mm for full optimisation (ours is at solver
-//! precision, see [`grow`](crate::GrowSettings) on the exact tip penalty), selective about
-//! 50 % below the heuristic (ours: 93 % below in tip error, 29 % in path error) and about
-//! 12× faster than full optimisation (ours: 17×, criterion).
-//!
-//! The heuristic's tip error shrinks with the minimum module length and approaches the
-//! optimisation's, as in Fig. 3.12a: 7.02 mm at 0.08 m, 4.41 at 0.06, 1.95 at 0.04, 0.49 at
-//! 0.02, 0.12 at 0.01 and 0.026 mm at 0.005 m. Longer segments (Fig. 3.12b) do *not* lower it
-//! here (7.0–7.8 mm for S = 0.16–0.33 m): with base-first growth the transition is always
-//! made by a module at its minimum length, so the error depends on `length_min`, not on `S`;
-//! the dissertation reports a 2.06 mm decrease, which its text does not explain.
-//!
-//! Through the scenes of section 3.6 (`cargo run --release --example walls`, default arm with
-//! 10 mm connectors, 0.12 m insertion): minimum clearance 24.3 mm (wall with a hole),
-//! 15.5 mm (two walls), 45.4 mm (maze) with full optimisation; a wall moved 6 cm sideways is
-//! refused with the step, module and obstacle named.
+//! # Grow-to-shape (sections 3.5–3.6), measured
+//! The studies of the dissertation's inverted S (each planner's path and tip errors, the
+//! minimum-length and segment-length sweeps of Fig. 3.12) and the growth through the scenes
+//! of section 3.6 are `cc_toolkit::reproduce::grow`: see `RESULTS.md` at the repository root,
+//! sections «Grow-to-shape on the inverted S (Figs. 3.11, 3.12c–d)», «Grow-to-shape with
+//! shorter modules (Fig. 3.12a)», «Grow-to-shape with longer segments (Fig. 3.12b)» and
+//! «Growing through walls and a maze (Fig. 3.13)». Time per step of each planner on the
+//! inverted S: `cargo bench --bench cc -- grow/` (criterion).
 //!
 //! # Touch-based wrapping and classification (section 5.2), measured
 //! One wrap, planning and collision checking together, by the 3-section wrap arm

@@ -3,5 +3,6 @@
 mod cli;
 mod hw;
 mod plot;
+mod reproduce_planning;
 mod sensing;
 mod wrap;
