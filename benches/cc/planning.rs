@@ -78,8 +78,8 @@ fn collisions(c: &mut Criterion) {
 /// 3-section arm, planar; and the chord histogram of a final shape.
 fn wraps(c: &mut Criterion) {
     use cc_planning::descriptor::{ChordHistogram, DescriptorSettings};
-    use cc_planning::objects::dissertation_objects;
     use cc_planning::{WrapMode, WrapObject, WrapProblem, WrapSettings};
+    use cc_toolkit::reproduce::wrap::dissertation_objects;
     use rand::SeedableRng;
     let robot = cc_kinematics::Robot::wrap_arm();
     let mut g = c.benchmark_group("wrap/planar_3_section");

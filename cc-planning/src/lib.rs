@@ -29,29 +29,18 @@
 //! inverted S: `cargo bench --bench cc -- grow/` (criterion).
 //!
 //! # Touch-based wrapping and classification (section 5.2), measured
-//! One wrap, planning and collision checking together, by the 3-section wrap arm
+//! The wraps of the real objects of Tables 5.1 and 5.2 (configurations, stop reasons) and the
+//! classification (held-out accuracy planar and spatial, in the default and any orientation,
+//! confusion matrices, the real objects' predictions beside the tables') are
+//! `cc_toolkit::reproduce::wrap`: see `RESULTS.md` at the repository root, sections
+//! «Touch-based wraps of the real objects (Figs. 5.5, 5.7; Tables 5.1–5.2)» and «Shape
+//! classification from simulated wraps (Tables 5.1–5.2)».
+//!
+//! Speed of one wrap, planning and collision checking together, by the 3-section wrap arm
 //! (`cargo bench --bench cc -- wrap/`, criterion medians): 1.59 ms around bottle 1, 0.31 ms
 //! against box 1, 4.26 ms around teapot 1 (target ≤ 10 ms; the dissertation cites hundreds of
 //! milliseconds for Mao & Xiao's planner). A chord histogram of a 3-section shape takes
-//! 26 µs. Wraps take 14–56 configurations (Tables 5.1/5.2: 10–61).
-//!
-//! `cargo run --release --example classify` trains on 10 bottles, 10 boxes and 6 teapots as
-//! the dissertation did, and tests on 150 held-out objects of other sizes with 10 % missed
-//! touches, 5 mm / 5° object-pose noise and 1 mm / 1° shape-measurement noise:
-//!
-//! | wraps | objects in the default orientation | in any orientation |
-//! | --- | --- | --- |
-//! | planar, 1 wrap, 3-section arm, mid-section sensors | 92.7 % | 69.3 % |
-//! | spatial, 3 wraps (lifts −0.35, 0, 0.35 rad), 4-section arm, distal sensors | 91.3 % | 83.3 % |
-//!
-//! With four times the training objects (`-- 4`): 93.3 % and 99.3 % in the default
-//! orientation, 76.0 % and 93.3 % in any. The confusion that remains is teapots taken for
-//! bottles (8 of 50 planar, 12 of 50 spatial; boxes are almost never wrong): a wrap that
-//! meets only the spout, or the body without its handle, curls like a wrap of a bottle — the
-//! confusion the dissertation reports ("sometimes the handles of the teapots ... are not
-//! captured", section 5.2.8). In any orientation, boxes met edge-on and teapots with the
-//! spout along the arm lose their distinctive contacts; one planar wrap no longer tells them
-//! apart, three wraps in tilted planes mostly still do.
+//! 26 µs.
 
 pub mod classify;
 pub mod collision;

@@ -422,26 +422,3 @@ impl ObjectFamilies {
         }
     }
 }
-
-/// The real objects of Tables 5.1 and 5.2 (dimensions in the tables' order `x × y × z`),
-/// with their names: `bottle1..3`, `box1..3`, `teapot1..3`.
-pub fn dissertation_objects() -> Vec<(&'static str, ObjectSpec)> {
-    let bottle = |d: Real, h: Real| ObjectSpec::Bottle {
-        diameter: d,
-        height: h,
-        neck: None,
-    };
-    let cuboid = |size: [Real; 3]| ObjectSpec::Box { size };
-    let teapot = |size: [Real; 3]| ObjectSpec::Teapot { size };
-    vec![
-        ("bottle1", bottle(0.08, 0.24)),
-        ("bottle2", bottle(0.09, 0.21)),
-        ("bottle3", bottle(0.08, 0.21)),
-        ("box1", cuboid([0.27, 0.16, 0.26])),
-        ("box2", cuboid([0.25, 0.21, 0.17])),
-        ("box3", cuboid([0.27, 0.10, 0.18])),
-        ("teapot1", teapot([0.24, 0.18, 0.21])),
-        ("teapot2", teapot([0.21, 0.15, 0.21])),
-        ("teapot3", teapot([0.22, 0.16, 0.16])),
-    ]
-}

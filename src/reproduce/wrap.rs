@@ -1,1 +1,830 @@
-//! (moved here by issue 11; see [`crate::reproduce`])
+//! Touch-based wrapping and shape classification (section 5.2): the wraps of Figs. 5.5 and 5.7
+//! and the classification of Tables 5.1 and 5.2, in simulation.
+//!
+//! The planner, the contact model, the object families, the chord-histogram descriptor and
+//! the classifier are `cc_planning`'s ([`cc_planning::wrap`], [`cc_planning::objects`],
+//! [`cc_planning::descriptor`], [`cc_planning::classify`]). This module holds the real
+//! objects of Tables 5.1 and 5.2 ([`dissertation_objects`]), the numbers those tables print
+//! ([`TABLE_5_1`], [`TABLE_5_2`]) and the experiments: wraps of every real object by the
+//! 3-section arm (planar, Fig. 5.5) and the 4-section arm (spatial, Fig. 5.7), and a linear
+//! SVM trained on simulated wraps as the dissertation's was (10 bottles, 10 boxes, 6 teapots)
+//! and tested on held-out objects and on the real objects' sizes.
+//!
+//! Rerun: `cargo run --release --example reproduce -- wrap`.
+
+use super::report::{Options, Result, Section, ensure, timing};
+use crate::plot;
+use cc_kinematics::{Real, Robot};
+use cc_planning::classify::{
+    Confusion, Perturbation, ShapeClassifier, SvmSettings, WrapDatasetSettings, simulate_dataset,
+    trial,
+};
+use cc_planning::objects::ObjectFamilies;
+use cc_planning::{ObjectClass, ObjectSpec, Wrap, WrapMode, WrapObject, WrapProblem, WrapStop};
+use rand::SeedableRng;
+use std::f64::consts::PI;
+use std::time::{Duration, Instant};
+
+/// The command that reruns these studies.
+pub const COMMAND: &str = "cargo run --release --example reproduce -- wrap";
+
+/// The real objects of Tables 5.1 and 5.2 (dimensions in the tables' order `x × y × z`),
+/// with their names: `bottle1..3`, `box1..3`, `teapot1..3`. Table 5.1's bottle, box and
+/// teapot are `bottle1`, `box1` and `teapot1`.
+pub fn dissertation_objects() -> Vec<(&'static str, ObjectSpec)> {
+    let bottle = |d: Real, h: Real| ObjectSpec::Bottle {
+        diameter: d,
+        height: h,
+        neck: None,
+    };
+    let cuboid = |size: [Real; 3]| ObjectSpec::Box { size };
+    let teapot = |size: [Real; 3]| ObjectSpec::Teapot { size };
+    vec![
+        ("bottle1", bottle(0.08, 0.24)),
+        ("bottle2", bottle(0.09, 0.21)),
+        ("bottle3", bottle(0.08, 0.21)),
+        ("box1", cuboid([0.27, 0.16, 0.26])),
+        ("box2", cuboid([0.25, 0.21, 0.17])),
+        ("box3", cuboid([0.27, 0.10, 0.18])),
+        ("teapot1", teapot([0.24, 0.18, 0.21])),
+        ("teapot2", teapot([0.21, 0.15, 0.21])),
+        ("teapot3", teapot([0.22, 0.16, 0.16])),
+    ]
+}
+
+/// A row of Table 5.1 or 5.2: a real object's wraps and the SVM's answer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PrintedRow {
+    /// The object (a name of [`dissertation_objects`]).
+    pub object: &'static str,
+    /// Intermediate configurations of its wrap (Table 5.2: average over its three wraps).
+    pub configurations: Real,
+    /// The SVM's prediction.
+    pub prediction: ObjectClass,
+    /// Its probability.
+    pub probability: Real,
+}
+
+const fn row(
+    object: &'static str,
+    configurations: Real,
+    prediction: ObjectClass,
+    probability: Real,
+) -> PrintedRow {
+    PrintedRow {
+        object,
+        configurations,
+        prediction,
+        probability,
+    }
+}
+
+/// Table 5.1: one planar wrap of each object by the 3-section arm.
+pub const TABLE_5_1: [PrintedRow; 3] = [
+    row("bottle1", 59.0, ObjectClass::Bottle, 0.81),
+    row("box1", 61.0, ObjectClass::Bottle, 0.83),
+    row("teapot1", 42.0, ObjectClass::Teapot, 0.71),
+];
+
+/// Table 5.2: three spatial wraps of each object by the 4-section arm.
+pub const TABLE_5_2: [PrintedRow; 9] = [
+    row("bottle1", 45.0, ObjectClass::Bottle, 0.52),
+    row("bottle2", 43.0, ObjectClass::Teapot, 0.56),
+    row("bottle3", 40.0, ObjectClass::Bottle, 0.51),
+    row("box1", 12.0, ObjectClass::Box, 0.74),
+    row("box2", 10.0, ObjectClass::Box, 0.71),
+    row("box3", 15.0, ObjectClass::Box, 0.78),
+    row("teapot1", 36.0, ObjectClass::Teapot, 0.46),
+    row("teapot2", 40.0, ObjectClass::Teapot, 0.51),
+    row("teapot3", 38.0, ObjectClass::Bottle, 0.51),
+];
+
+/// The true class of a [`dissertation_objects`] name.
+fn class_of(name: &str) -> Option<ObjectClass> {
+    ObjectClass::ALL
+        .into_iter()
+        .find(|c| name.starts_with(c.name()))
+}
+
+/// How many rows of a table name the object's true class.
+fn right(rows: &[PrintedRow]) -> usize {
+    rows.iter()
+        .filter(|r| class_of(r.object) == Some(r.prediction))
+        .count()
+}
+
+/// Fewest and most configurations in Tables 5.1 and 5.2.
+fn printed_range() -> (Real, Real) {
+    let all = TABLE_5_1.iter().chain(&TABLE_5_2).map(|r| r.configurations);
+    (
+        all.clone().fold(Real::INFINITY, Real::min),
+        all.fold(Real::NEG_INFINITY, Real::max),
+    )
+}
+
+/// An object's size in cm, as the tables print it.
+fn dimension(spec: &ObjectSpec) -> String {
+    let [x, y, z] = spec.size();
+    format!("{:.0} × {:.0} × {:.0}", x * 100.0, y * 100.0, z * 100.0)
+}
+
+/// The planar and spatial robots, settings and wrap counts of section 5.2: the 3-section arm
+/// with mid-section sensors and one wrap, the 4-section arm with distal sensors and three
+/// wraps (lifts −0.35, 0, 0.35 rad).
+fn arm(mode: WrapMode) -> (Robot, WrapDatasetSettings) {
+    match mode {
+        WrapMode::Planar => (Robot::wrap_arm(), WrapDatasetSettings::default()),
+        WrapMode::Spatial => (Robot::wrap_arm_4(), WrapDatasetSettings::spatial()),
+    }
+}
+
+/// The wraps of one real object.
+#[derive(Clone, Debug)]
+pub struct ObjectWraps {
+    /// Its name in [`dissertation_objects`].
+    pub name: &'static str,
+    /// Its shape and size.
+    pub spec: ObjectSpec,
+    /// One planar wrap by the 3-section arm.
+    pub planar: Wrap,
+    /// Planning time of the planar wrap (machine-dependent).
+    pub planar_time: Duration,
+    /// Three spatial wraps by the 4-section arm.
+    pub spatial: Vec<Wrap>,
+}
+
+impl ObjectWraps {
+    /// Average number of configurations of the spatial wraps.
+    pub fn spatial_configurations(&self) -> Real {
+        self.spatial.iter().map(|w| w.steps.len()).sum::<usize>() as Real
+            / self.spatial.len().max(1) as Real
+    }
+}
+
+/// Figs. 5.5 and 5.7: wraps of every real object, in the default placement, without missed
+/// touches.
+#[derive(Clone, Debug)]
+pub struct Wraps {
+    /// One entry per object of [`dissertation_objects`].
+    pub objects: Vec<ObjectWraps>,
+}
+
+/// The objects drawn in the spatial picture (one per family, as Fig. 5.7).
+pub const SPATIAL_PICTURE: [&str; 3] = ["bottle1", "box1", "teapot1"];
+
+impl Wraps {
+    /// Wraps every object: once planar by the 3-section arm, three times spatially by the
+    /// 4-section arm.
+    ///
+    /// # Errors
+    /// A wrap is refused (an object overlapping the start).
+    pub fn run() -> Result<Self> {
+        let (planar_arm, planar) = arm(WrapMode::Planar);
+        let (spatial_arm, spatial) = arm(WrapMode::Spatial);
+        let mut objects = Vec::new();
+        for (name, spec) in dissertation_objects() {
+            let object = WrapObject::new(spec.clone());
+            let p = WrapProblem::new(planar_arm.clone(), &object, WrapMode::Planar, planar.wrap)?;
+            let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+            let t = Instant::now();
+            let planar_wrap = p.wrap(None, &mut rng)?;
+            let planar_time = t.elapsed();
+            let q = WrapProblem::new(
+                spatial_arm.clone(),
+                &object,
+                WrapMode::Spatial,
+                spatial.wrap,
+            )?;
+            let spatial_wraps =
+                q.wraps(spatial.wraps, &mut rand::rngs::StdRng::seed_from_u64(1))?;
+            objects.push(ObjectWraps {
+                name,
+                spec,
+                planar: planar_wrap,
+                planar_time,
+                spatial: spatial_wraps,
+            });
+        }
+        Ok(Self { objects })
+    }
+
+    /// Checks the claims, renders the section and draws both pictures.
+    ///
+    /// # Errors
+    /// A claim does not hold, or a picture cannot be written.
+    pub fn section(&self, opts: &Options) -> Result<Section> {
+        let (fewest, most) = printed_range();
+        for o in &self.objects {
+            for w in std::iter::once(&o.planar).chain(&o.spatial) {
+                ensure(
+                    w.steps.iter().any(|s| s.contacts.iter().any(|&c| c)),
+                    || format!("{}: a wrap never touches the object", o.name),
+                )?;
+                ensure(w.stop != WrapStop::StepLimit, || {
+                    format!("{}: a wrap ran out of steps", o.name)
+                })?;
+                let n = w.steps.len() as Real;
+                ensure((fewest..=most).contains(&n), || {
+                    format!(
+                        "{}: a wrap of {n} configurations, outside the tables' {fewest}–{most}",
+                        o.name
+                    )
+                })?;
+            }
+        }
+        let mut s = Section::new(
+            "Touch-based wraps of the real objects (Figs. 5.5, 5.7; Tables 5.1–5.2)",
+            COMMAND,
+        );
+        s.line(
+            "Each object of Tables 5.1 and 5.2 at its default placement next to the arm \
+             (`cc_planning::objects`), wrapped in simulation without missed touches: once in \
+             the plane by the 3-section arm (mid-section sensors, section 5.2.5), three times \
+             spatially by the 4-section arm (distal sensors, lifts −0.35, 0 and 0.35 rad, \
+             section 5.2.6). The dissertation's counts are those of its real wraps.",
+        );
+        let printed = |table: &[PrintedRow], name: &str| {
+            table
+                .iter()
+                .find(|r| r.object == name)
+                .map_or_else(|| "—".into(), |r| format!("{:.0}", r.configurations))
+        };
+        let rows: Vec<Vec<String>> = self
+            .objects
+            .iter()
+            .map(|o| {
+                vec![
+                    o.name.into(),
+                    dimension(&o.spec),
+                    o.planar.steps.len().to_string(),
+                    o.planar.stop.name().into(),
+                    timing(o.planar_time),
+                    printed(&TABLE_5_1, o.name),
+                    format!("{:.0}", o.spatial_configurations()),
+                    printed(&TABLE_5_2, o.name),
+                ]
+            })
+            .collect();
+        s.table(
+            &[
+                "object",
+                "dimension (cm)",
+                "planar: configurations",
+                "planar: stop",
+                "planar: planning time",
+                "Table 5.1",
+                "spatial: avg. configurations",
+                "Table 5.2",
+            ],
+            &rows,
+        );
+        s.line(format!(
+            "Every wrap touches its object and ends before the step limit, in {fewest:.0} to \
+             {most:.0} configurations, the range of the real wraps. Planar wraps of boxes end \
+             soonest: the arm meets a flat side and can only conform to it locally \
+             (\"no_feasible_motion\"), as the dissertation says of its box wraps. Speed: \
+             `cargo bench --bench cc -- wrap/`."
+        ));
+        let (planar_arm, planar) = arm(WrapMode::Planar);
+        let (spatial_arm, spatial) = arm(WrapMode::Spatial);
+        let name = "wraps_planar.svg";
+        if let Some(path) = opts.plot_path(name)? {
+            let panels = self
+                .objects
+                .iter()
+                .map(|o| {
+                    let p = WrapProblem::new(
+                        planar_arm.clone(),
+                        &WrapObject::new(o.spec.clone()),
+                        WrapMode::Planar,
+                        planar.wrap,
+                    )?;
+                    Ok(plot::wrap_panel(
+                        &p,
+                        std::slice::from_ref(&o.planar),
+                        o.name,
+                    )?)
+                })
+                .collect::<Result<Vec<_>>>()?;
+            plot::wrap_panels(&path, (1200, 1200), 3, &panels)?;
+        }
+        s.plot(name);
+        let name = "wraps_spatial.svg";
+        if let Some(path) = opts.plot_path(name)? {
+            let panels = self
+                .objects
+                .iter()
+                .filter(|o| SPATIAL_PICTURE.contains(&o.name))
+                .map(|o| {
+                    let p = WrapProblem::new(
+                        spatial_arm.clone(),
+                        &WrapObject::new(o.spec.clone()),
+                        WrapMode::Spatial,
+                        spatial.wrap,
+                    )?;
+                    Ok(plot::wrap_panel(&p, &o.spatial, o.name)?)
+                })
+                .collect::<Result<Vec<_>>>()?;
+            plot::wrap_panels(&path, (1200, 420), 3, &panels)?;
+        }
+        s.plot(name);
+        Ok(s)
+    }
+}
+
+/// Figs. 5.5 and 5.7: [`Wraps`].
+///
+/// # Errors
+/// A wrap is refused or a claim does not hold.
+pub fn wraps(opts: &Options) -> Result<Section> {
+    Wraps::run()?.section(opts)
+}
+
+/// How the classification study runs. [`Default`] is the configuration of `RESULTS.md`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ClassificationSettings {
+    /// Training objects per draw: `train_scale` × (10 bottles, 10 boxes, 6 teapots), the
+    /// dissertation's set for 1. Default 1.
+    pub train_scale: usize,
+    /// Held-out test objects per class and draw. Default 50.
+    pub test_per_class: usize,
+    /// Independent draws of training and test objects (draw `k` from seeds `1 + 10 k` and
+    /// `2 + 10 k`): one draw's accuracy moves by several points with the seed. Default 3.
+    pub draws: usize,
+}
+
+impl Default for ClassificationSettings {
+    fn default() -> Self {
+        Self {
+            train_scale: 1,
+            test_per_class: 50,
+            draws: 3,
+        }
+    }
+}
+
+/// One configuration of the classification: wrap mode and object orientation.
+#[derive(Clone, Debug)]
+pub struct ClassifierRun {
+    /// Planar (3-section arm, one wrap) or spatial (4-section arm, three wraps).
+    pub mode: WrapMode,
+    /// Whether the objects turn freely about their vertical axis (training and test), or
+    /// stand in the default orientation.
+    pub any_orientation: bool,
+    /// Held-out accuracy of every draw.
+    pub accuracies: Vec<Real>,
+    /// The confusion matrix of the first draw.
+    pub confusion: Confusion,
+}
+
+impl ClassifierRun {
+    /// Mean held-out accuracy over the draws.
+    pub fn mean(&self) -> Real {
+        self.accuracies.iter().sum::<Real>() / self.accuracies.len().max(1) as Real
+    }
+
+    /// Lowest and highest held-out accuracy over the draws.
+    pub fn range(&self) -> (Real, Real) {
+        let a = self.accuracies.iter().copied();
+        (
+            a.clone().fold(Real::INFINITY, Real::min),
+            a.fold(Real::NEG_INFINITY, Real::max),
+        )
+    }
+
+    fn label(&self) -> String {
+        format!(
+            "{}, {}",
+            match self.mode {
+                WrapMode::Planar => "planar, 1 wrap, 3-section arm",
+                WrapMode::Spatial => "spatial, 3 wraps, 4-section arm",
+            },
+            if self.any_orientation {
+                "any orientation"
+            } else {
+                "default orientation"
+            }
+        )
+    }
+}
+
+/// A real object classified by the first draw's model (default orientation).
+#[derive(Clone, Debug)]
+pub struct RealObject {
+    /// Its name in [`dissertation_objects`].
+    pub name: &'static str,
+    /// Its shape and size.
+    pub spec: ObjectSpec,
+    /// Average configurations of its wraps.
+    pub configurations: Real,
+    /// The prediction.
+    pub prediction: ObjectClass,
+    /// Its probability.
+    pub probability: Real,
+}
+
+impl RealObject {
+    /// Whether the prediction is the object's class.
+    pub fn right(&self) -> bool {
+        self.spec.class() == self.prediction
+    }
+}
+
+/// Tables 5.1 and 5.2: the SVM trained in simulation, tested on held-out objects and on the
+/// real objects' sizes.
+#[derive(Clone, Debug)]
+pub struct Classification {
+    /// The settings it ran with.
+    pub settings: ClassificationSettings,
+    /// Planar and spatial, default and any orientation, in that order.
+    pub runs: Vec<ClassifierRun>,
+    /// The real objects, one planar wrap each (Table 5.1's setting).
+    pub planar_objects: Vec<RealObject>,
+    /// The real objects, three spatial wraps each (Table 5.2's setting).
+    pub spatial_objects: Vec<RealObject>,
+    /// Wall-clock time of the whole study (machine-dependent).
+    pub time: Duration,
+}
+
+/// Training disturbances: 5 mm and 0.1 rad of object pose noise, plus a uniform yaw of
+/// `±spread`.
+fn training_noise(spread: Real) -> Perturbation {
+    Perturbation {
+        position: 0.005,
+        yaw: 0.1,
+        yaw_spread: spread,
+        ..Perturbation::none()
+    }
+}
+
+/// Test disturbances: [`Perturbation::evaluation`] (5 mm / 5° on the object, 10 % missed
+/// touches, 1 mm / 1° on the measured shape), plus a uniform yaw of `±spread`.
+fn test_noise(spread: Real) -> Perturbation {
+    Perturbation {
+        yaw_spread: spread,
+        ..Perturbation::evaluation()
+    }
+}
+
+impl Classification {
+    /// Runs the study with `settings`: for every mode and orientation and every draw, trains
+    /// on simulated wraps and tests on held-out objects; the first draw's default-orientation
+    /// models also classify the real objects (wrapped with the test disturbances, seed 3).
+    ///
+    /// # Errors
+    /// Invalid settings (no training objects, tests or draws), or a failed trial or fit.
+    pub fn run(settings: ClassificationSettings) -> Result<Self> {
+        ensure(
+            settings.train_scale > 0 && settings.test_per_class > 0 && settings.draws > 0,
+            || format!("{settings:?}: every count must be at least 1"),
+        )?;
+        let start = Instant::now();
+        let families = ObjectFamilies::default();
+        let s = settings.train_scale;
+        let counts = [10 * s, 10 * s, 6 * s];
+        let mut runs = Vec::new();
+        let mut planar_objects = Vec::new();
+        let mut spatial_objects = Vec::new();
+        for mode in [WrapMode::Planar, WrapMode::Spatial] {
+            let (robot, dataset) = arm(mode);
+            for any_orientation in [false, true] {
+                let spread = if any_orientation { PI } else { 0.0 };
+                let mut accuracies = Vec::with_capacity(settings.draws);
+                let mut first = None;
+                for k in 0..settings.draws as u64 {
+                    let train = simulate_dataset(
+                        &robot,
+                        &families,
+                        counts,
+                        &dataset,
+                        &training_noise(spread),
+                        1 + 10 * k,
+                        |_, _| {},
+                    )?;
+                    let model = ShapeClassifier::train_on(
+                        &train,
+                        dataset,
+                        Some(robot.description().clone()),
+                        SvmSettings::default(),
+                    )?;
+                    let test = simulate_dataset(
+                        &robot,
+                        &families,
+                        [settings.test_per_class; 3],
+                        &dataset,
+                        &test_noise(spread),
+                        2 + 10 * k,
+                        |_, _| {},
+                    )?;
+                    let mut confusion = Confusion::default();
+                    for t in &test {
+                        confusion.add(t.class, model.predict(&t.descriptor)?.class);
+                    }
+                    accuracies.push(confusion.accuracy());
+                    if k == 0 {
+                        first = Some((confusion, model));
+                    }
+                }
+                let Some((confusion, model)) = first else {
+                    return Err("no draw ran".into());
+                };
+                if !any_orientation {
+                    let objects = classify_real_objects(&robot, &dataset, &model)?;
+                    match mode {
+                        WrapMode::Planar => planar_objects = objects,
+                        WrapMode::Spatial => spatial_objects = objects,
+                    }
+                }
+                runs.push(ClassifierRun {
+                    mode,
+                    any_orientation,
+                    accuracies,
+                    confusion,
+                });
+            }
+        }
+        Ok(Self {
+            settings,
+            runs,
+            planar_objects,
+            spatial_objects,
+            time: start.elapsed(),
+        })
+    }
+
+    /// The run of `mode` and orientation.
+    pub fn run_of(&self, mode: WrapMode, any_orientation: bool) -> Option<&ClassifierRun> {
+        self.runs
+            .iter()
+            .find(|r| r.mode == mode && r.any_orientation == any_orientation)
+    }
+
+    /// Checks the claims, renders the section.
+    ///
+    /// # Errors
+    /// A claim does not hold.
+    pub fn section(&self) -> Result<Section> {
+        let get = |mode, any| {
+            self.run_of(mode, any)
+                .ok_or_else(|| format!("no {mode:?} run (any orientation: {any})"))
+        };
+        let (planar, spatial) = (
+            get(WrapMode::Planar, false)?,
+            get(WrapMode::Spatial, false)?,
+        );
+        let (planar_any, spatial_any) =
+            (get(WrapMode::Planar, true)?, get(WrapMode::Spatial, true)?);
+        for r in &self.runs {
+            // The dissertation's yardstick: more than twice a random guess (1/3).
+            ensure(r.mean() > 2.0 / 3.0, || {
+                format!(
+                    "{}: mean accuracy {} is not twice chance",
+                    r.label(),
+                    r.mean()
+                )
+            })?;
+        }
+        ensure(planar.mean() >= 0.8 && spatial.mean() >= 0.9, || {
+            format!(
+                "default orientation: planar {} (claimed ≥ 0.8), spatial {} (claimed ≥ 0.9)",
+                planar.mean(),
+                spatial.mean()
+            )
+        })?;
+        ensure(
+            spatial.mean() > planar.mean() && spatial_any.mean() > planar_any.mean(),
+            || "three spatial wraps do not beat one planar wrap".into(),
+        )?;
+        ensure(
+            planar.mean() > planar_any.mean() && spatial.mean() > spatial_any.mean(),
+            || "objects in any orientation are not harder than in the default one".into(),
+        )?;
+        let (bottle, teapot) = (ObjectClass::Bottle.index(), ObjectClass::Teapot.index());
+        let c = &planar.confusion.counts;
+        let confused = c[bottle][teapot] + c[teapot][bottle];
+        let errors: usize = (0..3)
+            .flat_map(|t| (0..3).filter(move |&p| p != t).map(move |p| (t, p)))
+            .map(|(t, p)| c[t][p])
+            .sum();
+        ensure(2 * confused > errors, || {
+            format!(
+                "planar, default orientation: {confused} of {errors} errors are between \
+                 bottles and teapots, not most"
+            )
+        })?;
+        let planar_table: Vec<&RealObject> = self
+            .planar_objects
+            .iter()
+            .filter(|o| TABLE_5_1.iter().any(|r| r.object == o.name))
+            .collect();
+        let planar_right = planar_table.iter().filter(|o| o.right()).count();
+        let spatial_right = self.spatial_objects.iter().filter(|o| o.right()).count();
+        ensure(
+            planar_right >= right(&TABLE_5_1) && spatial_right >= right(&TABLE_5_2),
+            || {
+                format!(
+                    "real objects right: planar {planar_right} of {} (dissertation {}), \
+                     spatial {spatial_right} of {} (dissertation {})",
+                    planar_table.len(),
+                    right(&TABLE_5_1),
+                    self.spatial_objects.len(),
+                    right(&TABLE_5_2)
+                )
+            },
+        )?;
+
+        let st = &self.settings;
+        let counts = [10 * st.train_scale, 10 * st.train_scale, 6 * st.train_scale];
+        let mut s = Section::new(
+            "Shape classification from simulated wraps (Tables 5.1–5.2)",
+            COMMAND,
+        );
+        s.line(format!(
+            "A linear SVM (one-vs-rest, Platt probabilities; `cc_planning::classify`) trained on \
+             the wraps of {} bottles, {} boxes and {} teapots drawn from \
+             `ObjectFamilies::default()` with 5 mm / 0.1 rad of placement noise, as the \
+             dissertation trained on 10, 10 and 6 simulated objects; tested on {} held-out \
+             objects per class with 10 % missed touches, 5 mm / 5° of placement noise and \
+             1 mm / 1° of shape-measurement noise. Each configuration is trained and tested on \
+             {} independent draws of objects; \"any orientation\" turns every object (training \
+             and test) by a uniform yaw. Run time {}.",
+            counts[0],
+            counts[1],
+            counts[2],
+            st.test_per_class,
+            st.draws,
+            timing(self.time)
+        ));
+        let pct = |a: Real| format!("{:.1} %", 100.0 * a);
+        let rows: Vec<Vec<String>> = self
+            .runs
+            .iter()
+            .map(|r| {
+                let (lo, hi) = r.range();
+                vec![
+                    r.label(),
+                    pct(r.mean()),
+                    format!("{} – {}", pct(lo), pct(hi)),
+                    pct(r.accuracies[0]),
+                ]
+            })
+            .collect();
+        s.table(
+            &[
+                "wraps, objects",
+                "held-out accuracy (mean of draws)",
+                "lowest – highest draw",
+                "first draw",
+            ],
+            &rows,
+        );
+        s.line(format!(
+            "In the default orientation the classifier is right on at least 80 % of held-out \
+             objects with one planar wrap and at least 90 % with three spatial wraps; every \
+             configuration is more than twice as good as a random guess (33 %), the \
+             dissertation's yardstick for its real objects (section 5.2.5). Most errors of the \
+             planar default-orientation model ({confused} of {errors} in the first draw) take \
+             teapots for bottles or bottles for teapots: a wrap that misses the handle curls \
+             like a wrap of a bottle, the confusion the dissertation reports (section 5.2.8). \
+             Objects in any orientation are harder: a box met edge-on or a teapot with its \
+             spout along the arm loses the contacts that tell it apart; three wraps in tilted \
+             planes recover more of them than one planar wrap. One draw's accuracy moves by \
+             several points with the seed, which is why the mean of {} draws is the headline.",
+            st.draws
+        ));
+        s.line("");
+        let mut rows = Vec::new();
+        for r in &self.runs {
+            for c in ObjectClass::ALL {
+                let n = r.confusion.counts[c.index()];
+                rows.push(vec![
+                    r.label(),
+                    c.name().into(),
+                    n[0].to_string(),
+                    n[1].to_string(),
+                    n[2].to_string(),
+                ]);
+            }
+        }
+        s.line("Confusion matrices of the first draw (rows: true class).");
+        s.table(
+            &[
+                "wraps, objects",
+                "true class",
+                "→ bottle",
+                "→ box",
+                "→ teapot",
+            ],
+            &rows,
+        );
+        s.line(format!(
+            "The real objects' sizes, wrapped with the test disturbances and classified by the \
+             first draw's default-orientation models. One planar wrap: {planar_right} of the \
+             {} objects of Table 5.1 right (dissertation: {}); three spatial wraps: \
+             {spatial_right} of {} right (Table 5.2: {}).",
+            planar_table.len(),
+            right(&TABLE_5_1),
+            self.spatial_objects.len(),
+            right(&TABLE_5_2)
+        ));
+        let printed = |table: &[PrintedRow], name: &str| {
+            table.iter().find(|r| r.object == name).map_or_else(
+                || ["—".to_string(), "—".into(), "—".into()],
+                |r| {
+                    [
+                        format!("{:.0}", r.configurations),
+                        r.prediction.name().into(),
+                        format!("{:.2}", r.probability),
+                    ]
+                },
+            )
+        };
+        let mut rows = Vec::new();
+        for (label, objects, table) in [
+            ("planar", &self.planar_objects, &TABLE_5_1[..]),
+            ("spatial", &self.spatial_objects, &TABLE_5_2[..]),
+        ] {
+            for o in objects {
+                let [c, p, q] = printed(table, o.name);
+                rows.push(vec![
+                    label.into(),
+                    o.name.into(),
+                    dimension(&o.spec),
+                    format!("{:.0}", o.configurations),
+                    o.prediction.name().into(),
+                    format!("{:.2}", o.probability),
+                    c,
+                    p,
+                    q,
+                ]);
+            }
+        }
+        s.table(
+            &[
+                "wraps",
+                "object",
+                "dimension (cm)",
+                "avg. # config.",
+                "prediction",
+                "probability",
+                "dissertation: # config.",
+                "prediction",
+                "probability",
+            ],
+            &rows,
+        );
+        s.line(
+            "The dissertation classified real wraps measured by motion capture after a model \
+             trained in simulation; here the test wraps are simulated too, with the \
+             disturbances above standing in for the real ones.",
+        );
+        Ok(s)
+    }
+}
+
+/// Wraps every real object (the test disturbances, one seeded stream) and classifies it.
+fn classify_real_objects(
+    robot: &Robot,
+    dataset: &WrapDatasetSettings,
+    model: &ShapeClassifier,
+) -> Result<Vec<RealObject>> {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+    dissertation_objects()
+        .into_iter()
+        .map(|(name, spec)| {
+            let t = trial(
+                robot,
+                &WrapObject::new(spec.clone()),
+                dataset,
+                &test_noise(0.0),
+                &mut rng,
+            )?;
+            let p = model.predict(&t.descriptor)?;
+            let configurations = t.wraps.iter().map(|w| w.steps.len()).sum::<usize>() as Real
+                / t.wraps.len() as Real;
+            Ok(RealObject {
+                name,
+                spec,
+                configurations,
+                prediction: p.class,
+                probability: p.probabilities.get(p.class.name()).copied().unwrap_or(0.0),
+            })
+        })
+        .collect()
+}
+
+/// Tables 5.1 and 5.2 at [`ClassificationSettings::default`]: [`Classification`].
+///
+/// # Errors
+/// A trial or fit fails, or a claim does not hold.
+pub fn classification(_opts: &Options) -> Result<Section> {
+    Classification::run(ClassificationSettings::default())?.section()
+}
+
+/// Every study of this module, in order: [`wraps`], [`classification`].
+///
+/// # Errors
+/// The first study that fails.
+pub fn sections(opts: &Options) -> Result<Vec<Section>> {
+    Ok(vec![wraps(opts)?, classification(opts)?])
+}

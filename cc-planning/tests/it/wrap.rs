@@ -8,7 +8,7 @@ use cc_planning::classify::{
 };
 use cc_planning::collision::{ObstacleShape, Scene, robot_capsules_with};
 use cc_planning::descriptor::{ChordHistogram, DescriptorSettings};
-use cc_planning::objects::{ObjectFamilies, dissertation_objects};
+use cc_planning::objects::ObjectFamilies;
 use cc_planning::wrap::extrapolate;
 use cc_planning::{
     ObjectClass, ObjectSpec, PlanError, WrapMode, WrapObject, WrapProblem, WrapSettings, WrapStop,
@@ -228,15 +228,31 @@ fn check_wrap_physics(p: &WrapProblem, w: &cc_planning::Wrap) {
     }
 }
 
+/// Three objects of each family, drawn (seeded) from the default families' size ranges.
+fn sampled_objects() -> Vec<(String, ObjectSpec)> {
+    let mut r = rng(9);
+    let families = ObjectFamilies::default();
+    let mut out = Vec::new();
+    for class in ObjectClass::ALL {
+        for k in 0..3 {
+            out.push((
+                format!("{}{k}", class.name()),
+                families.sample(class, &mut r),
+            ));
+        }
+    }
+    out
+}
+
 #[test]
-fn wraps_of_the_dissertation_objects_are_physical() {
+fn wraps_of_every_family_are_physical() {
     for mode in [WrapMode::Planar, WrapMode::Spatial] {
         let robot = if mode == WrapMode::Planar {
             Robot::wrap_arm()
         } else {
             Robot::wrap_arm_4()
         };
-        for (name, spec) in dissertation_objects() {
+        for (name, spec) in sampled_objects() {
             let p = WrapProblem::new(
                 robot.clone(),
                 &WrapObject::new(spec),
@@ -488,7 +504,8 @@ fn classifier_learns_saves_and_refuses() {
         assert!(p.probabilities.values().all(|&v| (0.0..=1.0).contains(&v)));
         confusion.add(t.class, p.class);
     }
-    // Regression guard, well above chance (1/3); the measured figures are in the crate docs.
+    // Regression guard on a small, noise-free set, well above chance (1/3); the figures of
+    // the dissertation's configuration are cc_toolkit::reproduce::wrap's, pinned there.
     assert!(confusion.accuracy() >= 0.6, "{confusion:?}");
     // Save and load: the same predictions, bit for bit.
     let back = ShapeClassifier::from_json(&model.to_json()).unwrap();
@@ -529,18 +546,33 @@ fn coarse_steps_near_the_length_limit_do_not_panic() {
         bend_step: 0.3,
         ..WrapSettings::default()
     };
-    for (name, spec) in dissertation_objects() {
-        let p = WrapProblem::new(
-            Robot::wrap_arm(),
-            &WrapObject::new(spec),
-            WrapMode::Planar,
-            s,
-        )
-        .unwrap();
+    let robot = Robot::wrap_arm();
+    let mut near_the_limit = 0;
+    for (name, spec) in sampled_objects() {
+        let p =
+            WrapProblem::new(robot.clone(), &WrapObject::new(spec), WrapMode::Planar, s).unwrap();
         let w = p.wrap(None, &mut rng(4)).unwrap();
         assert_ne!(w.stop, WrapStop::StepLimit, "{name}");
         check_wrap_physics(&p, &w);
+        // The case of the regression: a section sensing the object with a command within a
+        // quarter step short of its maximum advances to the maximum (or holds, when a more
+        // proximal section's contact has frozen it).
+        for pair in w.steps.windows(2) {
+            for (i, sec) in robot.sections().iter().enumerate() {
+                let (a, b) = (&pair[0].commanded[i], &pair[1].commanded[i]);
+                let short = sec.length_max - a.length;
+                if pair[0].sensed[i] && short > 1e-12 && short < 0.25 * s.extend_step {
+                    let at_max = (b.length - sec.length_max).abs() < 1e-12;
+                    assert!(at_max || b.length == a.length, "{name}: {a:?} -> {b:?}");
+                    near_the_limit += usize::from(at_max);
+                }
+            }
+        }
     }
+    assert!(
+        near_the_limit > 0,
+        "no command came within a quarter step of the maximum: the case is gone"
+    );
 }
 
 /// A spatial wrap of a teapot in which the object is in the way of an extending section: the
