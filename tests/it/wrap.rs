@@ -1,6 +1,7 @@
 //! The `cctk wrap` and `cctk classify` contracts.
 
 use crate::cli::{ok_json, refused};
+use crate::reproduce_planning::TempDir;
 
 const BOTTLE: &str =
     r#"{"object":{"kind":"bottle","diameter":0.08,"height":0.24},"mode":"planar","wraps":1}"#;
@@ -74,8 +75,8 @@ fn wrap_refusals_name_the_problem() {
 
 #[test]
 fn classify_train_then_predict() {
-    let dir = std::env::temp_dir().join(format!("cctk-classify-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let tmp = TempDir::new("classify");
+    let dir = tmp.path();
     let model = dir.join("model.json");
     let m = model.to_str().unwrap();
     let out = ok_json(
@@ -124,5 +125,4 @@ fn classify_train_then_predict() {
         BOTTLE,
     );
     assert!(e.contains("model"), "{e}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -1,7 +1,7 @@
 //! Paths and grow-to-shape planners against the forward model.
 
 use cc_kinematics::nalgebra::Vector3;
-use cc_kinematics::{ArcParams, Pose, Robot, SectionShape};
+use cc_kinematics::{Pose, Robot, SectionShape};
 use cc_planning::{
     DesiredPath, GrowSettings, GrowthProblem, PathSegment, PlanError, Planner, plan_growth,
 };
@@ -164,7 +164,7 @@ fn full_optimisation_keeps_the_tip_on_the_inverted_s() {
 }
 
 #[test]
-fn eq_3_10_interpolates_across_a_flip() {
+fn heuristic_interpolates_across_a_flip() {
     // Segments 1 and 2 have Φ = 0 and π (|ΔΦ| > π/2): a module straddling them uses
     // (−K, Φ + π) for the first, so its signed curvature along φ = π passes linearly
     // through zero with the fraction of its length on each.
@@ -251,5 +251,4 @@ fn invalid_paths_and_plans_are_refused() {
         plan_growth(&robot, &s, &ins),
         Err(PlanError::Segment { index: 0, .. })
     ));
-    let _ = ArcParams::straight(0.1);
 }
