@@ -406,32 +406,33 @@ impl MinLengthSweep {
              `l` grows as `l²`.",
             FIG_3_12_FULL_TIP_ERROR * 1e3
         ));
-        let name = "grow_min_length.svg";
-        if let Some(path) = opts.plot_path(name)? {
-            let curve = |f: fn(&MinLengthPoint) -> Real| {
-                self.points
-                    .iter()
-                    .map(|p| (p.length_min * 1e3, f(p) * 1e3))
-                    .collect()
-            };
-            plot::line_panels(
-                &path,
-                (700, 420),
-                1,
-                &[plot::Panel {
-                    title: "largest tip error vs minimum module length (Fig. 3.12a)".into(),
-                    x_label: "minimum length [mm]".into(),
-                    y_label: "tip error [mm]".into(),
-                    series: vec![
-                        ("heuristic".into(), curve(|p| p.heuristic)),
-                        ("full optimisation".into(), curve(|p| p.full)),
-                    ],
-                }],
-            )?;
-        }
-        s.plot(name);
+        let curve = |f: fn(&MinLengthPoint) -> Real| {
+            self.points
+                .iter()
+                .map(|p| (p.length_min * 1e3, f(p) * 1e3))
+                .collect()
+        };
+        let panel = plot::Panel {
+            title: "largest tip error vs minimum module length (Fig. 3.12a)".into(),
+            x_label: "minimum length [mm]".into(),
+            y_label: "tip error [mm]".into(),
+            series: vec![
+                ("heuristic".into(), curve(|p| p.heuristic)),
+                ("full optimisation".into(), curve(|p| p.full)),
+            ],
+        };
+        draw_panel(opts, &mut s, "grow_min_length.svg", panel)?;
         Ok(s)
     }
+}
+
+/// Draws one line chart (when `opts.plots` is set) and lists it in the section.
+fn draw_panel(opts: &Options, s: &mut Section, name: &str, panel: plot::Panel) -> Result<()> {
+    if let Some(path) = opts.plot_path(name)? {
+        plot::line_panels(&path, (700, 420), 1, &[panel])?;
+    }
+    s.plot(name);
+    Ok(())
 }
 
 /// Fig. 3.12a: [`MinLengthSweep`].
@@ -559,31 +560,23 @@ impl SegmentSweep {
             mm(self.heuristic_spread(), 4),
             mm(self.selective_spread(), 4)
         ));
-        let name = "grow_segment_length.svg";
-        if let Some(path) = opts.plot_path(name)? {
-            let curve = |f: fn(&SegmentPoint) -> Real| {
-                self.points
-                    .iter()
-                    .map(|p| (p.segment, f(p) * 1e3))
-                    .collect()
-            };
-            plot::line_panels(
-                &path,
-                (700, 420),
-                1,
-                &[plot::Panel {
-                    title: "largest tip error vs segment length (Fig. 3.12b)".into(),
-                    x_label: "segment length S [m]".into(),
-                    y_label: "tip error [mm]".into(),
-                    series: vec![
-                        ("heuristic".into(), curve(|p| p.heuristic)),
-                        ("selective".into(), curve(|p| p.selective)),
-                        ("full optimisation".into(), curve(|p| p.full)),
-                    ],
-                }],
-            )?;
-        }
-        s.plot(name);
+        let curve = |f: fn(&SegmentPoint) -> Real| {
+            self.points
+                .iter()
+                .map(|p| (p.segment, f(p) * 1e3))
+                .collect()
+        };
+        let panel = plot::Panel {
+            title: "largest tip error vs segment length (Fig. 3.12b)".into(),
+            x_label: "segment length S [m]".into(),
+            y_label: "tip error [mm]".into(),
+            series: vec![
+                ("heuristic".into(), curve(|p| p.heuristic)),
+                ("selective".into(), curve(|p| p.selective)),
+                ("full optimisation".into(), curve(|p| p.full)),
+            ],
+        };
+        draw_panel(opts, &mut s, "grow_segment_length.svg", panel)?;
         Ok(s)
     }
 }

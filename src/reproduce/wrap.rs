@@ -285,51 +285,46 @@ impl Wraps {
              (\"no_feasible_motion\"), as the dissertation says of its box wraps. Speed: \
              `cargo bench --bench cc -- wrap/`."
         ));
-        let (planar_arm, planar) = arm(WrapMode::Planar);
-        let (spatial_arm, spatial) = arm(WrapMode::Spatial);
         let name = "wraps_planar.svg";
         if let Some(path) = opts.plot_path(name)? {
-            let panels = self
+            let all = self
                 .objects
                 .iter()
-                .map(|o| {
-                    let p = WrapProblem::new(
-                        planar_arm.clone(),
-                        &WrapObject::new(o.spec.clone()),
-                        WrapMode::Planar,
-                        planar.wrap,
-                    )?;
-                    Ok(plot::wrap_panel(
-                        &p,
-                        std::slice::from_ref(&o.planar),
-                        o.name,
-                    )?)
-                })
-                .collect::<Result<Vec<_>>>()?;
-            plot::wrap_panels(&path, (1200, 1200), 3, &panels)?;
+                .map(|o| (o, std::slice::from_ref(&o.planar)));
+            draw_wraps(&path, (1200, 1200), WrapMode::Planar, all)?;
         }
         s.plot(name);
         let name = "wraps_spatial.svg";
         if let Some(path) = opts.plot_path(name)? {
-            let panels = self
+            let some = self
                 .objects
                 .iter()
                 .filter(|o| SPATIAL_PICTURE.contains(&o.name))
-                .map(|o| {
-                    let p = WrapProblem::new(
-                        spatial_arm.clone(),
-                        &WrapObject::new(o.spec.clone()),
-                        WrapMode::Spatial,
-                        spatial.wrap,
-                    )?;
-                    Ok(plot::wrap_panel(&p, &o.spatial, o.name)?)
-                })
-                .collect::<Result<Vec<_>>>()?;
-            plot::wrap_panels(&path, (1200, 420), 3, &panels)?;
+                .map(|o| (o, o.spatial.as_slice()));
+            draw_wraps(&path, (1200, 420), WrapMode::Spatial, some)?;
         }
         s.plot(name);
         Ok(s)
     }
+}
+
+/// Draws one panel per object and its wraps by the arm of `mode`, three panels per row.
+fn draw_wraps<'a>(
+    path: &std::path::Path,
+    size: (u32, u32),
+    mode: WrapMode,
+    objects: impl Iterator<Item = (&'a ObjectWraps, &'a [Wrap])>,
+) -> Result<()> {
+    let (robot, dataset) = arm(mode);
+    let panels = objects
+        .map(|(o, wraps)| {
+            let object = WrapObject::new(o.spec.clone());
+            let p = WrapProblem::new(robot.clone(), &object, mode, dataset.wrap)?;
+            Ok(plot::wrap_panel(&p, wraps, o.name)?)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    plot::wrap_panels(path, size, 3, &panels)?;
+    Ok(())
 }
 
 /// Figs. 5.5 and 5.7: [`Wraps`].
@@ -479,51 +474,18 @@ impl Classification {
             || format!("{settings:?}: every count must be at least 1"),
         )?;
         let start = Instant::now();
-        let families = ObjectFamilies::default();
-        let s = settings.train_scale;
-        let counts = [10 * s, 10 * s, 6 * s];
         let mut runs = Vec::new();
         let mut planar_objects = Vec::new();
         let mut spatial_objects = Vec::new();
         for mode in [WrapMode::Planar, WrapMode::Spatial] {
             let (robot, dataset) = arm(mode);
             for any_orientation in [false, true] {
-                let spread = if any_orientation { PI } else { 0.0 };
                 let mut accuracies = Vec::with_capacity(settings.draws);
                 let mut first = None;
                 for k in 0..settings.draws as u64 {
-                    let train = simulate_dataset(
-                        &robot,
-                        &families,
-                        counts,
-                        &dataset,
-                        &training_noise(spread),
-                        1 + 10 * k,
-                        |_, _| {},
-                    )?;
-                    let model = ShapeClassifier::train_on(
-                        &train,
-                        dataset,
-                        Some(robot.description().clone()),
-                        SvmSettings::default(),
-                    )?;
-                    let test = simulate_dataset(
-                        &robot,
-                        &families,
-                        [settings.test_per_class; 3],
-                        &dataset,
-                        &test_noise(spread),
-                        2 + 10 * k,
-                        |_, _| {},
-                    )?;
-                    let mut confusion = Confusion::default();
-                    for t in &test {
-                        confusion.add(t.class, model.predict(&t.descriptor)?.class);
-                    }
+                    let (confusion, model) = draw(&settings, &robot, &dataset, any_orientation, k)?;
                     accuracies.push(confusion.accuracy());
-                    if k == 0 {
-                        first = Some((confusion, model));
-                    }
+                    first.get_or_insert((confusion, model));
                 }
                 let Some((confusion, model)) = first else {
                     return Err("no draw ran".into());
@@ -559,11 +521,25 @@ impl Classification {
             .find(|r| r.mode == mode && r.any_orientation == any_orientation)
     }
 
-    /// Checks the claims, renders the section.
+    /// Checks the claims, renders the section: the accuracy table, the confusion matrices
+    /// and the real objects beside Tables 5.1 and 5.2.
     ///
     /// # Errors
     /// A claim does not hold.
     pub fn section(&self) -> Result<Section> {
+        let claims = self.check()?;
+        let mut s = Section::new(
+            "Shape classification from simulated wraps (Tables 5.1–5.2)",
+            COMMAND,
+        );
+        self.summary(&mut s, &claims);
+        self.confusions(&mut s);
+        self.real_objects(&mut s, &claims);
+        Ok(s)
+    }
+
+    /// Checks what the section claims, and returns the counts it prints.
+    fn check(&self) -> Result<Claims> {
         let get = |mode, any| {
             self.run_of(mode, any)
                 .ok_or_else(|| format!("no {mode:?} run (any orientation: {any})"))
@@ -632,13 +608,22 @@ impl Classification {
                 )
             },
         )?;
+        Ok(Claims {
+            confused,
+            errors,
+            planar_listed: planar_table.len(),
+            planar_right,
+            spatial_right,
+        })
+    }
 
+    /// The setting and the held-out accuracies.
+    fn summary(&self, s: &mut Section, claims: &Claims) {
+        let Claims {
+            confused, errors, ..
+        } = claims;
         let st = &self.settings;
         let counts = [10 * st.train_scale, 10 * st.train_scale, 6 * st.train_scale];
-        let mut s = Section::new(
-            "Shape classification from simulated wraps (Tables 5.1–5.2)",
-            COMMAND,
-        );
         s.line(format!(
             "A linear SVM (one-vs-rest, Platt probabilities; `cc_planning::classify`) trained on \
              the wraps of {} bottles, {} boxes and {} teapots drawn from \
@@ -693,6 +678,10 @@ impl Classification {
             st.draws
         ));
         s.line("");
+    }
+
+    /// The confusion matrices of the first draw.
+    fn confusions(&self, s: &mut Section) {
         let mut rows = Vec::new();
         for r in &self.runs {
             for c in ObjectClass::ALL {
@@ -717,12 +706,22 @@ impl Classification {
             ],
             &rows,
         );
+    }
+
+    /// The real objects beside Tables 5.1 and 5.2.
+    fn real_objects(&self, s: &mut Section, claims: &Claims) {
+        let Claims {
+            planar_listed,
+            planar_right,
+            spatial_right,
+            ..
+        } = claims;
         s.line(format!(
             "The real objects' sizes, wrapped with the test disturbances and classified by the \
              first draw's default-orientation models. One planar wrap: {planar_right} of the \
              {} objects of Table 5.1 right (dissertation: {}); three spatial wraps: \
              {spatial_right} of {} right (Table 5.2: {}).",
-            planar_table.len(),
+            planar_listed,
             right(&TABLE_5_1),
             self.spatial_objects.len(),
             right(&TABLE_5_2)
@@ -778,8 +777,64 @@ impl Classification {
              trained in simulation; here the test wraps are simulated too, with the \
              disturbances above standing in for the real ones.",
         );
-        Ok(s)
     }
+}
+
+/// The counts behind the classification's claims.
+struct Claims {
+    /// Bottle/teapot confusions of the planar default-orientation model (first draw).
+    confused: usize,
+    /// All its errors.
+    errors: usize,
+    /// Real objects of Table 5.1 classified planar.
+    planar_listed: usize,
+    /// How many of them are right.
+    planar_right: usize,
+    /// Real objects right with spatial wraps.
+    spatial_right: usize,
+}
+
+/// Draw `k` of one configuration: trains on simulated objects from seed `1 + 10 k` and tests
+/// on held-out objects from seed `2 + 10 k`; the confusion matrix and the model.
+fn draw(
+    settings: &ClassificationSettings,
+    robot: &Robot,
+    dataset: &WrapDatasetSettings,
+    any_orientation: bool,
+    k: u64,
+) -> Result<(Confusion, ShapeClassifier)> {
+    let families = ObjectFamilies::default();
+    let spread = if any_orientation { PI } else { 0.0 };
+    let n = settings.train_scale;
+    let train = simulate_dataset(
+        robot,
+        &families,
+        [10 * n, 10 * n, 6 * n],
+        dataset,
+        &training_noise(spread),
+        1 + 10 * k,
+        |_, _| {},
+    )?;
+    let model = ShapeClassifier::train_on(
+        &train,
+        *dataset,
+        Some(robot.description().clone()),
+        SvmSettings::default(),
+    )?;
+    let test = simulate_dataset(
+        robot,
+        &families,
+        [settings.test_per_class; 3],
+        dataset,
+        &test_noise(spread),
+        2 + 10 * k,
+        |_, _| {},
+    )?;
+    let mut confusion = Confusion::default();
+    for t in &test {
+        confusion.add(t.class, model.predict(&t.descriptor)?.class);
+    }
+    Ok((confusion, model))
 }
 
 /// Wraps every real object (the test disturbances, one seeded stream) and classifies it.
