@@ -21,20 +21,22 @@
 //! [`simulate_dataset`] draws objects from [`ObjectFamilies`], places each at the default
 //! placement perturbed by [`Perturbation`] (position and yaw of the object, missed touches,
 //! and noise on the measured final shape, as a tracker would report it), wraps it
-//! [`DatasetSettings::wraps`] times and accumulates the chords of the final shapes into one
+//! [`WrapDatasetSettings::wraps`] times and accumulates the chords of the final shapes into one
 //! descriptor per object.
 
 use crate::descriptor::{ChordHistogram, DescriptorSettings};
-use crate::error::PlanError;
+use crate::error::{PlanError, at_least_one};
 use crate::objects::{ObjectClass, ObjectFamilies, ObjectSpec, WrapObject};
 use crate::wrap::{Wrap, WrapMode, WrapProblem, WrapSettings};
 use cc_kinematics::nalgebra::{Rotation3, Translation3, Vector3};
+use cc_kinematics::param;
 use cc_kinematics::{ArcParams, Pose, Real, Robot};
 use linfa::composing::platt_scaling::{PlattParams, platt_newton_method};
 use linfa::prelude::*;
 use linfa_svm::Svm;
 use ndarray::{Array1, Array2};
 use rand::{Rng, SeedableRng};
+use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -100,28 +102,12 @@ impl Perturbation {
     }
 
     fn validate(&self) -> Result<(), PlanError> {
-        for (name, v) in [
-            ("position", self.position),
-            ("yaw", self.yaw),
-            ("yaw_spread", self.yaw_spread),
-            ("shape_length", self.shape_length),
-            ("shape_bend", self.shape_bend),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(PlanError::Setting {
-                    name,
-                    value: v,
-                    reason: "a standard deviation must be finite and non-negative",
-                });
-            }
-        }
-        if !(0.0..=1.0).contains(&self.miss_probability) {
-            return Err(PlanError::Setting {
-                name: "miss_probability",
-                value: self.miss_probability,
-                reason: "must be in [0, 1]",
-            });
-        }
+        param::non_negative("position", self.position)?;
+        param::non_negative("yaw", self.yaw)?;
+        param::non_negative("yaw_spread", self.yaw_spread)?;
+        param::non_negative("shape_length", self.shape_length)?;
+        param::non_negative("shape_bend", self.shape_bend)?;
+        param::fraction("miss_probability", self.miss_probability)?;
         Ok(())
     }
 }
@@ -129,7 +115,7 @@ impl Perturbation {
 /// How descriptors are made from wraps.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
-pub struct DatasetSettings {
+pub struct WrapDatasetSettings {
     /// Planar or spatial wraps.
     pub mode: WrapMode,
     /// Wraps per object, accumulated into one descriptor.
@@ -142,7 +128,7 @@ pub struct DatasetSettings {
     pub source: ShapeSource,
 }
 
-impl Default for DatasetSettings {
+impl Default for WrapDatasetSettings {
     fn default() -> Self {
         Self {
             mode: WrapMode::Planar,
@@ -154,12 +140,12 @@ impl Default for DatasetSettings {
     }
 }
 
-impl DatasetSettings {
+impl WrapDatasetSettings {
     /// The dissertation's spatial setting: three wraps per object (section 5.2.8), touch
     /// sensors at the sections' distal ends as on the 4-section arm (section 5.2.2).
     pub fn spatial() -> Self {
         let mut wrap = WrapSettings::default();
-        wrap.touch.placement = crate::wrap::SensorPlacement::Distal;
+        wrap.touch.placement = crate::wrap::TouchPlacement::Distal;
         Self {
             mode: WrapMode::Spatial,
             wraps: 3,
@@ -184,14 +170,14 @@ pub struct Trial {
     pub descriptor: Vec<Real>,
 }
 
+/// A zero-mean Gaussian draw of standard deviation `sigma`; nothing is drawn for `sigma = 0`,
+/// so a disabled disturbance leaves the random stream of the others unchanged.
 fn gauss<R: Rng + ?Sized>(rng: &mut R, sigma: Real) -> Real {
     if sigma == 0.0 {
         return 0.0;
     }
-    // Box–Muller; rand 0.9 without rand_distr.
-    let u1: Real = rng.random::<Real>().max(1e-300);
-    let u2: Real = rng.random();
-    sigma * (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    let z: Real = StandardNormal.sample(rng);
+    sigma * z
 }
 
 /// Wraps `object` (its pose, or the default placement perturbed by `noise`) and makes its
@@ -199,18 +185,12 @@ fn gauss<R: Rng + ?Sized>(rng: &mut R, sigma: Real) -> Real {
 pub fn trial<R: Rng + ?Sized>(
     robot: &Robot,
     object: &WrapObject,
-    settings: &DatasetSettings,
+    settings: &WrapDatasetSettings,
     noise: &Perturbation,
     rng: &mut R,
 ) -> Result<Trial, PlanError> {
     noise.validate()?;
-    if settings.wraps == 0 {
-        return Err(PlanError::Setting {
-            name: "wraps",
-            value: 0.0,
-            reason: "at least one wrap",
-        });
-    }
+    at_least_one("wraps", settings.wraps)?;
     let nominal = match object.pose {
         Some(p) => p,
         None => WrapProblem::default_placement(robot, &object.spec, settings.mode)?,
@@ -285,7 +265,7 @@ pub fn simulate_dataset(
     robot: &Robot,
     families: &ObjectFamilies,
     counts: [usize; 3],
-    settings: &DatasetSettings,
+    settings: &WrapDatasetSettings,
     noise: &Perturbation,
     seed: u64,
     mut progress: impl FnMut(usize, usize),
@@ -387,6 +367,24 @@ pub struct SvmSettings {
     pub platt_folds: usize,
 }
 
+impl SvmSettings {
+    /// Checks `c` (positive and finite) and `platt_folds` (at least 2).
+    ///
+    /// # Errors
+    /// [`PlanError::Setting`] naming the field.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        param::positive("c", self.c)?;
+        if self.platt_folds < 2 {
+            return Err(PlanError::Setting {
+                name: "platt_folds",
+                value: self.platt_folds as Real,
+                reason: "must be at least 2",
+            });
+        }
+        Ok(())
+    }
+}
+
 impl Default for SvmSettings {
     fn default() -> Self {
         Self {
@@ -400,7 +398,7 @@ impl Default for SvmSettings {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ShapeClassifier {
     /// How the training descriptors were made (use the same for prediction).
-    pub dataset: DatasetSettings,
+    pub dataset: WrapDatasetSettings,
     /// The robot it was trained with.
     pub robot: Option<cc_kinematics::RobotDescription>,
     /// Feature means (standardisation).
@@ -436,106 +434,158 @@ fn fit_binary(x: &Array2<Real>, y: &[bool], c: Real) -> Result<LinearSvm, Classi
     })
 }
 
+/// Descriptors and classes agree in number, every descriptor has `d` finite entries, and
+/// every class has at least two examples.
+fn check_training_data(
+    descriptors: &[Vec<Real>],
+    classes: &[ObjectClass],
+    d: usize,
+) -> Result<(), ClassifyError> {
+    let n = descriptors.len();
+    if classes.len() != n {
+        return Err(ClassifyError::Descriptor {
+            index: n.min(classes.len()),
+            reason: "descriptors and classes differ in number".into(),
+        });
+    }
+    for (i, x) in descriptors.iter().enumerate() {
+        if x.len() != d || x.iter().any(|v| !v.is_finite()) {
+            return Err(ClassifyError::Descriptor {
+                index: i,
+                reason: format!("needs {d} finite entries, has {}", x.len()),
+            });
+        }
+    }
+    for class in ObjectClass::ALL {
+        let count = classes.iter().filter(|&&c| c == class).count();
+        if count < 2 {
+            return Err(ClassifyError::TooFewExamples {
+                class: class.name(),
+                count,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Mean and standard deviation of every feature over the descriptors (population standard
+/// deviation; 1 for a constant feature, which is then only centred).
+fn standardisation(descriptors: &[Vec<Real>], d: usize) -> (Vec<Real>, Vec<Real>) {
+    let n = descriptors.len() as Real;
+    let mut mean = vec![0.0; d];
+    for x in descriptors {
+        for (m, v) in mean.iter_mut().zip(x) {
+            *m += v / n;
+        }
+    }
+    let mut scale = vec![0.0; d];
+    for x in descriptors {
+        for ((s, v), m) in scale.iter_mut().zip(x).zip(&mean) {
+            *s += (v - m).powi(2) / n;
+        }
+    }
+    for s in &mut scale {
+        *s = if *s > 1e-18 { s.sqrt() } else { 1.0 };
+    }
+    (mean, scale)
+}
+
+/// A descriptor centred and scaled feature by feature.
+fn standardise(x: &[Real], mean: &[Real], scale: &[Real]) -> Vec<Real> {
+    x.iter()
+        .zip(mean)
+        .zip(scale)
+        .map(|((v, m), s)| (v - m) / s)
+        .collect()
+}
+
+/// The one-vs-rest SVM of one class (`y`: which rows belong to it) on standardised `rows`,
+/// with its Platt coefficients fitted on cross-validated decision values.
+fn fit_class(
+    rows: &[Vec<Real>],
+    y: &[bool],
+    svm: &SvmSettings,
+) -> Result<LinearSvm, ClassifyError> {
+    let all: Vec<usize> = (0..rows.len()).collect();
+    let mut model = fit_binary(&matrix(rows, &all), y, svm.c)?;
+    let values = cross_validated_decisions(rows, y, svm, &model)?;
+    let params = PlattParams::<Real, ()>::default()
+        .check()
+        .map_err(|e| ClassifyError::Svm(e.to_string()))?;
+    let (a, b) = platt_newton_method(
+        Array1::from(values).view(),
+        Array1::from(y.to_vec()).view(),
+        &params,
+    )
+    .map_err(|e| ClassifyError::Svm(format!("Platt scaling: {e}")))?;
+    model.platt_a = a;
+    model.platt_b = b;
+    Ok(model)
+}
+
+/// The rows `idx` of `rows` as a matrix.
+fn matrix(rows: &[Vec<Real>], idx: &[usize]) -> Array2<Real> {
+    let d = rows.first().map_or(0, Vec::len);
+    Array2::from_shape_fn((idx.len(), d), |(i, k)| rows[idx[i]][k])
+}
+
+/// Decision values of every row by an SVM trained without its fold (`platt_folds` folds,
+/// row `i` in fold `i mod folds`). A fold whose training part lacks one of the labels uses
+/// the `full` model instead.
+fn cross_validated_decisions(
+    rows: &[Vec<Real>],
+    y: &[bool],
+    svm: &SvmSettings,
+    full: &LinearSvm,
+) -> Result<Vec<Real>, ClassifyError> {
+    let n = rows.len();
+    let folds = svm.platt_folds.min(n);
+    let mut values = vec![0.0; n];
+    for f in 0..folds {
+        let train: Vec<usize> = (0..n).filter(|i| i % folds != f).collect();
+        let yt: Vec<bool> = train.iter().map(|&i| y[i]).collect();
+        let m = if yt.iter().all(|&b| b) || yt.iter().all(|&b| !b) {
+            full.clone()
+        } else {
+            fit_binary(&matrix(rows, &train), &yt, svm.c)?
+        };
+        for i in (0..n).filter(|i| i % folds == f) {
+            values[i] = m.decision(&rows[i]);
+        }
+    }
+    Ok(values)
+}
+
 impl ShapeClassifier {
-    /// Trains on descriptors with their classes.
+    /// Trains on descriptors with their classes: checks the data, standardises every
+    /// feature, and fits one linear SVM per class with its Platt coefficients (module docs).
+    ///
+    /// # Errors
+    /// [`ClassifyError::Descriptor`] for descriptors of the wrong length or with non-finite
+    /// entries (or a class list of another length), [`ClassifyError::TooFewExamples`] for a
+    /// class with fewer than two examples, [`ClassifyError::Plan`] for invalid `svm`
+    /// settings, [`ClassifyError::Svm`] when the solver or the Platt fit fails.
     pub fn train(
         descriptors: &[Vec<Real>],
         classes: &[ObjectClass],
-        dataset: DatasetSettings,
+        dataset: WrapDatasetSettings,
         robot: Option<cc_kinematics::RobotDescription>,
         svm: SvmSettings,
     ) -> Result<Self, ClassifyError> {
-        let n = descriptors.len();
-        let d = dataset.descriptor.len();
-        if classes.len() != n {
-            return Err(ClassifyError::Descriptor {
-                index: n.min(classes.len()),
-                reason: "descriptors and classes differ in number".into(),
-            });
-        }
-        for (i, x) in descriptors.iter().enumerate() {
-            if x.len() != d || x.iter().any(|v| !v.is_finite()) {
-                return Err(ClassifyError::Descriptor {
-                    index: i,
-                    reason: format!("needs {d} finite entries, has {}", x.len()),
-                });
-            }
-        }
-        for class in ObjectClass::ALL {
-            let count = classes.iter().filter(|&&c| c == class).count();
-            if count < 2 {
-                return Err(ClassifyError::TooFewExamples {
-                    class: class.name(),
-                    count,
-                });
-            }
-        }
-        if !(svm.c.is_finite() && svm.c > 0.0) || svm.platt_folds < 2 {
-            return Err(ClassifyError::Svm(format!(
-                "C must be positive (got {}) and platt_folds at least 2 (got {})",
-                svm.c, svm.platt_folds
-            )));
-        }
-        let mut mean = vec![0.0; d];
-        for x in descriptors {
-            for (m, v) in mean.iter_mut().zip(x) {
-                *m += v / n as Real;
-            }
-        }
-        let mut scale = vec![0.0; d];
-        for x in descriptors {
-            for ((s, v), m) in scale.iter_mut().zip(x).zip(&mean) {
-                *s += (v - m).powi(2) / n as Real;
-            }
-        }
-        for s in &mut scale {
-            *s = if *s > 1e-18 { s.sqrt() } else { 1.0 };
-        }
-        let standard = |x: &[Real]| -> Vec<Real> {
-            x.iter()
-                .zip(&mean)
-                .zip(&scale)
-                .map(|((v, m), s)| (v - m) / s)
-                .collect()
-        };
-        let rows: Vec<Vec<Real>> = descriptors.iter().map(|x| standard(x)).collect();
-        let matrix =
-            |idx: &[usize]| Array2::from_shape_fn((idx.len(), d), |(i, k)| rows[idx[i]][k]);
-        let all: Vec<usize> = (0..n).collect();
-        let folds = svm.platt_folds.min(n);
-        let mut models = Vec::with_capacity(3);
-        for class in ObjectClass::ALL {
-            let y: Vec<bool> = classes.iter().map(|&c| c == class).collect();
-            let mut model = fit_binary(&matrix(&all), &y, svm.c)?;
-            // Cross-validated decision values for the Platt fit.
-            let mut values = vec![0.0; n];
-            for f in 0..folds {
-                let train: Vec<usize> = all.iter().copied().filter(|i| i % folds != f).collect();
-                let test: Vec<usize> = all.iter().copied().filter(|i| i % folds == f).collect();
-                let yt: Vec<bool> = train.iter().map(|&i| y[i]).collect();
-                let m = if yt.iter().all(|&b| b) || yt.iter().all(|&b| !b) {
-                    // A fold without both labels: fall back to the full model.
-                    model.clone()
-                } else {
-                    fit_binary(&matrix(&train), &yt, svm.c)?
-                };
-                for &i in &test {
-                    values[i] = m.decision(&rows[i]);
-                }
-            }
-            let params = PlattParams::<Real, ()>::default()
-                .check()
-                .map_err(|e| ClassifyError::Svm(e.to_string()))?;
-            let (a, b) = platt_newton_method(
-                Array1::from(values).view(),
-                Array1::from(y.clone()).view(),
-                &params,
-            )
-            .map_err(|e| ClassifyError::Svm(format!("Platt scaling: {e}")))?;
-            model.platt_a = a;
-            model.platt_b = b;
-            models.push(model);
-        }
+        check_training_data(descriptors, classes, dataset.descriptor.len())?;
+        svm.validate()?;
+        let (mean, scale) = standardisation(descriptors, dataset.descriptor.len());
+        let rows: Vec<Vec<Real>> = descriptors
+            .iter()
+            .map(|x| standardise(x, &mean, &scale))
+            .collect();
+        let models = ObjectClass::ALL
+            .iter()
+            .map(|&class| {
+                let y: Vec<bool> = classes.iter().map(|&c| c == class).collect();
+                fit_class(&rows, &y, &svm)
+            })
+            .collect::<Result<_, _>>()?;
         Ok(Self {
             dataset,
             robot,
@@ -549,7 +599,7 @@ impl ShapeClassifier {
     /// Trains on simulated trials.
     pub fn train_on(
         trials: &[Trial],
-        dataset: DatasetSettings,
+        dataset: WrapDatasetSettings,
         robot: Option<cc_kinematics::RobotDescription>,
         svm: SvmSettings,
     ) -> Result<Self, ClassifyError> {
@@ -570,12 +620,7 @@ impl ShapeClassifier {
                 ),
             });
         }
-        let x: Vec<Real> = descriptor
-            .iter()
-            .zip(&self.mean)
-            .zip(&self.scale)
-            .map(|((v, m), s)| (v - m) / s)
-            .collect();
+        let x = standardise(descriptor, &self.mean, &self.scale);
         let raw: Vec<Real> = self.models.iter().map(|m| m.probability(&x)).collect();
         let sum: Real = raw.iter().sum();
         let p: Vec<Real> = if sum > 0.0 {

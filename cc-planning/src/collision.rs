@@ -11,7 +11,8 @@
 //! clearance is a lower bound on the true one, never an overestimate. Each rigid connector
 //! (including the last one, up to the tool frame) is one more capsule at the body radius.
 
-use crate::error::PlanError;
+use crate::error::{PlanError, at_least_one};
+use cc_kinematics::param;
 use cc_kinematics::{ArcParams, Pose, Real, Robot, SectionShape};
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::{Pose as PPose, Vector as PVec};
@@ -21,6 +22,10 @@ use serde::{Deserialize, Serialize};
 
 /// Capsules per module (chords along the arc).
 pub const CAPSULES_PER_MODULE: usize = 4;
+
+/// How far beyond an obstacle's bounding box a point may still count as inside it, m: far
+/// more than parry's point-query tolerance (a few ulps), far less than any feature here.
+pub const BOUNDS_MARGIN: Real = 1e-6;
 
 /// An obstacle shape, in its own frame (metres).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -122,17 +127,13 @@ fn build(
         name: what.to_owned(),
         reason,
     };
-    let positive = |v: Real, name: &str| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(bad(format!("{name} must be positive and finite, got {v}")))
-        }
-    };
+    let positive =
+        |name: &'static str, v: Real| param::positive(name, v).map_err(|e| bad(e.to_string()));
     let leaf = match shape {
         ObstacleShape::Box { half_extents } => {
-            for (i, h) in half_extents.iter().enumerate() {
-                positive(*h, &format!("half_extents[{i}]"))?;
+            let names = ["half_extents[0]", "half_extents[1]", "half_extents[2]"];
+            for (name, h) in names.into_iter().zip(half_extents) {
+                positive(name, *h)?;
             }
             SharedShape::new(Cuboid::new(PVec::new(
                 half_extents[0],
@@ -144,8 +145,8 @@ fn build(
             radius,
             half_height,
         } => {
-            positive(*radius, "radius")?;
-            positive(*half_height, "half_height")?;
+            positive("radius", *radius)?;
+            positive("half_height", *half_height)?;
             // parry's cylinder runs along y: turn it onto z.
             let turn = PPose::from_parts(
                 PVec::ZERO,
@@ -172,7 +173,7 @@ fn build(
             return Ok(());
         }
         ObstacleShape::Capsule { a, b, radius } => {
-            positive(*radius, "radius")?;
+            positive("radius", *radius)?;
             if a.iter().chain(b).any(|v| !v.is_finite()) {
                 return Err(bad("a capsule end is not finite".into()));
             }
@@ -251,13 +252,7 @@ pub fn robot_capsules_with<S: SectionShape>(
     base: &Pose,
     per_module: usize,
 ) -> Result<Vec<RobotCapsule>, PlanError> {
-    if per_module == 0 {
-        return Err(PlanError::Setting {
-            name: "per_module",
-            value: 0.0,
-            reason: "at least one capsule per module",
-        });
-    }
+    at_least_one("per_module", per_module)?;
     let samples = robot.backbone(q, per_module)?;
     let mut out = Vec::with_capacity(q.len() * (per_module + 1));
     for w in samples.windows(2) {
@@ -382,11 +377,24 @@ impl Scene {
     }
 
     /// Whether a point (world frame, m) is inside any obstacle (meshes count as surfaces).
+    /// Only the obstacles whose bounding boxes (loosened by [`BOUNDS_MARGIN`]) hold the point
+    /// are queried.
     pub fn contains(&self, p: &cc_kinematics::Point) -> bool {
         let v = PVec::new(p.x, p.y, p.z);
-        self.shapes
-            .iter()
-            .any(|(_, pose, shape, _)| shape.as_ref().contains_point(pose, v))
+        self.shapes.iter().any(|(_, pose, shape, aabb)| {
+            aabb.loosened(BOUNDS_MARGIN).contains_local_point(v)
+                && shape.as_ref().contains_point(pose, v)
+        })
+    }
+
+    /// An axis-aligned box (world frame, m: lower and upper corners) holding every obstacle,
+    /// loosened by [`BOUNDS_MARGIN`]: no point outside it is [`Scene::contains`]ed. `None`
+    /// for an empty scene.
+    pub fn bounds(&self) -> Option<(cc_kinematics::Point, cc_kinematics::Point)> {
+        let mut all = self.shapes.iter().map(|s| s.3);
+        let first = all.next()?;
+        let b = all.fold(first, |a, b| a.merged(&b)).loosened(BOUNDS_MARGIN);
+        Some((from_vec(b.mins), from_vec(b.maxs)))
     }
 
     /// The nearest approach of the robot to the scene (`None` for an empty scene): the

@@ -1,14 +1,14 @@
 //! Wrapping, the contact model, the descriptor and the classifier.
 
-use cc_kinematics::nalgebra::{Rotation3, Translation3, Vector3};
+use cc_kinematics::nalgebra::{Matrix3, Rotation3, Translation3, Vector3};
 use cc_kinematics::{ArcParams, Pose, Robot, SectionShape};
 use cc_planning::classify::{
-    ClassifyError, Confusion, DatasetSettings, Perturbation, ShapeClassifier, SvmSettings,
+    ClassifyError, Confusion, Perturbation, ShapeClassifier, SvmSettings, WrapDatasetSettings,
     simulate_dataset,
 };
 use cc_planning::collision::{ObstacleShape, Scene, robot_capsules_with};
 use cc_planning::descriptor::{ChordHistogram, DescriptorSettings};
-use cc_planning::objects::{ObjectFamilies, dissertation_objects};
+use cc_planning::objects::ObjectFamilies;
 use cc_planning::wrap::extrapolate;
 use cc_planning::{
     ObjectClass, ObjectSpec, PlanError, WrapMode, WrapObject, WrapProblem, WrapSettings, WrapStop,
@@ -228,15 +228,31 @@ fn check_wrap_physics(p: &WrapProblem, w: &cc_planning::Wrap) {
     }
 }
 
+/// Three objects of each family, drawn (seeded) from the default families' size ranges.
+fn sampled_objects() -> Vec<(String, ObjectSpec)> {
+    let mut r = rng(9);
+    let families = ObjectFamilies::default();
+    let mut out = Vec::new();
+    for class in ObjectClass::ALL {
+        for k in 0..3 {
+            out.push((
+                format!("{}{k}", class.name()),
+                families.sample(class, &mut r),
+            ));
+        }
+    }
+    out
+}
+
 #[test]
-fn wraps_of_the_dissertation_objects_are_physical() {
+fn wraps_of_every_family_are_physical() {
     for mode in [WrapMode::Planar, WrapMode::Spatial] {
         let robot = if mode == WrapMode::Planar {
             Robot::wrap_arm()
         } else {
             Robot::wrap_arm_4()
         };
-        for (name, spec) in dissertation_objects() {
+        for (name, spec) in sampled_objects() {
             let p = WrapProblem::new(
                 robot.clone(),
                 &WrapObject::new(spec),
@@ -266,11 +282,15 @@ fn random_trial(
     seed: u64,
     class: ObjectClass,
     spatial: bool,
-) -> (WrapProblem, cc_planning::classify::Trial, DatasetSettings) {
+) -> (
+    WrapProblem,
+    cc_planning::classify::Trial,
+    WrapDatasetSettings,
+) {
     let (robot, settings) = if spatial {
-        (Robot::wrap_arm_4(), DatasetSettings::spatial())
+        (Robot::wrap_arm_4(), WrapDatasetSettings::spatial())
     } else {
-        (Robot::wrap_arm(), DatasetSettings::default())
+        (Robot::wrap_arm(), WrapDatasetSettings::default())
     };
     let noise = Perturbation {
         yaw_spread: std::f64::consts::PI,
@@ -412,9 +432,43 @@ fn bad_wrap_input_is_refused() {
 }
 
 #[test]
+fn wrap_settings_read_missing_fields_as_defaults_and_validate() {
+    let s: WrapSettings =
+        serde_json::from_str(r#"{"bend_step": 0.1, "touch": {"placement": "distal"}}"#).unwrap();
+    let mut want = WrapSettings {
+        bend_step: 0.1,
+        ..WrapSettings::default()
+    };
+    want.touch.placement = cc_planning::TouchPlacement::Distal;
+    assert_eq!(s, want);
+    assert!(s.validate().is_ok());
+    // Every rule names its field.
+    let mut bad = WrapSettings::default();
+    bad.touch.placement = cc_planning::TouchPlacement::Fraction(1.5);
+    let e = bad.validate().unwrap_err().to_string();
+    assert!(e.contains("touch.placement") && e.contains("1.5"), "{e}");
+    let e = WrapSettings {
+        max_steps: 0,
+        ..WrapSettings::default()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("max_steps"), "{e}");
+    let e = WrapSettings {
+        lift_angle: f64::INFINITY,
+        ..WrapSettings::default()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("lift_angle"), "{e}");
+}
+
+#[test]
 fn classifier_learns_saves_and_refuses() {
     let robot = Robot::wrap_arm();
-    let settings = DatasetSettings::default();
+    let settings = WrapDatasetSettings::default();
     let train = simulate_dataset(
         &robot,
         &ObjectFamilies::default(),
@@ -450,7 +504,8 @@ fn classifier_learns_saves_and_refuses() {
         assert!(p.probabilities.values().all(|&v| (0.0..=1.0).contains(&v)));
         confusion.add(t.class, p.class);
     }
-    // Regression guard, well above chance (1/3); the measured figures are in the crate docs.
+    // Regression guard on a small, noise-free set, well above chance (1/3); the figures of
+    // the dissertation's configuration are cc_toolkit::reproduce::wrap's, pinned there.
     assert!(confusion.accuracy() >= 0.6, "{confusion:?}");
     // Save and load: the same predictions, bit for bit.
     let back = ShapeClassifier::from_json(&model.to_json()).unwrap();
@@ -491,52 +546,89 @@ fn coarse_steps_near_the_length_limit_do_not_panic() {
         bend_step: 0.3,
         ..WrapSettings::default()
     };
-    for (name, spec) in dissertation_objects() {
-        let p = WrapProblem::new(
-            Robot::wrap_arm(),
-            &WrapObject::new(spec),
-            WrapMode::Planar,
-            s,
-        )
-        .unwrap();
+    let robot = Robot::wrap_arm();
+    let mut near_the_limit = 0;
+    for (name, spec) in sampled_objects() {
+        let p =
+            WrapProblem::new(robot.clone(), &WrapObject::new(spec), WrapMode::Planar, s).unwrap();
         let w = p.wrap(None, &mut rng(4)).unwrap();
         assert_ne!(w.stop, WrapStop::StepLimit, "{name}");
         check_wrap_physics(&p, &w);
+        // The case of the regression: a section sensing the object with a command within a
+        // quarter step short of its maximum advances to the maximum (or holds, when a more
+        // proximal section's contact has frozen it).
+        for pair in w.steps.windows(2) {
+            for (i, sec) in robot.sections().iter().enumerate() {
+                let (a, b) = (&pair[0].commanded[i], &pair[1].commanded[i]);
+                let short = sec.length_max - a.length;
+                if pair[0].sensed[i] && short > 1e-12 && short < 0.25 * s.extend_step {
+                    let at_max = (b.length - sec.length_max).abs() < 1e-12;
+                    assert!(at_max || b.length == a.length, "{name}: {a:?} -> {b:?}");
+                    near_the_limit += usize::from(at_max);
+                }
+            }
+        }
     }
+    assert!(
+        near_the_limit > 0,
+        "no command came within a quarter step of the maximum: the case is gone"
+    );
 }
 
-/// A spatial wrap of a teapot (the seed proptest found) in which the object is in the way of
-/// an extending section: the length stops at first contact instead of being realised.
+/// A spatial wrap of a teapot in which the object is in the way of an extending section: the
+/// length stops at first contact instead of being realised. The object is the one of the
+/// case proptest found (`random_wraps_are_physical`, seed 431: its size and its perturbed
+/// pose, to 0.1 mm and 0.1°), written out so that the case does not depend on the noise
+/// draws; the wrap with the upper lift meets it, without missed touches.
 #[test]
 fn an_extension_into_the_object_stops_at_first_contact() {
-    let (p, t, _) = random_trial(431, ObjectClass::Teapot, true);
+    let spec = ObjectSpec::Teapot {
+        size: [0.2088, 0.1393, 0.1757],
+    };
+    // Object z along base y, object x along base z, turned by −41.3° about its vertical.
+    let upright = Matrix3::new(0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0);
+    let turn = Rotation3::from_axis_angle(&Vector3::z_axis(), (-41.3f64).to_radians());
+    let pose = Pose::from_parts(
+        Translation3::new(0.1568, -0.0878, 0.1867),
+        Rotation3::from_matrix_unchecked(upright * turn.into_inner()),
+    );
+    let settings = WrapDatasetSettings::spatial();
+    let p = WrapProblem::new(
+        Robot::wrap_arm_4(),
+        &WrapObject {
+            spec,
+            pose: Some(pose),
+        },
+        WrapMode::Spatial,
+        settings.wrap,
+    )
+    .unwrap();
+    let wrap = p.wrap(Some(p.settings().lift_angle), &mut rng(0)).unwrap();
     let scene = Scene::new(vec![p.obstacle().clone()]).unwrap();
     let k = p.settings().capsules_per_module;
     let mut blocked = 0;
-    for w in &t.wraps {
-        check_wrap_physics(&p, w);
-        for st in &w.steps {
-            for (i, (c, a)) in st.commanded.iter().zip(&st.actual).enumerate() {
-                if a.length >= c.length - 1e-9 {
-                    continue;
-                }
-                blocked += 1;
-                // At first contact: a little longer at the same bend meets the object (the
-                // bisection stops within contact_resolution · length_max).
-                let tol = p.settings().contact_resolution * p.robot().sections()[i].length_max;
-                let mut q = st.actual.clone();
-                q[i] = ArcParams::from_bend_angle(
-                    (a.length + 2.0 * tol).min(c.length),
-                    a.bend_angle(),
-                    a.bend_direction,
-                );
-                let caps = robot_capsules_with(p.robot(), &q, &Pose::identity(), k).unwrap();
-                assert!(
-                    scene.first_collision(&caps).is_some(),
-                    "section {i} stopped at {} short of contact",
-                    a.length
-                );
+    check_wrap_physics(&p, &wrap);
+    for st in &wrap.steps {
+        for (i, (c, a)) in st.commanded.iter().zip(&st.actual).enumerate() {
+            if a.length >= c.length - 1e-9 {
+                continue;
             }
+            blocked += 1;
+            // At first contact: a little longer at the same bend meets the object (the
+            // bisection stops within contact_resolution · length_max).
+            let tol = p.settings().contact_resolution * p.robot().sections()[i].length_max;
+            let mut q = st.actual.clone();
+            q[i] = ArcParams::from_bend_angle(
+                (a.length + 2.0 * tol).min(c.length),
+                a.bend_angle(),
+                a.bend_direction,
+            );
+            let caps = robot_capsules_with(p.robot(), &q, &Pose::identity(), k).unwrap();
+            assert!(
+                scene.first_collision(&caps).is_some(),
+                "section {i} stopped at {} short of contact",
+                a.length
+            );
         }
     }
     assert!(
