@@ -89,7 +89,6 @@ impl From<cc_kinematics::param::InvalidParameter> for SensingError {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

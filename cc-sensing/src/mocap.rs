@@ -30,10 +30,11 @@
 //!   base's heading. Reading the offset in the base frame removes the bias but not the noise:
 //!   the offset `s (1 − cos θ)/θ ≈ s θ / 2` is small, and both plates' position *and* the base
 //!   plate's orientation noise enter it, `σ_φ ≈ 2 √(2σ_p²/s² + σ_R²) / θ`. The normals give
-//!   `σ_φ ≈ √2 σ_R / θ`. Measured with marker rigid bodies about 50 mm across (0.2 mm per axis
-//!   on positions, 0.23° on orientations) the normals' `φ` is about 1.6 times more accurate
-//!   than the base-frame offset's on every bend range (RESULTS.md, section «Shape from motion
-//!   capture (section 2.4.4)»), so it is the one kept. The printed world-frame variant lives in
+//!   `σ_φ ≈ √2 σ_R / θ`, at least `√2` times less at every `s`. Measured with marker rigid
+//!   bodies about 50 mm across (0.2 mm per axis on positions, 0.23° on orientations), the
+//!   normals' `φ` is more accurate than the base-frame offset's on every bend range, as
+//!   predicted (`RESULTS.md` at the repository root, section «Shape from motion capture
+//!   (section 2.4.4)»), so it is the one kept. The printed world-frame variant lives in
 //!   the facade's reproduction (`cc_toolkit::reproduce::module::printed_plate_estimate`).
 //! * **Dead zone on the bend angle, off by default.** The dissertation's `ε_dz` ("a small
 //!   dead-zone around zero") has no value. With `φ` from the normals its noise is
@@ -269,7 +270,10 @@ mod tests {
     /// A straight section: θ = 0, κ = 0, s the chord, from any base.
     #[test]
     fn straight_is_exact() {
-        let base = pose(Vec3::new(0.3, -0.1, 0.2), Rotation3::new(Vec3::new(0.3, 1.0, -2.0)));
+        let base = pose(
+            Vec3::new(0.3, -0.1, 0.2),
+            Rotation3::new(Vec3::new(0.3, 1.0, -2.0)),
+        );
         let tip = base * ArcParams::straight(0.13).to_exp().transform();
         let e = from_plates(&base, &tip, &MocapSettings { dead_zone: 0.0 }).unwrap();
         assert!(e.arc.bend_angle().abs() < 1e-15 && (e.arc.length - 0.13).abs() < 1e-15);
@@ -285,7 +289,9 @@ mod tests {
         let bad = MocapSettings { dead_zone: -1.0 };
         assert!(from_plates(&Pose::identity(), &Pose::identity(), &bad).is_err());
         assert!(bad.validate().is_err());
-        let nan = MocapSettings { dead_zone: Real::NAN };
+        let nan = MocapSettings {
+            dead_zone: Real::NAN,
+        };
         assert!(nan.validate().is_err());
     }
 }

@@ -90,7 +90,11 @@ pub fn printed_plate_estimate(
     let theta = bend_angle(base, tip);
     let d = tip.translation.vector - base.translation.vector;
     let s = arc_length_from_chord(d.norm(), theta);
-    let kappa = if theta == 0.0 || s == 0.0 { 0.0 } else { theta / s };
+    let kappa = if theta == 0.0 || s == 0.0 {
+        0.0
+    } else {
+        theta / s
+    };
     let phi = if d.x.hypot(d.y) < dead_zone_m {
         0.0
     } else {

@@ -103,16 +103,23 @@ fn mocap_study_measures_the_printed_formulas() {
     assert_eq!(rows.len(), 6);
     let tilt = 2f64.sqrt() * MOCAP_NOISE.1;
     for r in &rows {
-        for e in [&r.printed, &r.library] {
+        for e in [&r.printed, &r.offset, &r.library] {
             // An RMS of 2000 samples has a relative standard error of 1/√4000 = 1.6 %.
             assert!((e.theta_rad / tilt - 1.0).abs() < 0.1, "{r:?}");
         }
         if r.base == "level" {
-            // The base frame's orientation noise may cost the library's estimator up to
-            // √(1 + (0.18 m · σ_R)² / 2σ_p²) = √(1 + 3.6² / 2) = 2.73 times the printed noise.
-            let bound = (1.0 + 3.6f64.powi(2) / 2.0).sqrt();
+            // The normals carry the orientation noise, the printed offset only the position
+            // noise: the library's φ may be up to 0.18 m · σ_R / 2σ_p = 0.18 · 4e-3 / 4e-4 = 1.8
+            // times the printed one.
+            let bound = 0.18 * 4e-3 / 4e-4;
             assert!((mocap_level_phi_bound() - bound).abs() < 1e-12);
             assert!(r.library.phi_rad < bound * r.printed.phi_rad, "{r:?}");
+            // The offset read in the measured base frame carries both noises: at least √2
+            // worse than the normals (5 % below for the sampling error of the RMS).
+            assert!(
+                r.offset.phi_rad > 0.95 * 2f64.sqrt() * r.library.phi_rad,
+                "{r:?}"
+            );
         } else {
             // The base is turned 30° and tilted 20°: the printed φ reads tens of degrees of
             // the heading, far above the ≤ 10° the noise gives the library's estimator.

@@ -26,6 +26,16 @@ fn library_estimate(base: &Pose, tip: &Pose) -> std::result::Result<ArcParams, S
     Ok(cc_sensing::mocap::from_plates(base, tip, &settings)?.arc)
 }
 
+/// The alternative issue 11 rejected: the printed formulas with the tip offset rotated into
+/// the measured base frame (`θ` from the normals, `s` by the cosine rule, no dead zone).
+fn offset_estimate(base: &Pose, tip: &Pose) -> std::result::Result<ArcParams, SensingError> {
+    use cc_sensing::mocap::{arc_length_from_chord, bend_angle};
+    let theta = bend_angle(base, tip);
+    let d = base.rotation.inverse() * (tip.translation.vector - base.translation.vector);
+    let s = arc_length_from_chord(d.norm(), theta);
+    Ok(ArcParams::from_bend_angle(s, theta, d.y.atan2(d.x)))
+}
+
 /// How [`library_estimate`] is called in the text.
 const LIBRARY_ESTIMATOR: &str = "`cc_sensing::mocap::from_plates`";
 
@@ -37,21 +47,27 @@ pub const MOCAP_PAIRS: usize = 2000;
 /// about 50 mm across.
 pub const MOCAP_NOISE: (Real, Real) = (2e-4, 2e-4 / 0.05);
 
-/// How much worse than the printed formulas an estimator that reads `φ` in the measured base
-/// frame may be, on a level base: `√(1 + (s_max σ_R)² / (2 σ_p²))`.
+/// How much worse than the printed formulas the library's `φ` may be, on a level base:
+/// `s_max σ_R / (2 σ_p)`.
 ///
 /// On a level base the printed formulas read the world frame, which is the base frame without
-/// noise: their horizontal tip offset carries the noise of two plate positions, `√2 σ_p` per
-/// axis. Reading the offset in the measured base frame adds the base's orientation error,
-/// which turns the chord (length ≤ s) by `σ_R` per axis: at most `s σ_R` more per horizontal
-/// axis. (Reading `φ` from the relative rotation instead gives `σ_φ ≈ √2 σ_R / θ`, the noise of
-/// an offset `s θ / 2` with `s σ_R / √2` per axis: inside the same bound.) At origami-gen2's
-/// longest `s = 0.18 m` the bound is 2.73.
+/// noise: their tip offset `s θ / 2` carries the noise of two plate positions, `√2 σ_p` per
+/// axis, so `σ_φ ≈ 2√2 σ_p / (s θ)`. The library reads `φ` from the plate normals, each
+/// tilted by `σ_R` per axis: `σ_φ ≈ √2 σ_R / θ`. The ratio is `s σ_R / (2 σ_p)`, largest at
+/// origami-gen2's longest `s = 0.18 m`: 1.8.
 pub fn mocap_level_phi_bound() -> Real {
     let (sp, sr) = MOCAP_NOISE;
     let s_max = KinematicSection::origami_gen2().length_max;
-    (1.0 + (s_max * sr).powi(2) / (2.0 * sp * sp)).sqrt()
+    s_max * sr / (2.0 * sp)
 }
+
+/// How much better the library's `φ` is than the tip offset read in the measured base frame,
+/// at least: `√2`.
+///
+/// Rotating the offset into the measured base frame removes the heading bias but adds the
+/// base's orientation noise to the offset's: `σ_φ ≈ 2 √(2σ_p²/s² + σ_R²) / θ` against the
+/// normals' `√2 σ_R / θ`, a ratio `√2 √(1 + 2σ_p² / (s σ_R)²) ≥ √2` at every `s`.
+pub const MOCAP_OFFSET_RATIO: Real = std::f64::consts::SQRT_2;
 
 /// One row of the motion-capture study: a base pose and a band of bend angles.
 #[derive(Clone, Debug, PartialEq)]
@@ -62,6 +78,8 @@ pub struct MocapRow {
     pub theta_deg: (Real, Real),
     /// RMS errors of the printed formulas (`kappa_per_m` too).
     pub printed: Rms,
+    /// RMS errors of the rejected alternative: the tip offset in the measured base frame.
+    pub offset: Rms,
     /// RMS errors of the library's estimator.
     pub library: Rms,
 }
@@ -92,7 +110,7 @@ pub fn mocap_results() -> Result<Vec<MocapRow>> {
         ("tilted 20°, turned 30°", tilted),
     ] {
         for (lo, hi) in [(1.0, 5.0), (20.0, 45.0), (45.0, 90.0)] {
-            let mut sums = [[0.0; 4]; 2];
+            let mut sums = [[0.0; 4]; 3];
             for _ in 0..MOCAP_PAIRS {
                 let s = rng.random_range(section.length_min..section.length_max);
                 let theta = rng.random_range(lo..hi as Real).to_radians();
@@ -100,10 +118,11 @@ pub fn mocap_results() -> Result<Vec<MocapRow>> {
                 let truth = ArcParams::from_bend_angle(s, theta, phi);
                 let tip = base * truth.to_exp().transform();
                 let (b, t) = (noisy(&base, &mut rng), noisy(&tip, &mut rng));
-                for (sum, e) in sums
-                    .iter_mut()
-                    .zip([printed_estimate(&b, &t)?, library_estimate(&b, &t)?])
-                {
+                for (sum, e) in sums.iter_mut().zip([
+                    printed_estimate(&b, &t)?,
+                    offset_estimate(&b, &t)?,
+                    library_estimate(&b, &t)?,
+                ]) {
                     sum[0] += (e.length - s).powi(2);
                     sum[1] += (e.bend_angle() - theta).powi(2);
                     sum[2] += angle_difference(e.bend_direction, phi).powi(2);
@@ -124,7 +143,8 @@ pub fn mocap_results() -> Result<Vec<MocapRow>> {
                 base: base_name,
                 theta_deg: (lo, hi),
                 printed: rms(sums[0]),
-                library: rms(sums[1]),
+                offset: rms(sums[1]),
+                library: rms(sums[2]),
             });
         }
     }
@@ -146,7 +166,10 @@ pub fn mocap(_opts: &Options) -> Result<Section> {
             "{MOCAP_PAIRS} noisy plate-pose pairs per row: {:.1} mm per axis on plate positions, \
          {:.2}° per axis on plate orientations (marker rigid bodies about 50 mm across); \
          s uniform over origami-gen2's range, φ uniform. The printed formulas read φ from the \
-         tip offset in world coordinates; the library's estimator is {LIBRARY_ESTIMATOR}.",
+         tip offset in world coordinates; the library's estimator, {LIBRARY_ESTIMATOR}, reads \
+         the bending plane from the plate normals in the base frame; the third row of each \
+         band is the alternative it was chosen over, the tip offset rotated into the measured \
+         base frame.",
             sp * 1e3,
             sr.to_degrees()
         ),
@@ -156,6 +179,7 @@ pub fn mocap(_opts: &Options) -> Result<Section> {
         for (name, e) in [
             ("section 2.4.4 as printed", &r.printed),
             ("library", &r.library),
+            ("offset in the base frame (not kept)", &r.offset),
         ] {
             table.push(vec![
                 r.base.to_owned(),
@@ -189,17 +213,23 @@ pub fn mocap(_opts: &Options) -> Result<Section> {
             "Checked: both estimators' s error at small bends is the chord's noise √2 σ_p = {:.3} mm \
          and their θ error the normals' √2 σ_R = {:.3}°, within 10 % (the RMS of {MOCAP_PAIRS} \
          samples is good to 2 %), and they agree on s and θ within 5 %; from a level base the \
-         library's φ error is below {level_bound:.2} times the printed one (it reads φ in the \
-         measured base frame, whose orientation noise turns the chord by up to s σ_R); from the \
-         tilted base the printed φ error is more than three times the library's in every band \
-         (it reads the base's heading as bending direction).",
+         library's φ error is below {level_bound:.2} times the printed one (the normals carry the \
+         orientation noise, the printed offset only the position noise: a ratio s σ_R / 2σ_p); \
+         in every band the offset read in the measured base frame is at least √2 × 0.95 times \
+         worse than the library's φ (it carries both); from the tilted base the printed φ error \
+         is more than three times the library's in every band (it reads the base's heading as \
+         bending direction).",
             chord * 1e3,
             tilt.to_degrees()
         ),
     );
     for r in &rows {
         let band = format!("{} {}–{}°", r.base, r.theta_deg.0, r.theta_deg.1);
-        for (name, e) in [("printed", &r.printed), ("library", &r.library)] {
+        for (name, e) in [
+            ("printed", &r.printed),
+            ("offset", &r.offset),
+            ("library", &r.library),
+        ] {
             ensure((e.theta_rad / tilt - 1.0).abs() < 0.1, || {
                 format!(
                     "{band}: {name} θ RMS {:.3}° is not √2 σ_R",
@@ -216,6 +246,10 @@ pub fn mocap(_opts: &Options) -> Result<Section> {
             (r.library.s_m / r.printed.s_m - 1.0).abs() < 0.05
                 && (r.library.theta_rad / r.printed.theta_rad - 1.0).abs() < 0.05,
             || format!("{band}: the estimators disagree on s or θ: {r:?}"),
+        )?;
+        ensure(
+            r.offset.phi_rad > 0.95 * MOCAP_OFFSET_RATIO * r.library.phi_rad,
+            || format!("{band}: the base-frame offset's φ is not worse than the normals': {r:?}"),
         )?;
         if r.base == "level" {
             ensure(r.library.phi_rad < level_bound * r.printed.phi_rad, || {
