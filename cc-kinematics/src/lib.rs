@@ -20,10 +20,12 @@
 //! | [`Coordinates`], [`Expansion`] | which Jacobian ([`jacobian`]), exact or [`TaylorModel`] |
 //! | [`RobotDescription`] | the serde (JSON/TOML) form, with field-naming validation |
 //! | [`KinematicsError`], [`DescriptionError`], [`UrdfError`] | what can go wrong |
+//! | [`param`] | the parameter checks every crate of the family shares ([`param::InvalidParameter`]) |
 //!
 //! Presets for the dissertation's robots are named constructors: [`Robot::origami_gen1`],
-//! [`Robot::origami_gen2`], [`Robot::origami_arm`] (the default) and [`Robot::wrap_arm`]
-//! (see [`presets`] for the numbers and the assumptions behind them).
+//! [`Robot::origami_gen2`], [`Robot::origami_arm`] (the default), [`Robot::wrap_arm`] and
+//! [`Robot::wrap_arm_4`], also by name through [`presets::RobotPreset`] (see [`presets`] for
+//! the numbers and the assumptions behind them).
 //!
 //! # Example
 //! ```

@@ -328,24 +328,12 @@ pub fn circle(opts: &Options) -> report::Result<Section> {
     Ok(sec)
 }
 
-/// Table 2.3 and the battery life: first principles beside the printed table and the printed
-/// equations at the printed counts, for the first-generation module.
-///
-/// # Errors
-/// A claim that does not hold: the printed equations reproduce every printed figure to half
-/// a unit of its last digit, and first principles give 70 modules by motor torque, 9 by
-/// interconnect current and 42.5 minutes of battery.
-pub fn scalability(_opts: &Options) -> report::Result<Section> {
-    let sec_g1 = cc_kinematics::Section::origami_gen1();
-    let r = scalability_report(&sec_g1, &ModuleHardware::origami_gen1())?;
-    let mut sec = Section::new("Scalability (Table 2.3)", RERUN);
-    sec.line(
-        "First-generation module. First principles sum the modules' moments (triangular \
-         numbers) where eqs. 2.5 and 2.6 print factorials; the printed equations at the printed \
-         counts reproduce every printed figure.",
-    );
-    let cells = |t: &ScalabilityTable| -> Vec<String> {
-        vec![
+/// The rows of Table 2.3 as text: the limit, then first principles, the printed table and the
+/// printed equations at the printed counts, each as "modules (the quantity at the limit)".
+/// `cctk scalability --table` prints the same rows.
+pub fn scalability_rows(r: &ScalabilityReport) -> Vec<[String; 4]> {
+    let cells = |t: &ScalabilityTable| -> [String; 8] {
+        [
             format!(
                 "{} ({:.2} cm)",
                 t.axial.modules,
@@ -385,16 +373,35 @@ pub fn scalability(_opts: &Options) -> report::Result<Section> {
         cells(&r.dissertation),
         cells(&r.printed_equations),
     );
-    let rows: Vec<Vec<String>> = (0..names.len())
+    (0..names.len())
         .map(|i| {
-            vec![
+            [
                 names[i].to_owned(),
                 a[i].clone(),
                 b[i].clone(),
                 c[i].clone(),
             ]
         })
-        .collect();
+        .collect()
+}
+
+/// Table 2.3 and the battery life: first principles beside the printed table and the printed
+/// equations at the printed counts, for the first-generation module.
+///
+/// # Errors
+/// A claim that does not hold: the printed equations reproduce every printed figure to half
+/// a unit of its last digit, and first principles give 70 modules by motor torque, 9 by
+/// interconnect current and 42.5 minutes of battery.
+pub fn scalability(_opts: &Options) -> report::Result<Section> {
+    let sec_g1 = cc_kinematics::Section::origami_gen1();
+    let r = scalability_report(&sec_g1, &ModuleHardware::origami_gen1())?;
+    let mut sec = Section::new("Scalability (Table 2.3)", RERUN);
+    sec.line(
+        "First-generation module. First principles sum the modules' moments (triangular \
+         numbers) where eqs. 2.5 and 2.6 print factorials; the printed equations at the printed \
+         counts reproduce every printed figure.",
+    );
+    let rows: Vec<Vec<String>> = scalability_rows(&r).into_iter().map(Vec::from).collect();
     sec.table(
         &[
             "limit",

@@ -39,7 +39,10 @@ mod regressors;
 
 pub use cross_module::{CrossModuleRow, cross_module, cross_module_results};
 pub use density::{DensityResults, DensityRow, density, density_results};
-pub use mocap::{MOCAP_NOISE, MOCAP_PAIRS, MocapRow, mocap, mocap_level_phi_bound, mocap_results};
+pub use mocap::{
+    MOCAP_NOISE, MOCAP_OFFSET_RATIO, MOCAP_PAIRS, MocapRow, mocap, mocap_level_phi_bound,
+    mocap_results,
+};
 pub use regressors::{
     Method, ModelRun, Predictions, RegressorResults, prediction_panels, regressor_results,
     regressors, regressors_with,

@@ -37,7 +37,7 @@ fn sim_step_reports_every_parameter() {
 }
 
 #[test]
-fn circle_prints_table_2_4_in_metres() {
+fn circle_prints_the_printed_circle_errors_in_metres() {
     let v = ok_json(
         &["hw", "circle", "--robot", "origami-gen1", "--period", "6"],
         "",

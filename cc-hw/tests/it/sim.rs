@@ -21,7 +21,7 @@ fn driver(bus: &RefCell<SimBus>) -> ModuleDriver<RefCellDevice<'_, SimBus>> {
 }
 
 #[test]
-fn table_2_1_motor_is_a_consistent_linear_motor() {
+fn gen1_motor_is_a_consistent_linear_motor() {
     let m = MotorParams::pololu_150_1();
     // Power peaks at half stall torque and half no-load speed.
     approx::assert_relative_eq!(
@@ -296,30 +296,16 @@ fn bad_settings_are_typed_errors() {
     let sec = Section::origami_gen1();
     let hw = ModuleHardware::origami_gen1();
     assert!(SimModule::new(0x05, &sec, &hw, &SimSettings::default()).is_err());
-    assert!(
-        SimModule::new(
-            0x10,
-            &sec,
-            &hw,
-            &SimSettings {
-                dt: f64::NAN,
-                ..SimSettings::default()
-            }
-        )
-        .is_err()
-    );
-    assert!(
-        SimModule::new(
-            0x10,
-            &sec,
-            &hw,
-            &SimSettings {
-                dt: 0.1,
-                ..SimSettings::default()
-            }
-        )
-        .is_err()
-    );
+    for dt in [f64::NAN, 0.1] {
+        let settings = SimSettings {
+            dt,
+            ..SimSettings::default()
+        };
+        assert!(
+            SimModule::new(0x10, &sec, &hw, &settings).is_err(),
+            "dt = {dt}"
+        );
+    }
     let bad_hw = ModuleHardware {
         mass: -1.0,
         ..hw.clone()

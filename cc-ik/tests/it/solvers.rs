@@ -15,6 +15,18 @@ use rand::{Rng, SeedableRng};
 const POS_TOL: f64 = 1e-6;
 const ROT_TOL: f64 = 1e-5;
 
+/// The default arm, a bent configuration of it, and that configuration's full pose.
+fn bent_arm_target() -> (Robot, [ArcParams; 3], IkTarget) {
+    let robot = Robot::origami_arm();
+    let truth = [
+        ArcParams::new(0.12, 5.0, 0.3),
+        ArcParams::new(0.15, 3.0, 2.0),
+        ArcParams::new(0.10, 6.0, -1.0),
+    ];
+    let target = IkTarget::pose(robot.tip_pose(&truth).unwrap());
+    (robot, truth, target)
+}
+
 fn check(robot: &Robot, target: &IkTarget, sol: &cc_ik::IkSolution) -> Result<(), TestCaseError> {
     robot
         .check_limits(&sol.config)
@@ -177,13 +189,7 @@ fn an_sqp_out_of_iterations_says_so() {
     // A reachable target, a reach phase of one DLS iteration without restarts, and SQPs of
     // 2 and of 5 iterations: the short one runs out (it used to say Infeasible), the longer
     // one converges, so the cap was the reason.
-    let robot = Robot::origami_arm();
-    let truth = [
-        ArcParams::new(0.12, 5.0, 0.3),
-        ArcParams::new(0.15, 3.0, 2.0),
-        ArcParams::new(0.10, 6.0, -1.0),
-    ];
-    let target = IkTarget::pose(robot.tip_pose(&truth).unwrap());
+    let (robot, _, target) = bent_arm_target();
     let weak = ReachSettings {
         max_iterations: 1,
         restarts: 0,
@@ -263,13 +269,7 @@ fn statuses_are_named_as_serde_names_them() {
 
 #[test]
 fn min_curvature_and_min_step_do_what_they_say() {
-    let robot = Robot::origami_arm();
-    let truth = [
-        ArcParams::new(0.12, 5.0, 0.3),
-        ArcParams::new(0.15, 3.0, 2.0),
-        ArcParams::new(0.10, 6.0, -1.0),
-    ];
-    let target = IkTarget::pose(robot.tip_pose(&truth).unwrap());
+    let (robot, truth, target) = bent_arm_target();
     let start = robot.mid_straight();
     let reach = solve_dls(&robot, &target, &start, &DlsSettings::default()).unwrap();
     let curvature = |l: &[[f64; 3]]| -> f64 {

@@ -50,11 +50,14 @@ fn cylinders_compounds_and_meshes() {
             half_height: 0.05,
         },
     };
-    let d = Scene::new(vec![cyl])
-        .unwrap()
-        .clearance(&caps)
-        .unwrap()
-        .distance;
+    let clearance = |o: Obstacle| {
+        Scene::new(vec![o])
+            .unwrap()
+            .clearance(&caps)
+            .unwrap()
+            .distance
+    };
+    let d = clearance(cyl);
     assert!((d - 0.14).abs() < 1e-9, "{d}");
     // A triangle in the plane x = 0.3.
     let mesh = Obstacle {
@@ -65,11 +68,7 @@ fn cylinders_compounds_and_meshes() {
             triangles: vec![[0, 1, 2]],
         },
     };
-    let d = Scene::new(vec![mesh])
-        .unwrap()
-        .clearance(&caps)
-        .unwrap()
-        .distance;
+    let d = clearance(mesh);
     assert!((d - 0.26).abs() < 1e-9, "{d}");
     let bad = Obstacle {
         name: "bad".into(),

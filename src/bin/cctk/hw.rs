@@ -4,13 +4,13 @@ use crate::kinematics::{DEFAULT_ROBOT, print_json};
 use crate::{Cli, Command};
 use anyhow::{Context, Result, bail};
 use cc_hw::control::LoopKind;
-use cc_hw::scalability::ScalabilityTable;
 use cc_hw::{BusMaster, FaultSettings, HardwarePreset, ModuleHardware, SimBus, SimSettings};
 use cc_kinematics::Robot;
 use cc_kinematics::presets::RobotPreset;
 use cc_toolkit::reproduce::arm::{SoakSettings, soak};
 use cc_toolkit::reproduce::module::{
     CircleErrors, Rig, StepMetrics, StepResponse, TABLE_2_4, fig_2_10_target, scalability_report,
+    scalability_rows,
 };
 use serde::Serialize;
 use serde_json::json;
@@ -150,7 +150,7 @@ fn circle_out(e: &CircleErrors) -> serde_json::Value {
     })
 }
 
-fn table_2_4(row: usize) -> serde_json::Value {
+fn printed_circle_errors(row: usize) -> serde_json::Value {
     let r = TABLE_2_4[row];
     json!({"max_horizontal_m": r[0], "rms_horizontal_m": r[1], "max_vertical_m": r[2], "rms_vertical_m": r[3]})
 }
@@ -204,7 +204,7 @@ pub(crate) fn run(
                 "period_s": period,
                 "open_loop": circle_out(&open),
                 "closed_loop": circle_out(&closed),
-                "dissertation": {"open_loop": table_2_4(0), "closed_loop": table_2_4(1)},
+                "dissertation": {"open_loop": printed_circle_errors(0), "closed_loop": printed_circle_errors(1)},
             }))?)
         }
         HwCommand::Soak {
@@ -270,47 +270,6 @@ pub(crate) fn scalability_cmd(
         v["hardware"] = serde_json::to_value(&hw)?;
         return Ok(serde_json::to_string(&v)?);
     }
-    let rows = |t: &ScalabilityTable| -> Vec<String> {
-        vec![
-            format!(
-                "{} ({:.2} cm)",
-                t.axial.modules,
-                t.axial.displacement_m * 100.0
-            ),
-            format!(
-                "{} ({:.4} N·m)",
-                t.transverse_passive.modules, t.transverse_passive.base_torque_nm
-            ),
-            format!(
-                "{} (+{:.0} g)",
-                t.transverse_actuated.modules,
-                t.transverse_actuated.extra_payload_kg * 1e3
-            ),
-            format!("{} ({:.1}°)", t.torsion.modules, t.torsion.twist_deg),
-            format!(
-                "{} ({:.2} kg)",
-                t.motor_torque.modules, t.motor_torque.payload_kg
-            ),
-            format!("{}", t.bus_addresses.modules),
-            format!("{}", t.interconnect_current.modules),
-            format!("{:.1} min", t.battery_minutes),
-        ]
-    };
-    let names = [
-        "Axial loading",
-        "Transverse, un-actuated base",
-        "Transverse, actuated base",
-        "Torsional loading",
-        "Maximum motor torque",
-        "I2C addresses",
-        "Interconnect current",
-        "Battery life",
-    ];
-    let (a, b, c) = (
-        rows(&r.ours),
-        rows(&r.dissertation),
-        rows(&r.printed_equations),
-    );
     let mut out = format!(
         "Table 2.3 for {} (first principles | dissertation | printed eqs. at printed counts)\n",
         robot.name().unwrap_or("robot")
@@ -319,8 +278,8 @@ pub(crate) fn scalability_cmd(
         "{:<30} {:<20} {:<20} {:<20}\n",
         "limit", "ours", "dissertation", "printed eqs."
     );
-    for i in 0..names.len() {
-        out += &format!("{:<30} {:<20} {:<20} {:<20}\n", names[i], a[i], b[i], c[i]);
+    for [name, ours, printed, equations] in scalability_rows(&r) {
+        out += &format!("{name:<30} {ours:<20} {printed:<20} {equations:<20}\n");
     }
     Ok(out)
 }

@@ -125,9 +125,12 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
         .context("--robot")?;
     let pretty = cli.pretty;
     match &cli.command {
-        // These pick their own default robot; `main` dispatches them before this.
-        Command::Wrap { .. } | Command::Classify { .. } => {
-            unreachable!("wrap and classify are dispatched in main")
+        // These pick their own default robot or hardware; `main` dispatches them before this.
+        Command::Wrap { .. }
+        | Command::Classify { .. }
+        | Command::Hw { .. }
+        | Command::Scalability { .. } => {
+            unreachable!("wrap, classify, hw and scalability are dispatched in main")
         }
         Command::Robot => write(robot.description(), pretty),
         Command::Fk => {
@@ -232,23 +235,6 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
             &crate::planning::gait(&robot, *kind, *modules, *duration, *rate)?,
             pretty,
         ),
-        Command::Hw {
-            hardware,
-            sim,
-            command,
-        } => print_json(
-            &crate::hw::run(&robot, hardware.as_deref(), sim.as_deref(), command)?,
-            pretty,
-        ),
-        Command::Scalability { table, hardware } => {
-            let out = crate::hw::scalability_cmd(&robot, hardware.as_deref(), *table)?;
-            if *table {
-                print!("{out}");
-                Ok(())
-            } else {
-                print_json(&out, pretty)
-            }
-        }
         Command::Sense { command } => crate::sensing::sense(&robot, command, pretty),
         Command::MagnetField { dipole } => crate::sensing::magnet_field(*dipole, pretty),
         Command::UrdfJoints { links_per_section } => {

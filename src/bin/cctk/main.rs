@@ -29,11 +29,12 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
   export-urdf  writes the K-links-per-section URDF (-o FILE, or stdout), prints a summary
   urdf-joints  [CONFIG,..]  -> [{joint_name: value},..]  (rad or m; mimic joints included)
   ik           {\"targets\":[POSE,..],\"initial\":CONFIG (optional),\"position_only\":false}
-               -> [{\"status\":\"converged\"|\"iteration_limit\"|\"infeasible\",\"config\":CONFIG,
+               -> [{\"status\":\"converged\"|\"iteration_limit\"|\"infeasible\"|\"stalled\",\"config\":CONFIG,
                     \"tendon_lengths\":[TENDONS,..],\"position_error\":m,\"orientation_error\":rad,
                     \"iterations\":n,\"restarts\":n,\"solve_time_us\":t},..]
                --method dls|pose-error|min-curvature|min-step, --space tendon|arc, --trajectory.
-               Unreachable targets come back non-converged with the closest pose found.
+               Unreachable targets come back non-converged with the closest pose found;
+               \"stalled\": an SQP method found no step that lowers the error (best iterate returned).
 
   grow         {\"segments\":[{\"length\":m,\"curvature\":1/m,\"direction\":rad},..],\"steps\":N,
                 \"obstacles\":[OBSTACLE,..] (optional),\"insertion\":m (optional),\"insertion_steps\":n}
