@@ -279,6 +279,12 @@ pub(crate) fn scalability_cmd(
         "limit", "ours", "dissertation", "printed eqs."
     );
     for [name, ours, printed, equations] in scalability_rows(&r) {
+        // "axial loading" -> "Axial loading": a table row starts with a capital.
+        let mut chars = name.chars();
+        let name: String = chars
+            .next()
+            .map(|c| c.to_uppercase().chain(chars).collect())
+            .unwrap_or_default();
         out += &format!("{name:<30} {ours:<20} {printed:<20} {equations:<20}\n");
     }
     Ok(out)
