@@ -11,6 +11,7 @@
 //! | [`planning`] | `cc-planning` | grow-to-shape, collisions, gaits, touch-based wrapping and shape classification | experimental |
 //! | [`sensing`] | `cc-sensing` | shape sensing: motion capture, magnet/magnetometer and encoder models, datasets, KNN and MLP regressors | experimental |
 //! | [`hw`] | `cc-hw` | module protocol, I2C drivers, simulated module and bus, controllers, scalability | experimental |
+//! | [`mechanics`] | `cc-mechanics` | statics under load: Cosserat rod with tendons, tip compliance | experimental |
 //! | [`plot`] | this crate | SVG pictures of backbones, wraps, the cc-hw experiments and the sensing predictions | experimental |
 //! | [`reproduce`] | this crate | the dissertation's experiments, printed formulas and table values; `RESULTS.md` | experimental |
 //!
@@ -27,6 +28,7 @@
 pub use cc_hw as hw;
 pub use cc_ik as ik;
 pub use cc_kinematics as kinematics;
+pub use cc_mechanics as mechanics;
 pub use cc_planning as planning;
 pub use cc_sensing as sensing;
 

@@ -1,21 +1,101 @@
-//! Statics of tendon-driven continuum robots under load (work in progress: the elastic
-//! description of a robot and its loads; the solvers follow).
+//! Statics of tendon-driven continuum robots under load: the equilibrium shape under tendon
+//! tensions, gravity and external wrenches.
 //!
+//! [`cc_kinematics`] knows the shape of a constant-curvature robot from its tendon lengths, but
+//! not what a load does to it: the arm sags under a payload, twists under an offset load, and
+//! leaves constant curvature. This crate gives it mechanics: a Cosserat rod with tendons
+//! (Rucker & Webster, IEEE T-RO 2011), solved by shooting with an exact Jacobian from the
+//! variational equations.
+//!
+//! **Not for:** dynamics (statics only), contact (loads are given, not found), friction between
+//! tendons and disks, tendon elasticity, or length-controlled actuation (tensions are the input;
+//! see *Limitations*). Kinematics without load stays in [`cc_kinematics`].
+//!
+//! # Main types
 //! | item | what it is |
 //! | --- | --- |
 //! | [`ElasticRobot`], [`ElasticSection`], [`TendonRoute`] | the robot: sections with [`Stiffness`] and mass, tendon spans, base pose; presets in [`presets`] |
 //! | [`Material`], [`CrossSection`], [`Stiffness`] | `E`, `G`/`ν`, `ρ`, `A`, `I`, `J` → `EA`, `GA`, `EI`, `GJ` |
 //! | [`LoadCase`], [`PointWrench`], [`PointMass`], [`Location`] | tensions (N), gravity (m/s²), dead point loads |
+//! | [`solve_cosserat`], [`CosseratSettings`], [`CosseratSolution`] | model 1: the Cosserat rod, shooting with exact Jacobians, warm starts, continuation |
+//! | [`CosseratSolution::backbone`], [`BackbonePoint`] | frames, internal wrench and strains at any arc length |
+//! | [`CosseratSolution::compliance`] | the 6 × 6 tip compliance at an equilibrium |
+//! | [`SolveStatus`] | converged / iteration limit / stalled / non-finite, always with the best iterate |
 //! | [`MechanicsError`] | input the caller must fix |
 //!
-//! SI units throughout; loads in the world frame.
+//! # Example
+//! ```
+//! use cc_mechanics::{CosseratSettings, ElasticRobot, LoadCase, PointMass, solve_cosserat};
+//! use cc_kinematics::Vec3;
+//!
+//! // tdcr-modeling's benchmark robot: 3 N on tendon 1 (90°), a 20 g mass at the tip, gravity.
+//! let robot = ElasticRobot::tdcr_benchmark();
+//! let loads = LoadCase::tensions(&[3.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+//!     .with_gravity(LoadCase::earth_gravity())
+//!     .with_mass(PointMass::at_tip(0.02));
+//! let sol = solve_cosserat(&robot, &loads, &CosseratSettings::default(), None)?;
+//! assert!(sol.converged());
+//! let tip = sol.tip.translation.vector;
+//! assert!(tip.y > 0.05 && tip.z < 0.4);
+//! // The base carries the weight of robot and mass.
+//! let weight = (robot.mass() + 0.02) * cc_mechanics::STANDARD_GRAVITY;
+//! assert!((sol.base_force.z + weight).abs() < 1e-12);
+//! // Stiffness at the tip: twist per unit wrench.
+//! let c = sol.compliance(&robot, &loads)?;
+//! assert!(c[(0, 0)] > 0.0);
+//! # Ok::<(), cc_mechanics::MechanicsError>(())
+//! ```
+//!
+//! # Units and frames
+//! SI throughout: m, N, N m, kg, Pa, rad. Every load is given in the **world frame** and is
+//! *dead* (keeps its direction as the robot deforms); its point of application rides on the
+//! robot (an `offset` in the local frame makes a lever). The robot's base pose maps its base
+//! frame into the world; the unloaded backbone leaves it along `+z`; a section's body frame has
+//! `z` along the tangent, and a tendon at angle `α` sits at `r (cos α, sin α, 0)` in it, as in
+//! [`cc_kinematics`] (eq. 2.4's 90°, 210°, 330° for the origami modules). Strains are per unit
+//! *reference* (unstrained) arc length: `v = (0, 0, 1)` and `u = u*` unloaded. Internal
+//! wrenches are what the distal part exerts on the proximal part, tendons included.
+//!
+//! # Where this departs from the sources
+//! * **Total-wrench formulation.** Rucker & Webster integrate the backbone's own internal
+//!   wrench and couple the tendons through a linear system for `(u', v')`. Here the state
+//!   carries the total wrench across a cut (backbone plus severed tendons), which balances the
+//!   external loads alone, and the strains are solved from it algebraically at every point
+//!   (a strictly convex problem, see `src/constitutive.rs`): mathematically the same model,
+//!   with the force balance exact and no jump conditions at tendon terminations.
+//! * **Dead loads make the base force known**: it is the sum of the external forces, so the
+//!   shooting unknowns are the three base moments only (not six).
+//! * **Origami modules** are uniform rods of their uncompressed length with the measured axial
+//!   and torsional rates and a bending stiffness derived from Fig. 2.7 ([`presets`]); their
+//!   tendons are modelled as running along the body (continuous routing) where the kinematic
+//!   presets use straight chords (n = 1, eq. 2.4): the mechanical model needs the tendon's
+//!   path, and the cables run along the body's edges.
+//! * **Table 3.1's axial stiffness is read as 261.25 N/m** (the table), not N/mm (the text).
+//!
+//! # Limitations
+//! * Tensions are inputs; length-controlled tendons (the origami robot's encoders), tendon
+//!   elasticity, slack and friction are not modelled.
+//! * No stability test: beyond a buckling load several equilibria exist and cold solves return
+//!   the one continuation in load reaches.
+//! * Fixed-step RK4: the integration check keeps the tip error near `integration_tolerance`
+//!   (an estimate, within a factor of a few of the true error).
+//! * Point loads only at given points; no contact.
+#![cfg_attr(docsrs, feature(doc_cfg))]
 
+mod constitutive;
+pub mod cosserat;
 mod error;
 pub mod load;
 pub mod material;
 pub mod presets;
+mod problem;
 mod robot;
+mod shoot;
 
+pub use cosserat::{
+    BackbonePoint, CosseratSettings, CosseratSolution, ShootingResidual, SolveStatus,
+    shooting_residual, solve_cosserat,
+};
 pub use error::MechanicsError;
 pub use load::{LoadCase, Location, PointMass, PointWrench, STANDARD_GRAVITY};
 pub use material::{CrossSection, Material, Shear, Stiffness};

@@ -200,6 +200,25 @@ impl LoadCase {
         Vector3::new(0.0, 0.0, -STANDARD_GRAVITY)
     }
 
+    /// Every tension, the gravity, every wrench and (through gravity) the robot's weight
+    /// scaled by `lambda`: the homotopy of the continuation in load.
+    pub(crate) fn scaled(&self, lambda: Real) -> Self {
+        Self {
+            tensions: self.tensions.iter().map(|t| t * lambda).collect(),
+            gravity: self.gravity * lambda,
+            wrenches: self
+                .wrenches
+                .iter()
+                .map(|w| PointWrench {
+                    force: w.force * lambda,
+                    moment: w.moment * lambda,
+                    ..*w
+                })
+                .collect(),
+            masses: self.masses.clone(),
+        }
+    }
+
     /// Checks the load case against a robot.
     ///
     /// # Errors

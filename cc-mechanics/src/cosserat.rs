@@ -1,0 +1,1134 @@
+//! Model 1: the Cosserat rod with tendons (Rucker & Webster, IEEE T-RO 2011), solved by
+//! shooting from the clamped base.
+//!
+//! # The boundary-value problem
+//! The base is clamped (`p(0)`, `R(0)` from the robot's base pose); the tool frame is free:
+//! after its own loads the internal wrench there vanishes. Because every load is dead, the
+//! internal *force* is known in closed form everywhere (the sum of the forces distal to `s`,
+//! [`crate::shoot`]): the base force is `Σ F`, and the shooting unknowns reduce to the base
+//! moment `m(0)` (3 numbers), with the tip moment residual `m(L⁺)` (3 numbers) as residual.
+//! Its Jacobian `∂m(L⁺)/∂m(0)` comes from the variational equations of the same RK4 steps
+//! (exact to rounding); Newton's step is safeguarded by a backtracking line search on the
+//! scaled residual and, if that fails, Levenberg–Marquardt steps. A problem that still does
+//! not converge is solved by continuation in load (all loads scaled by `λ: 0 → 1`, each step
+//! warm-started from the last). Every outcome is a [`SolveStatus`] with the best iterate.
+//!
+//! # Integrator
+//! Fixed-step classical RK4 (smooth in the unknowns, so Newton sees an exactly differentiable
+//! residual), with the number of steps per section chosen from an error estimate: for a rod
+//! bending at `|u|` over a step `h`, RK4's local error in `R` is `(h|u|)⁵/120`, so the tip
+//! position error of a section of bending angle `θ = L |u|` is about `L θ (h|u|)⁴ / 240`;
+//! `N = θ^{5/4} / (240 ε)^{1/4}` steps keep it below `ε L`. `|u|` is the largest curvature of
+//! the current iterate, so the count grows during a solve as the rod bends (never shrinks
+//! within one) and is inherited by warm starts. The estimate is checked against step
+//! doubling in the tests; [`CosseratSettings::estimate_integration_error`] reports it per solve.
+
+use cc_kinematics::nalgebra::{Matrix3, Matrix6, Rotation3};
+use cc_kinematics::{Pose, Real, Vec3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::MechanicsError;
+use crate::load::LoadCase;
+use crate::problem::Problem;
+use crate::robot::ElasticRobot;
+use crate::shoot::{Shooter, Shot, StationRequest, StationState};
+
+/// Why a solver stopped. Every variant comes with the best iterate in the solution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum SolveStatus {
+    /// The residual is below the tolerance.
+    Converged,
+    /// The iteration cap was reached first; the best iterate is returned.
+    IterationLimit,
+    /// No step reduced the residual (line search and Levenberg–Marquardt both failed,
+    /// continuation included): a bifurcation, a buckling load or an unreachable equilibrium.
+    Stalled,
+    /// The model produced NaN or infinity (e.g. a shape folding through itself under an
+    /// absurd load); the best finite iterate is returned.
+    NonFinite,
+}
+
+impl SolveStatus {
+    /// True for [`SolveStatus::Converged`].
+    pub fn is_converged(self) -> bool {
+        matches!(self, Self::Converged)
+    }
+}
+
+/// Settings of [`solve_cosserat`]. Every field states its unit and default.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CosseratSettings {
+    /// Newton iterations per attempt (default: `50`).
+    pub max_iterations: usize,
+    /// Converged when the tip moment residual, scaled to a rotation (`|r| L / EI_min`, rad),
+    /// is below this (default: `1e-9`: a tip error of about 1e-9 of the length, far below the
+    /// integration error; raised automatically to the rounding floor).
+    pub tolerance: Real,
+    /// Target integration error of the tool position, as a fraction of the robot's length
+    /// (default: `1e-5`: 6 µm on the 0.6 m SoRoSim rod, 4 µm on the 0.4 m benchmark robot).
+    /// See `check_integration`.
+    pub integration_tolerance: Real,
+    /// Fewest RK4 steps per section (default: `4`).
+    pub min_steps: usize,
+    /// Most RK4 steps per section (default: `4096`).
+    pub max_steps: usize,
+    /// A fixed number of RK4 steps per section instead of the error rule (default: `None`).
+    pub fixed_steps: Option<usize>,
+    /// Fall back to continuation in load when Newton fails (default: `true`).
+    pub continuation: bool,
+    /// Largest number of continuation steps (default: `64`).
+    pub max_continuation_steps: usize,
+    /// Along a trajectory (a warm start that was itself warm-started), start from the linear
+    /// extrapolation of the last two base moments instead of the last one (default: `true`).
+    pub extrapolate_warm_start: bool,
+    /// Check the integration error by step doubling (one extra shot with twice the steps)
+    /// and refine the grid until the estimate of the tool position's error is below
+    /// `integration_tolerance × length` (default: `true`). Warm solves whose curvature moved
+    /// by less than 10 % since the last check inherit its estimate instead. With
+    /// `fixed_steps` the estimate is reported but the grid is not refined.
+    pub check_integration: bool,
+}
+
+impl Default for CosseratSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: 50,
+            tolerance: 1e-9,
+            integration_tolerance: 1e-5,
+            min_steps: 4,
+            max_steps: 4096,
+            fixed_steps: None,
+            continuation: true,
+            max_continuation_steps: 64,
+            extrapolate_warm_start: true,
+            check_integration: true,
+        }
+    }
+}
+
+impl CosseratSettings {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`MechanicsError::Parameter`] naming the first field out of range.
+    pub fn validate(&self) -> Result<(), MechanicsError> {
+        use cc_kinematics::param;
+        if self.max_iterations == 0 {
+            return Err(MechanicsError::parameter(
+                "max_iterations",
+                0.0,
+                "must be at least 1",
+            ));
+        }
+        param::positive("tolerance", self.tolerance)?;
+        param::positive("integration_tolerance", self.integration_tolerance)?;
+        if self.min_steps == 0 || self.max_steps < self.min_steps {
+            return Err(MechanicsError::parameter(
+                "max_steps",
+                self.max_steps as Real,
+                "must be at least min_steps, and min_steps at least 1",
+            ));
+        }
+        if self.fixed_steps == Some(0) {
+            return Err(MechanicsError::parameter(
+                "fixed_steps",
+                0.0,
+                "must be at least 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// An equilibrium of the Cosserat model (or the best iterate on the way to one).
+///
+/// Frames: world. Units: m, N, N m.
+#[derive(Clone, Debug, PartialEq)]
+#[must_use]
+pub struct CosseratSolution {
+    /// How the solve ended.
+    pub status: SolveStatus,
+    /// Newton iterations over all attempts (continuation steps included).
+    pub iterations: usize,
+    /// Continuation steps used (0 when Newton converged directly).
+    pub continuation_steps: usize,
+    /// Scaled tip residual `|m(L⁺)| L / EI_min`, rad-equivalent.
+    pub residual: Real,
+    /// Internal force at the base (the force the robot exerts on its clamp), N, world frame.
+    pub base_force: Vec3,
+    /// Internal moment at the base about the base point, N m, world frame.
+    pub base_moment: Vec3,
+    /// The base moment of the warm start this solve began from, if any (for extrapolation
+    /// along trajectories).
+    pub previous_base_moment: Option<Vec3>,
+    /// Tool frame (after the last connector), world frame.
+    pub tip: Pose,
+    /// Tip plate of every section (before its connector), world frame.
+    pub tip_plates: Vec<Pose>,
+    /// Tendon lengths along their spans at equilibrium, m (backbone plus offset, `∫|w_i| dσ`).
+    pub tendon_lengths: Vec<Real>,
+    /// RK4 steps used per section.
+    pub steps: Vec<usize>,
+    /// Largest curvature `|u|` per section, 1/m (per unit reference length).
+    pub max_curvature: Vec<Real>,
+    /// Step-doubling estimate of the tool position's integration error, m (`None` when
+    /// `check_integration` is off).
+    pub integration_error: Option<Real>,
+    /// Grid refinement over the a-priori step rule that the integration check asked for
+    /// (1 = none); inherited by warm starts.
+    pub refinement: Real,
+    /// `max_curvature` when the integration error was last checked.
+    pub checked_curvature: Vec<Real>,
+    /// Integrations of the whole robot this solve took (Newton trials, step-count changes,
+    /// integration checks and continuation steps), and their RK4 steps in all: the cost.
+    pub shots: usize,
+    /// RK4 steps over all shots.
+    pub rk_steps: usize,
+}
+
+impl CosseratSolution {
+    /// True when the solve converged.
+    pub fn converged(&self) -> bool {
+        self.status.is_converged()
+    }
+
+    /// Frames, internal wrenches and strains at `(section, s)` stations (reference arc
+    /// length `s` within the section, m), in the order given, by re-integrating from this
+    /// solution's base wrench on its step grid. Pass the robot and load case it was solved for.
+    ///
+    /// # Errors
+    /// As [`solve_cosserat`] for the robot and loads, [`MechanicsError::WarmStart`] if the
+    /// robot has a different number of sections, [`MechanicsError::Station`] for a station
+    /// off the backbone.
+    pub fn backbone(
+        &self,
+        robot: &ElasticRobot,
+        loads: &LoadCase,
+        stations: &[(usize, Real)],
+    ) -> Result<Vec<BackbonePoint>, MechanicsError> {
+        self.check_robot(robot)?;
+        loads.validate(robot)?;
+        for (index, &(section, s)) in stations.iter().enumerate() {
+            let ok = robot
+                .sections()
+                .get(section)
+                .is_some_and(|sec| s >= 0.0 && s <= sec.length);
+            if !ok {
+                return Err(MechanicsError::Station { index, section, s });
+            }
+        }
+        let mut order: Vec<usize> = (0..stations.len()).collect();
+        order.sort_by(|&a, &b| {
+            stations[a]
+                .0
+                .cmp(&stations[b].0)
+                .then(stations[a].1.total_cmp(&stations[b].1))
+        });
+        let requests: Vec<StationRequest> = order
+            .iter()
+            .map(|&i| StationRequest {
+                section: stations[i].0,
+                s: stations[i].1,
+            })
+            .collect();
+        let problem = Problem::new(robot, loads);
+        let mut shooter = Shooter::new(&problem, self.steps.clone(), robot.tendon_count());
+        let mut recorded = Vec::with_capacity(stations.len());
+        // A shot from a solution that was computed from the same numbers cannot fail; if the
+        // caller passes other loads it may, and then every entry is NaN rather than a panic.
+        let ok = shooter
+            .shoot::<0>(&self.base_moment, &[], &[], &requests, &mut recorded)
+            .is_ok();
+        let mut out = vec![BackbonePoint::nan(); stations.len()];
+        if ok {
+            for (k, &i) in order.iter().enumerate() {
+                out[i] = BackbonePoint::from_state(stations[i].0, stations[i].1, &recorded[k]);
+            }
+        }
+        Ok(out)
+    }
+
+    /// `per_section + 1` equally spaced stations on every section (both ends), base first.
+    ///
+    /// # Errors
+    /// As [`CosseratSolution::backbone`].
+    pub fn sample(
+        &self,
+        robot: &ElasticRobot,
+        loads: &LoadCase,
+        per_section: usize,
+    ) -> Result<Vec<BackbonePoint>, MechanicsError> {
+        let per = per_section.max(1);
+        let stations: Vec<(usize, Real)> = robot
+            .sections()
+            .iter()
+            .enumerate()
+            .flat_map(|(i, sec)| (0..=per).map(move |k| (i, sec.length * k as Real / per as Real)))
+            .collect();
+        self.backbone(robot, loads, &stations)
+    }
+
+    /// The 6 × 6 compliance of the tool frame at this equilibrium: the world-frame tip twist
+    /// `(δp, δθ)` (m, rad) per unit world-frame wrench `(δF, δM)` (N, N m) added at the tool
+    /// frame's origin, from the variational equations (implicit differentiation of the
+    /// boundary-value problem, no finite differences).
+    ///
+    /// # Errors
+    /// As [`CosseratSolution::backbone`]. A singular boundary-value Jacobian (a buckling
+    /// point) gives infinite entries rather than an error.
+    pub fn compliance(
+        &self,
+        robot: &ElasticRobot,
+        loads: &LoadCase,
+    ) -> Result<Matrix6<Real>, MechanicsError> {
+        self.check_robot(robot)?;
+        loads.validate(robot)?;
+        let problem = Problem::new(robot, loads);
+        let mut shooter = Shooter::new(&problem, self.steps.clone(), robot.tendon_count());
+        let e = [Vec3::x(), Vec3::y(), Vec3::z()];
+        let z = Vec3::zeros();
+        let seeds_n = [e[0], e[1], e[2], z, z, z];
+        let seeds_m = [z, z, z, e[0], e[1], e[2]];
+        let Ok(shot) =
+            shooter.shoot::<6>(&self.base_moment, &seeds_m, &seeds_n, &[], &mut Vec::new())
+        else {
+            return Ok(Matrix6::from_element(Real::NAN));
+        };
+        let mut jy = Matrix6::zeros();
+        let mut jx = Matrix6::zeros();
+        let rt = shot.end.r.transpose();
+        for c in 0..6 {
+            let col = &shot.end.cols[c];
+            // Residual (n_end, m_end) = (n0 − ΣF, m_end): ∂n_end/∂n0 = I.
+            let dn = if c < 3 { e[c] } else { z };
+            let w = col.dr * rt;
+            let dtheta = Vec3::new(
+                w[(2, 1)] - w[(1, 2)],
+                w[(0, 2)] - w[(2, 0)],
+                w[(1, 0)] - w[(0, 1)],
+            ) * 0.5;
+            for r in 0..3 {
+                jy[(r, c)] = dn[r];
+                jy[(r + 3, c)] = col.dm[r];
+                jx[(r, c)] = col.dp[r];
+                jx[(r + 3, c)] = dtheta[r];
+            }
+        }
+        Ok(match jy.try_inverse() {
+            Some(inv) => jx * inv,
+            None => Matrix6::from_element(Real::INFINITY),
+        })
+    }
+
+    /// One constant-curvature arc per section fitted to this shape: the arc from each
+    /// section's base frame through its tip-plate *position* (exact for a constant-curvature
+    /// shape; for others, the chord-matching arc). Lengths are actual, not reference, arc
+    /// lengths. This is the `config` of `cctk statics`.
+    pub fn fit_arcs(&self, robot: &ElasticRobot) -> Vec<cc_kinematics::ArcParams> {
+        let mut base = *robot.base();
+        let mut out = Vec::with_capacity(self.tip_plates.len());
+        for (plate, sec) in self.tip_plates.iter().zip(robot.sections()) {
+            let local = base.inverse() * plate.translation.vector;
+            out.push(arc_through(&Vec3::new(local.x, local.y, local.z)));
+            base = plate * sec.connector;
+        }
+        out
+    }
+
+    fn check_robot(&self, robot: &ElasticRobot) -> Result<(), MechanicsError> {
+        if self.steps.len() != robot.section_count() {
+            return Err(MechanicsError::WarmStart {
+                expected: robot.section_count(),
+                got: self.steps.len(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The circular arc from the origin, tangent to `+z`, through `p` (m): `φ = atan2(y, x)`,
+/// `θ = 2 atan2(|p_xy|, p_z)`, `s = |p| (θ/2) / sin(θ/2)`.
+pub(crate) fn arc_through(p: &Vec3) -> cc_kinematics::ArcParams {
+    let rho = p.x.hypot(p.y);
+    let half = rho.atan2(p.z);
+    let theta = 2.0 * half;
+    let s = p.norm() / cc_kinematics::math::sinc(half);
+    let phi = if rho == 0.0 { 0.0 } else { p.y.atan2(p.x) };
+    cc_kinematics::ArcParams::from_bend_angle(s, theta, phi)
+}
+
+/// The state of the backbone at one station.
+///
+/// Frames: world, except the strains (body frame). `force` and `moment` are the *total*
+/// internal wrench across the cross-section (backbone plus severed tendons), on the proximal
+/// side of any point load at the station: what the distal part exerts on the proximal part.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BackbonePoint {
+    /// Section index.
+    pub section: usize,
+    /// Reference arc length within the section, m.
+    pub s: Real,
+    /// Backbone frame (`z` along the tangent), world frame; the rotation is orthonormalised.
+    pub pose: Pose,
+    /// Total internal force, N, world frame.
+    pub force: Vec3,
+    /// Total internal moment about the backbone point, N m, world frame.
+    pub moment: Vec3,
+    /// Shear/extension strain `v` (body frame; `(0, 0, 1)` unstrained).
+    pub strain: Vec3,
+    /// Curvature/twist `u` (body frame, 1/m of reference length).
+    pub curvature: Vec3,
+}
+
+impl BackbonePoint {
+    fn nan() -> Self {
+        let n = Vec3::repeat(Real::NAN);
+        Self {
+            section: 0,
+            s: Real::NAN,
+            pose: Pose::from_parts(n.into(), Rotation3::identity()),
+            force: n,
+            moment: n,
+            strain: n,
+            curvature: n,
+        }
+    }
+
+    fn from_state(section: usize, s: Real, st: &StationState) -> Self {
+        Self {
+            section,
+            s,
+            pose: Pose::from_parts(st.p.into(), orthonormal(&st.r)),
+            force: st.n,
+            moment: st.m,
+            strain: Vec3::new(st.z[0], st.z[1], st.z[2]),
+            curvature: Vec3::new(st.z[3], st.z[4], st.z[5]),
+        }
+    }
+
+    /// Position, m.
+    pub fn position(&self) -> Vec3 {
+        self.pose.translation.vector
+    }
+}
+
+/// The nearest rotation to an almost-orthonormal matrix (RK4 drifts by its truncation error).
+pub(crate) fn orthonormal(r: &Matrix3<Real>) -> Rotation3<Real> {
+    Rotation3::from_matrix_eps(r, 1e-15, 20, Rotation3::from_matrix_unchecked(*r))
+}
+
+/// Solves the Cosserat model for a robot under a load case.
+///
+/// `warm` is a previous solution of the same robot (its base moment and step counts start the
+/// iteration): pass the last step's solution along a trajectory. Without it (a cold solve
+/// from straight) the start is the moment of the external loads about the base with the lever
+/// arms of the tendon-only shape, and heavily loaded cases (load parameter above 2, see the
+/// module docs) follow the load path from the unloaded rod by continuation, so that the
+/// equilibrium returned is the one the rod reaches as its loads grow.
+///
+/// # Errors
+/// Only for input the caller must fix: the load case ([`LoadCase::validate`]), the settings
+/// ([`CosseratSettings::validate`]) or a warm start of another robot
+/// ([`MechanicsError::WarmStart`]). Non-convergence is a [`SolveStatus`].
+///
+/// # Example
+/// ```
+/// use cc_mechanics::{CosseratSettings, ElasticRobot, LoadCase, solve_cosserat};
+///
+/// let robot = ElasticRobot::tdcr_benchmark();
+/// let loads = LoadCase::tensions(&[3.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+/// let sol = solve_cosserat(&robot, &loads, &CosseratSettings::default(), None)?;
+/// assert!(sol.converged());
+/// // Tendon 1 (at 90°) bends the robot toward +y.
+/// assert!(sol.tip.translation.vector.y > 0.05);
+/// # Ok::<(), cc_mechanics::MechanicsError>(())
+/// ```
+pub fn solve_cosserat(
+    robot: &ElasticRobot,
+    loads: &LoadCase,
+    settings: &CosseratSettings,
+    warm: Option<&CosseratSolution>,
+) -> Result<CosseratSolution, MechanicsError> {
+    settings.validate()?;
+    loads.validate(robot)?;
+    if let Some(w) = warm {
+        w.check_robot(robot)?;
+    }
+    let problem = Problem::new(robot, loads);
+    let n_sec = robot.section_count();
+    let steps = match (settings.fixed_steps, warm) {
+        (Some(n), _) => vec![n; n_sec],
+        (None, Some(w)) => w.steps.clone(),
+        (None, None) => vec![settings.min_steps; n_sec],
+    };
+    let mut shooter = Shooter::new(&problem, steps, robot.tendon_count());
+    shooter.refinement = warm.map_or(1.0, |w| w.refinement.max(1.0));
+    shooter.record_lengths = true;
+    shooter.record_plates = true;
+    let (compressive, alpha) = load_parameters(robot, &problem);
+    let direct = warm.is_some() || (compressive <= DIRECT_COMPRESSIVE && alpha <= DIRECT_TOTAL);
+    let mut outcome = match warm {
+        Some(w) => {
+            let y0 = match w.previous_base_moment {
+                Some(prev) if settings.extrapolate_warm_start => w.base_moment * 2.0 - prev,
+                _ => w.base_moment,
+            };
+            let o = newton(&mut shooter, y0, settings);
+            if o.status.is_converged() || y0 == w.base_moment {
+                o
+            } else {
+                newton(&mut shooter, w.base_moment, settings)
+            }
+        }
+        None if direct => {
+            let (y0, curvature) = predictor(robot, loads, &problem, settings);
+            shooter.shots += 1;
+            // Start on the grid the tendon-only shape asks for (saves re-shoots).
+            for (i, sec) in robot.sections().iter().enumerate() {
+                shooter.steps[i] = step_rule(sec.length * curvature[i], settings);
+            }
+            newton(&mut shooter, y0, settings)
+        }
+        None => Outcome {
+            status: SolveStatus::IterationLimit,
+            y: Vec3::zeros(),
+            residual: Real::INFINITY,
+            iterations: 0,
+            shot: None,
+            last_is_best: false,
+        },
+    };
+    let mut iterations = outcome.iterations;
+    let mut continuation_steps = 0;
+    let mut extra = (0, 0);
+    if !outcome.status.is_converged() && (settings.continuation || !direct) {
+        let (c, its, k) = continuation(robot, loads, settings, &mut shooter, alpha, &mut extra);
+        iterations += its;
+        continuation_steps = k;
+        if c.residual < outcome.residual || c.status.is_converged() {
+            outcome = c;
+        }
+    }
+    // The integration check: refine the grid until step doubling agrees to the tolerance.
+    let tol_abs = settings.integration_tolerance * robot.length();
+    let moved = |w: &CosseratSolution| {
+        w.integration_error.is_none()
+            || w.checked_curvature.len() != n_sec
+            || shooter
+                .max_u
+                .iter()
+                .zip(&w.checked_curvature)
+                .zip(robot.sections())
+                .any(|((u, c), sec)| (u - c).abs() > 0.1 * c.max(1.0 / sec.length))
+    };
+    let mut integration_error = None;
+    let mut checked_curvature = Vec::new();
+    if settings.check_integration && outcome.status.is_converged() {
+        if warm.is_some_and(|w| !moved(w)) && settings.fixed_steps.is_none() {
+            let w = warm.unwrap_or_else(|| unreachable!("checked above"));
+            integration_error = w.integration_error;
+            checked_curvature.clone_from(&w.checked_curvature);
+        } else {
+            for _ in 0..6 {
+                let tip_now = outcome.shot.as_ref().map(|s| s.end.p);
+                let e = estimate_error(
+                    &problem,
+                    &shooter.steps,
+                    &outcome.y,
+                    robot.tendon_count(),
+                    tip_now,
+                    &mut extra,
+                );
+                integration_error = Some(e);
+                if e <= tol_abs || settings.fixed_steps.is_some() || !e.is_finite() {
+                    break;
+                }
+                // RK4: the error falls as N⁻⁴; aim 20 % below the tolerance.
+                let factor = ((e / tol_abs).powf(0.25) * 1.2).max(1.25);
+                shooter.refinement *= factor;
+                for n in shooter.steps.iter_mut() {
+                    *n = ((*n as Real * factor).ceil() as usize).min(settings.max_steps);
+                }
+                let o = newton(&mut shooter, outcome.y, settings);
+                iterations += o.iterations;
+                if !o.status.is_converged() {
+                    break;
+                }
+                outcome = o;
+            }
+            checked_curvature.clone_from(&shooter.max_u);
+            // Comfortably inside the tolerance: let later (warm) solves use a coarser grid,
+            // aiming at a third of it (RK4: error ∝ N⁻⁴).
+            if let Some(e) = integration_error
+                && e < 0.1 * tol_abs
+                && shooter.refinement > 1.0
+            {
+                let f = (e.max(1e-300) / (0.3 * tol_abs)).powf(0.25);
+                shooter.refinement = (shooter.refinement * f).max(1.0);
+            }
+        }
+    }
+    // Recordings of the best iterate (the last shot is the best one when converged).
+    let mut shot = outcome.shot;
+    if !outcome.last_is_best
+        && let Ok(s) = shooter.shoot::<0>(&outcome.y, &[], &[], &[], &mut Vec::new())
+    {
+        shot = Some(s);
+    }
+    let tip = match &shot {
+        Some(s) => Pose::from_parts(s.end.p.into(), orthonormal(&s.end.r)),
+        None => Pose::from_parts(Vec3::repeat(Real::NAN).into(), Rotation3::identity()),
+    };
+    Ok(CosseratSolution {
+        status: outcome.status,
+        iterations,
+        continuation_steps,
+        residual: outcome.residual,
+        base_force: problem.total_force,
+        base_moment: outcome.y,
+        previous_base_moment: warm.map(|w| w.base_moment),
+        tip,
+        tip_plates: shooter.plates.clone(),
+        tendon_lengths: shooter.lengths.clone(),
+        steps: shooter.steps.clone(),
+        max_curvature: shooter.max_u.clone(),
+        integration_error,
+        refinement: shooter.refinement,
+        checked_curvature,
+        shots: shooter.shots + extra.0,
+        rk_steps: shooter.rk_steps + extra.1,
+    })
+}
+
+/// `steps × refinement`, within the settings' bounds.
+fn refined(steps: usize, refinement: Real, settings: &CosseratSettings) -> usize {
+    ((steps as Real * refinement).ceil() as usize).clamp(settings.min_steps, settings.max_steps)
+}
+
+/// RK4 steps for a section of bending angle `theta` (see the module docs).
+pub(crate) fn step_rule(theta: Real, settings: &CosseratSettings) -> usize {
+    if let Some(n) = settings.fixed_steps {
+        return n;
+    }
+    let theta = if theta.is_finite() { theta.abs() } else { 0.0 };
+    let n = theta.powf(1.25) / (240.0 * settings.integration_tolerance).powf(0.25);
+    (n.ceil() as usize).clamp(settings.min_steps, settings.max_steps)
+}
+
+/// Cold solves go straight to Newton when the compressive part of the load parameter is below
+/// this (see [`load_parameters`]): a cantilever under a dead axial tip load `P` buckles at
+/// `P L² / EI = π²/4 ≈ 2.47` (Euler), above which it has several equilibria.
+const DIRECT_COMPRESSIVE: Real = 2.0;
+
+/// ... and when the whole load parameter is below this: lateral dead loads keep the
+/// fundamental (loop-free) equilibrium that Newton finds from the predictor up to large
+/// loads, but the loops that other equilibria need become reachable beyond a few units.
+const DIRECT_TOTAL: Real = 6.0;
+
+/// `(compressive, total)` load parameters: `Σ |F| s² / EI + Σ |M| s / EI + |ρ g| L³ / (3 EI)`
+/// over the external loads, `s` the reference arc length of each load from the base, and the
+/// same sum over the force components pushing back along the unloaded robot axis (the base
+/// frame's `z`). Tendon tensions do not count: they cannot buckle a continuously routed rod.
+fn load_parameters(robot: &ElasticRobot, problem: &Problem) -> (Real, Real) {
+    let axis = problem.base.rotation.matrix().column(2).into_owned();
+    let part = |f: &Vec3, m: &Vec3, s: Real| {
+        (
+            (-f.dot(&axis)).max(0.0) * s * s,
+            f.norm() * s * s + m.norm() * s,
+        )
+    };
+    let (mut comp, mut total) = (0.0, 0.0);
+    for (i, sec) in problem.sections.iter().enumerate() {
+        let start = robot.section_start(i).unwrap_or(0.0);
+        for j in &sec.jumps {
+            let (c, t) = part(&j.force, &j.moment, start + j.s);
+            comp += c;
+            total += t;
+        }
+        let end = start + sec.length;
+        let w = sec.weight_density;
+        // ∫ ρg σ² dσ over the section.
+        let k = (end.powi(3) - start.powi(3)) / 3.0;
+        total += w.norm() * k;
+        comp += (-w.dot(&axis)).max(0.0) * k;
+    }
+    for j in &problem.tip_jumps {
+        let (c, t) = part(&j.force, &j.moment, problem.length);
+        comp += c;
+        total += t;
+    }
+    (comp / problem.bending_min, total / problem.bending_min)
+}
+
+/// The cold start: the moment about the base of every external load, with the lever arms of
+/// the shape the tendons alone give (exact when there are no external loads, and the
+/// linearisation's starting point otherwise). One shot, no variational columns.
+fn predictor(
+    robot: &ElasticRobot,
+    loads: &LoadCase,
+    problem: &Problem,
+    settings: &CosseratSettings,
+) -> (Vec3, Vec<Real>) {
+    let tendon_only = LoadCase::tensions(&loads.tensions);
+    let pt = Problem::new(robot, &tendon_only);
+    // Gauss–Legendre 3-point nodes for each section's weight.
+    let gauss = [
+        (0.5 - 0.5 * (0.6_f64).sqrt(), 5.0 / 18.0),
+        (0.5, 8.0 / 18.0),
+        (0.5 + 0.5 * (0.6_f64).sqrt(), 5.0 / 18.0),
+    ];
+    let mut requests = Vec::new();
+    for (i, sec) in problem.sections.iter().enumerate() {
+        let mut ss: Vec<Real> = sec.jumps.iter().map(|j| j.s).collect();
+        ss.extend(gauss.iter().map(|g| g.0 * sec.length));
+        ss.sort_by(Real::total_cmp);
+        requests.extend(ss.into_iter().map(|s| StationRequest { section: i, s }));
+    }
+    let steps =
+        vec![settings.fixed_steps.unwrap_or(settings.min_steps).max(8); robot.section_count()];
+    let mut sh = Shooter::new(&pt, steps, robot.tendon_count());
+    let mut states = Vec::with_capacity(requests.len());
+    let Ok(shot) = sh.shoot::<0>(&Vec3::zeros(), &[], &[], &requests, &mut states) else {
+        return (Vec3::zeros(), vec![0.0; robot.section_count()]);
+    };
+    let p0 = problem.base.translation.vector;
+    let at = |section: usize, s: Real| {
+        requests
+            .iter()
+            .position(|r| r.section == section && r.s == s)
+            .map(|k| &states[k])
+    };
+    let mut m = Vec3::zeros();
+    for (i, sec) in problem.sections.iter().enumerate() {
+        for j in &sec.jumps {
+            if let Some(st) = at(i, j.s) {
+                let x = st.p + st.r * j.offset;
+                m += (x - p0).cross(&j.force) + j.moment;
+            }
+        }
+        for g in gauss {
+            if let Some(st) = at(i, g.0 * sec.length) {
+                m += (st.p - p0).cross(&(sec.weight_density * sec.length * g.1));
+            }
+        }
+    }
+    for j in &problem.tip_jumps {
+        let x = shot.end.p + shot.end.r * j.offset;
+        m += (x - p0).cross(&j.force) + j.moment;
+    }
+    (m, sh.max_u.clone())
+}
+
+/// Result of one Newton attempt.
+struct Outcome {
+    status: SolveStatus,
+    y: Vec3,
+    residual: Real,
+    iterations: usize,
+    shot: Option<Shot<0>>,
+    /// True when the shooter's recordings belong to `y`.
+    last_is_best: bool,
+}
+
+/// Scaled residual `|r| L / EI_min` and the rounding floor it is compared with.
+fn scaled(problem: &Problem, r: &Vec3) -> Real {
+    r.norm() * problem.length / problem.bending_min
+}
+
+fn floor(problem: &Problem, y: &Vec3) -> Real {
+    let l = problem.length;
+    64.0 * Real::EPSILON * (problem.total_force.norm() * l * l + y.norm() * l) / problem.bending_min
+}
+
+fn seeds() -> ([Vec3; 3], [Vec3; 3]) {
+    ([Vec3::x(), Vec3::y(), Vec3::z()], [Vec3::zeros(); 3])
+}
+
+/// One shot with the 3 × 3 Jacobian `∂m(L⁺)/∂m(0)`.
+fn shot3(shooter: &mut Shooter<'_>, y: &Vec3) -> Option<(Vec3, Matrix3<Real>, Shot<3>)> {
+    let (sm, sn) = seeds();
+    let shot = shooter.shoot::<3>(y, &sm, &sn, &[], &mut Vec::new()).ok()?;
+    let r = shot.end.m;
+    let j = Matrix3::from_columns(&[
+        shot.end.cols[0].dm,
+        shot.end.cols[1].dm,
+        shot.end.cols[2].dm,
+    ]);
+    if !j.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    Some((r, j, shot))
+}
+
+fn strip(s: &Shot<3>) -> Shot<0> {
+    Shot {
+        end: crate::shoot::State {
+            p: s.end.p,
+            r: s.end.r,
+            m: s.end.m,
+            cols: [],
+        },
+        n_end: s.n_end,
+    }
+}
+
+/// Sets the step counts to what the last shot's curvature asks for: up whenever the rule
+/// asks for more, down when it asks for less than half (a far iterate of a cold start must
+/// not leave a fine grid behind). Returns true when the counts grew.
+fn adapt_steps(shooter: &mut Shooter<'_>, settings: &CosseratSettings) -> bool {
+    if settings.fixed_steps.is_some() {
+        return false;
+    }
+    let mut grew = false;
+    for (i, sec) in shooter.problem.sections.iter().enumerate() {
+        let need = refined(
+            step_rule(sec.length * shooter.max_u[i], settings),
+            shooter.refinement,
+            settings,
+        );
+        if need > shooter.steps[i] {
+            shooter.steps[i] = need;
+            grew = true;
+        } else if 2 * need < shooter.steps[i] {
+            shooter.steps[i] = need;
+        }
+    }
+    grew
+}
+
+/// True when the last shot's curvature asks for more steps than it had.
+fn needs_more_steps(shooter: &Shooter<'_>, settings: &CosseratSettings) -> bool {
+    settings.fixed_steps.is_none()
+        && shooter.problem.sections.iter().enumerate().any(|(i, sec)| {
+            refined(
+                step_rule(sec.length * shooter.max_u[i], settings),
+                shooter.refinement,
+                settings,
+            ) > shooter.steps[i]
+        })
+}
+
+/// Initial trust radius, rad-equivalent (a change of base moment `Δm` turns the tip by about
+/// `|Δm| L / EI`).
+const TRUST_INITIAL: Real = 2.0;
+const TRUST_MAX: Real = 100.0;
+
+/// Newton's method on the base moment in a dogleg trust region, in the rotation-scaled
+/// variables `ỹ = y L / EI_min` and `r̃ = r L / EI_min` (both rad-equivalent).
+fn newton(shooter: &mut Shooter<'_>, y0: Vec3, settings: &CosseratSettings) -> Outcome {
+    let problem = shooter.problem;
+    let sigma = problem.length / problem.bending_min;
+    let mut y = y0;
+    let mut iterations = 0;
+    let fail = |y: Vec3, status, iterations| Outcome {
+        status,
+        y,
+        residual: Real::INFINITY,
+        iterations,
+        shot: None,
+        last_is_best: false,
+    };
+    let Some(mut cur) = shot3(shooter, &y) else {
+        return fail(y, SolveStatus::NonFinite, iterations);
+    };
+    // Let the step counts follow the shape before judging convergence.
+    for _ in 0..8 {
+        if !adapt_steps(shooter, settings) {
+            break;
+        }
+        match shot3(shooter, &y) {
+            Some(c) => cur = c,
+            None => return fail(y, SolveStatus::NonFinite, iterations),
+        }
+    }
+    let mut res = scaled(problem, &cur.0);
+    let mut radius = TRUST_INITIAL;
+    let mut best = Outcome {
+        status: SolveStatus::IterationLimit,
+        y,
+        residual: res,
+        iterations,
+        shot: Some(strip(&cur.2)),
+        last_is_best: true,
+    };
+    loop {
+        let tol = settings.tolerance.max(floor(problem, &y));
+        if res <= tol {
+            best.status = SolveStatus::Converged;
+            best.iterations = iterations;
+            return best;
+        }
+        if iterations >= settings.max_iterations {
+            best.status = SolveStatus::IterationLimit;
+            best.iterations = iterations;
+            return best;
+        }
+        iterations += 1;
+        let r = cur.0 * sigma;
+        let j = cur.1;
+        let step = dogleg(&j, &r, radius);
+        let predicted = 0.5 * r.norm_squared() - 0.5 * (r + j * step).norm_squared();
+        let trial = y + step / sigma;
+        // Close to the solution a full Newton step lands within the tolerance (quadratic
+        // convergence): check that with a shot without variational columns first.
+        let tol = settings.tolerance.max(floor(problem, &y));
+        if res < 1e-5
+            && step.norm() < radius
+            && let Ok(s0) = shooter.shoot::<0>(&trial, &[], &[], &[], &mut Vec::new())
+            && scaled(problem, &s0.end.m) <= tol.max(floor(problem, &trial))
+            && !needs_more_steps(shooter, settings)
+        {
+            return Outcome {
+                status: SolveStatus::Converged,
+                y: trial,
+                residual: scaled(problem, &s0.end.m),
+                iterations,
+                shot: Some(s0),
+                last_is_best: true,
+            };
+        }
+        let evaluated = shot3(shooter, &trial);
+        let actual = evaluated
+            .as_ref()
+            .map(|c| 0.5 * r.norm_squared() - 0.5 * (c.0 * sigma).norm_squared());
+        let ratio = match actual {
+            Some(a) if predicted > 0.0 => a / predicted,
+            _ => Real::NEG_INFINITY,
+        };
+        let length = step.norm();
+        if ratio < 0.25 {
+            radius = 0.25 * length;
+        } else if ratio > 0.75 && length > 0.99 * radius {
+            radius = (2.0 * radius).min(TRUST_MAX);
+        }
+        if ratio > 1e-4
+            && let Some(c) = evaluated
+        {
+            {
+                y = trial;
+                cur = c;
+                res = scaled(problem, &cur.0);
+                if adapt_steps(shooter, settings) {
+                    match shot3(shooter, &y) {
+                        Some(c) => {
+                            cur = c;
+                            res = scaled(problem, &cur.0);
+                        }
+                        None => {
+                            best.status = SolveStatus::NonFinite;
+                            best.iterations = iterations;
+                            best.last_is_best = false;
+                            return best;
+                        }
+                    }
+                }
+                best = Outcome {
+                    status: SolveStatus::IterationLimit,
+                    y,
+                    residual: res,
+                    iterations,
+                    shot: Some(strip(&cur.2)),
+                    last_is_best: true,
+                };
+                continue;
+            }
+        }
+        // Rejected: the shooter's recordings are the trial's; the best iterate is `y`.
+        best.last_is_best = false;
+        if radius <= 1e-14 * (1.0 + (y * sigma).norm()) {
+            best.status = if evaluated.is_none() {
+                SolveStatus::NonFinite
+            } else {
+                SolveStatus::Stalled
+            };
+            best.iterations = iterations;
+            return best;
+        }
+        // Re-shoot the accepted point only when needed: its Jacobian is still `cur`.
+    }
+}
+
+/// The dogleg step of the model `|r + J d|²` within `|d| ≤ radius` (scaled variables).
+fn dogleg(j: &Matrix3<Real>, r: &Vec3, radius: Real) -> Vec3 {
+    let newton = j.lu().solve(&(-r));
+    if let Some(n) = newton
+        && n.norm() <= radius
+        && n.iter().all(|v| v.is_finite())
+    {
+        return n;
+    }
+    let g = j.transpose() * r;
+    let jg = j * g;
+    let gg = g.norm_squared();
+    if gg == 0.0 || jg.norm_squared() == 0.0 {
+        return Vec3::zeros();
+    }
+    let cauchy = -g * (gg / jg.norm_squared());
+    if cauchy.norm() >= radius {
+        return -g * (radius / gg.sqrt());
+    }
+    match newton {
+        Some(n) if n.iter().all(|v| v.is_finite()) => {
+            // d = c + τ (n − c) with |d| = radius, τ ∈ [0, 1].
+            let dn = n - cauchy;
+            let (a, b, c) = (
+                dn.norm_squared(),
+                2.0 * cauchy.dot(&dn),
+                cauchy.norm_squared() - radius * radius,
+            );
+            let tau = (-b + (b * b - 4.0 * a * c).max(0.0).sqrt()) / (2.0 * a);
+            cauchy + dn * tau.clamp(0.0, 1.0)
+        }
+        _ => cauchy,
+    }
+}
+
+/// Continuation along the load path: every load and tension scaled by `λ` from 0 (the
+/// unloaded rod, base moment exactly zero) to 1, in steps of about one unit of load
+/// parameter, each started from the secant prediction of the last two; a failed step is
+/// halved. The last step runs on the full problem's `shooter`, so that its recordings are the
+/// answer's. Returns the outcome, the Newton iterations and the continuation steps used.
+fn continuation(
+    robot: &ElasticRobot,
+    loads: &LoadCase,
+    settings: &CosseratSettings,
+    shooter: &mut Shooter<'_>,
+    alpha: Real,
+    cost: &mut (usize, usize),
+) -> (Outcome, usize, usize) {
+    let mut lambda: Real = 0.0;
+    // About DIRECT_COMPRESSIVE units of load parameter per step to begin with.
+    let mut delta: Real = (DIRECT_COMPRESSIVE / alpha.max(1.0)).min(1.0);
+    let mut y = Vec3::zeros();
+    let mut secant: Option<(Vec3, Real)> = None;
+    let mut steps = vec![settings.fixed_steps.unwrap_or(settings.min_steps); robot.section_count()];
+    // Intermediate equilibria only have to keep the iteration on the branch: solve them to
+    // 1e-6 (rad-equivalent) with at most 12 iterations; the last one gets the full treatment.
+    let loose = CosseratSettings {
+        tolerance: settings.tolerance.max(1e-6),
+        max_iterations: settings.max_iterations.min(12),
+        ..settings.clone()
+    };
+    let mut its = 0;
+    let mut k = 0;
+    while k < settings.max_continuation_steps && delta >= 1e-4 {
+        k += 1;
+        let target = (lambda + delta).min(1.0);
+        let guess = match secant {
+            Some((dy, dl)) if dl > 0.0 => y + dy * ((target - lambda) / dl),
+            _ => y,
+        };
+        if target >= 1.0 {
+            shooter.steps.clone_from(&steps);
+            let o = newton(shooter, guess, settings);
+            its += o.iterations;
+            if o.status.is_converged() {
+                return (o, its, k);
+            }
+        } else {
+            let scaled_loads = loads.scaled(target);
+            let problem = Problem::new(robot, &scaled_loads);
+            let mut sub = Shooter::new(&problem, steps.clone(), robot.tendon_count());
+            let o = newton(&mut sub, guess, &loose);
+            its += o.iterations;
+            cost.0 += sub.shots;
+            cost.1 += sub.rk_steps;
+            if o.status.is_converged() {
+                secant = Some((o.y - y, target - lambda));
+                lambda = target;
+                y = o.y;
+                steps.clone_from(&sub.steps);
+                if o.iterations <= 4 {
+                    delta = (delta * 2.0).min(1.0);
+                }
+                continue;
+            }
+        }
+        delta *= 0.5;
+    }
+    shooter.steps.clone_from(&steps);
+    let o = newton(shooter, y, settings);
+    its += o.iterations;
+    (o, its, k)
+}
+
+/// Step doubling: `|p_N − p_2N| · 16/15`, the error of the `N`-step tip position, m.
+fn estimate_error(
+    problem: &Problem,
+    steps: &[usize],
+    y: &Vec3,
+    tendons: usize,
+    tip: Option<Vec3>,
+    cost: &mut (usize, usize),
+) -> Real {
+    let doubled: Vec<usize> = steps.iter().map(|n| 2 * n).collect();
+    cost.0 += 1;
+    cost.1 += 2 * steps.iter().sum::<usize>();
+    let coarse = match tip {
+        Some(p) => Some(p),
+        None => {
+            cost.0 += 1;
+            cost.1 += steps.iter().sum::<usize>();
+            let mut a = Shooter::new(problem, steps.to_vec(), tendons);
+            a.shoot::<0>(y, &[], &[], &[], &mut Vec::new())
+                .ok()
+                .map(|s| s.end.p)
+        }
+    };
+    let mut b = Shooter::new(problem, doubled, tendons);
+    match (coarse, b.shoot::<0>(y, &[], &[], &[], &mut Vec::new())) {
+        (Some(pa), Ok(sb)) => (pa - sb.end.p).norm() * 16.0 / 15.0,
+        _ => Real::NAN,
+    }
+}
+
+/// Residual and Jacobian of the shooting problem at a given base moment: the raw map Newton
+/// iterates on, for tests and for callers who drive their own solver.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShootingResidual {
+    /// Tip moment residual `m(L⁺)`, N m, world frame.
+    pub residual: Vec3,
+    /// `∂m(L⁺)/∂m(0)` from the variational equations.
+    pub jacobian: Matrix3<Real>,
+    /// Tool frame of this shot.
+    pub tip: Pose,
+    /// Tool-frame position derivatives `∂p_tip/∂m(0)`, m/(N m).
+    pub tip_jacobian: Matrix3<Real>,
+}
+
+/// Shoots once from base moment `base_moment` (N m, world) with `steps` RK4 steps per
+/// section and returns the residual and its exact Jacobian (see [`ShootingResidual`]).
+///
+/// # Errors
+/// As [`solve_cosserat`]; [`MechanicsError::WarmStart`] if `steps` has the wrong length.
+pub fn shooting_residual(
+    robot: &ElasticRobot,
+    loads: &LoadCase,
+    steps: &[usize],
+    base_moment: &Vec3,
+) -> Result<Option<ShootingResidual>, MechanicsError> {
+    loads.validate(robot)?;
+    if steps.len() != robot.section_count() {
+        return Err(MechanicsError::WarmStart {
+            expected: robot.section_count(),
+            got: steps.len(),
+        });
+    }
+    let problem = Problem::new(robot, loads);
+    let mut shooter = Shooter::new(&problem, steps.to_vec(), robot.tendon_count());
+    Ok(
+        shot3(&mut shooter, base_moment).map(|(r, j, s)| ShootingResidual {
+            residual: r,
+            jacobian: j,
+            tip: Pose::from_parts(s.end.p.into(), Rotation3::from_matrix_unchecked(s.end.r)),
+            tip_jacobian: Matrix3::from_columns(&[
+                s.end.cols[0].dp,
+                s.end.cols[1].dp,
+                s.end.cols[2].dp,
+            ]),
+        }),
+    )
+}
