@@ -5,7 +5,8 @@
 //! not what a load does to it: the arm sags under a payload, twists under an offset load, and
 //! leaves constant curvature. This crate gives it mechanics: a Cosserat rod with tendons
 //! (Rucker & Webster, IEEE T-RO 2011), solved by shooting with an exact Jacobian from the
-//! variational equations.
+//! variational equations, and validated against SoRoSim's equilibria of a spring-steel rod
+//! (500 shapes: tip error 0.026 % of length on average, 0.10 % at worst, 33 ms for the set).
 //!
 //! **Not for:** dynamics (statics only), contact (loads are given, not found), friction between
 //! tendons and disks, tendon elasticity, or length-controlled actuation (tensions are the input;
@@ -21,6 +22,7 @@
 //! | [`CosseratSolution::backbone`], [`BackbonePoint`] | frames, internal wrench and strains at any arc length |
 //! | [`CosseratSolution::compliance`] | the 6 × 6 tip compliance at an equilibrium |
 //! | [`SolveStatus`] | converged / iteration limit / stalled / non-finite, always with the best iterate |
+//! | [`sorosim`] | the SoRoSim data format and its conventions, confirmed from the data |
 //! | [`MechanicsError`] | input the caller must fix |
 //!
 //! # Example
@@ -91,6 +93,7 @@ pub mod presets;
 mod problem;
 mod robot;
 mod shoot;
+pub mod sorosim;
 
 pub use cosserat::{
     BackbonePoint, CosseratSettings, CosseratSolution, ShootingResidual, SolveStatus,

@@ -1,0 +1,3 @@
+//! Integration tests of cc-mechanics: one binary, one module per concern.
+
+mod sorosim;
