@@ -1,3 +1,6 @@
 //! Integration tests of cc-mechanics: one binary, one module per concern.
 
+mod closed_forms;
+mod common;
+mod properties;
 mod sorosim;
