@@ -11,7 +11,7 @@
 //! | [`planning`] | `cc-planning` | grow-to-shape, collisions, gaits, touch-based wrapping and shape classification | experimental |
 //! | [`sensing`] | `cc-sensing` | shape sensing: motion capture, magnet/magnetometer and encoder models, datasets, KNN and MLP regressors | experimental |
 //! | [`hw`] | `cc-hw` | module protocol, I2C drivers, simulated module and bus, controllers, scalability | experimental |
-//! | [`mechanics`] | `cc-mechanics` | statics under load: Cosserat rod with tendons, tip compliance | experimental |
+//! | [`mechanics`] | `cc-mechanics` | statics under load: Cosserat rod with tendons, tip compliance, constant-curvature energy model | experimental |
 //! | [`plot`] | this crate | SVG pictures of backbones, wraps, the cc-hw experiments and the sensing predictions | experimental |
 //! | [`reproduce`] | this crate | the dissertation's experiments, printed formulas and table values; `RESULTS.md` | experimental |
 //!

@@ -3,10 +3,12 @@
 //!
 //! [`cc_kinematics`] knows the shape of a constant-curvature robot from its tendon lengths, but
 //! not what a load does to it: the arm sags under a payload, twists under an offset load, and
-//! leaves constant curvature. This crate gives it mechanics: a Cosserat rod with tendons
-//! (Rucker & Webster, IEEE T-RO 2011), solved by shooting with an exact Jacobian from the
-//! variational equations, and validated against SoRoSim's equilibria of a spring-steel rod
-//! (500 shapes: tip error 0.026 % of length on average, 0.10 % at worst, 33 ms for the set).
+//! leaves constant curvature. This crate gives it mechanics in two models: a Cosserat rod with
+//! tendons (Rucker & Webster, IEEE T-RO 2011), solved by shooting with an exact Jacobian from
+//! the variational equations and validated against SoRoSim's equilibria of a spring-steel rod
+//! (500 shapes: tip error 0.026 % of length on average, 0.10 % at worst, 33 ms for the set);
+//! and a fast reduced model in which every section stays a constant-curvature arc of
+//! [`cc_kinematics`] whose `(s, κ, φ)` balance the loads.
 //!
 //! **Not for:** dynamics (statics only), contact (loads are given, not found), friction between
 //! tendons and disks, tendon elasticity, or length-controlled actuation (tensions are the input;
@@ -21,6 +23,8 @@
 //! | [`solve_cosserat`], [`CosseratSettings`], [`CosseratSolution`] | model 1: the Cosserat rod, shooting with exact Jacobians, warm starts, continuation |
 //! | [`CosseratSolution::backbone`], [`BackbonePoint`] | frames, internal wrench and strains at any arc length |
 //! | [`CosseratSolution::compliance`] | the 6 × 6 tip compliance at an equilibrium |
+//! | [`solve_arcs`], [`ArcSettings`], [`ArcSolution`] | model 2: one constant-curvature arc per section, exact Newton; reports the twist the arcs cannot take |
+//! | [`arc_residual`], [`shooting_residual`] | the raw equations of either model with their exact Jacobians |
 //! | [`SolveStatus`] | converged / iteration limit / stalled / non-finite, always with the best iterate |
 //! | [`sorosim`] | the SoRoSim data format and its conventions, confirmed from the data |
 //! | [`MechanicsError`] | input the caller must fix |
@@ -47,6 +51,20 @@
 //! assert!(c[(0, 0)] > 0.0);
 //! # Ok::<(), cc_mechanics::MechanicsError>(())
 //! ```
+//!
+//! # Which model
+//! Model 1 is the reference. Model 2 is exact without external loads (tendons alone bend every
+//! section into an arc, in both models) and drifts as loads grow, because a load bends a
+//! section more at its base than at its tip (measured in `tests/it/reduced.rs`):
+//!
+//! | robot, load | model 2 − model 1, tip, % of length |
+//! | --- | --- |
+//! | `tdcr-benchmark`, tensions only | 0 (to the integration error, 0.001 %) |
+//! | `tdcr-benchmark`, lateral tip force 0.01 / 0.03 / 0.1 / 0.3 / 0.5 N (`PL²/EI` = 0.16 … 7.9) | 0.33 / 0.91 / 2.2 / 3.6 / 4.7 |
+//! | `origami-arm` horizontal under its own weight, payload 0 / 0.5 kg | 1.5 / 3.0 |
+//!
+//! So: model 2 for tendon-dominated shapes and light loads (within about 1 % of length while
+//! `PL²/EI ≲ 0.5`), model 1 for payloads, external forces and anything that twists.
 //!
 //! # Units and frames
 //! SI throughout: m, N, N m, kg, Pa, rad. Every load is given in the **world frame** and is
@@ -84,6 +102,7 @@
 //! * Point loads only at given points; no contact.
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
+mod arcdiff;
 mod constitutive;
 pub mod cosserat;
 mod error;
@@ -91,6 +110,7 @@ pub mod load;
 pub mod material;
 pub mod presets;
 mod problem;
+pub mod reduced;
 mod robot;
 mod shoot;
 pub mod sorosim;
@@ -103,6 +123,7 @@ pub use error::MechanicsError;
 pub use load::{LoadCase, Location, PointMass, PointWrench, STANDARD_GRAVITY};
 pub use material::{CrossSection, Material, Shear, Stiffness};
 pub use presets::PRESET_NAMES;
+pub use reduced::{ArcResidual, ArcSettings, ArcSolution, arc_residual, solve_arcs};
 pub use robot::{ElasticRobot, ElasticRobotDescription, ElasticSection, TendonRoute};
 
 /// The linear-algebra crate of the public API.

@@ -3,4 +3,5 @@
 mod closed_forms;
 mod common;
 mod properties;
+mod reduced;
 mod sorosim;
