@@ -128,15 +128,21 @@ pub(crate) struct StrainFailure;
 /// point's strains needs 2–3; the cap only matters for garbage input).
 const MAX_NEWTON: usize = 40;
 
-/// Newton stops after a step below this, relative to `max(1, |z|∞)`: the error left after it
-/// is of order its square (1e-18), and the Jacobian used by the variational equations, taken
-/// before that step, is within 1e-9 × (tendon coupling, ≤ 0.1 here) of the one at the solution.
+/// Newton stops after a step below this, relative to `max(1, |z|∞)`, when the variational
+/// equations need the Jacobian: the error left after the step is of order its square (1e-18),
+/// and the Jacobian, taken before that step, is within 1e-9 × (tendon coupling, ≤ 0.1 here)
+/// of the one at the solution.
 const STEP_TOLERANCE: Real = 1e-9;
+
+/// ... and when only the strains matter (shots without variational columns): the error left
+/// after a step of 1e-6 is below (coupling ≤ 0.1) × 1e-12 relative.
+const STEP_TOLERANCE_VALUE_ONLY: Real = 1e-6;
 
 /// Solves `F(z) = y` for `z = (v, u)`, starting from `z` (the previous point's strains) and
 /// overwriting it. Writes `|w_i|` (the tendon length per unit reference length) into
 /// `speeds`. Returns the factorisation of `∂F/∂z` at the solution.
 pub(crate) fn solve_strains(
+    exact_jacobian: bool,
     k: &[Real; 6],
     zstar: &[Real; 6],
     tendons: &[TendonAt],
@@ -186,7 +192,12 @@ pub(crate) fn solve_strains(
             }
         }
         *z += step * alpha;
-        if size <= STEP_TOLERANCE * scale {
+        let stop = if exact_jacobian {
+            STEP_TOLERANCE
+        } else {
+            STEP_TOLERANCE_VALUE_ONLY
+        };
+        if size <= stop * scale {
             for (t, sp) in tendons.iter().zip(speeds.iter_mut()) {
                 *sp = tendon_tangent(z, t).norm();
             }
@@ -362,8 +373,8 @@ mod tests {
         let mut speeds = [0.0];
         let mut a = Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
         let mut b = Vector6::new(0.1, 0.2, 0.5, 30.0, -40.0, 10.0);
-        solve_strains(&k, &zs, &tendons, &y, &mut a, &mut speeds).unwrap();
-        solve_strains(&k, &zs, &tendons, &y, &mut b, &mut speeds).unwrap();
+        solve_strains(true, &k, &zs, &tendons, &y, &mut a, &mut speeds).unwrap();
+        solve_strains(true, &k, &zs, &tendons, &y, &mut b, &mut speeds).unwrap();
         assert!((a - b).amax() < 1e-12, "{a} {b}");
         // Pure tendon moment: u_y = τ r / EI bends toward the tendon (+x), v_z = 1 − τ/EA.
         assert!((a[4] - 5.0 * 0.01 / k[4]).abs() < 1e-9);

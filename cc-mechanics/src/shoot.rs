@@ -150,6 +150,13 @@ pub(crate) struct Shooter<'a> {
     speeds: Vec<Real>,
     hint: Vector6<Real>,
     slope: Vector6<Real>,
+    /// Strains at every RK4 stage of the last shot, and the grid they belong to: the next
+    /// shot on the same grid starts each strain solve from them (Newton iterates and
+    /// verification shots move the shape a little, so they are far better hints).
+    memory: Vec<Vector6<Real>>,
+    memory_grid: Vec<usize>,
+    cursor: usize,
+    reuse: bool,
 }
 
 /// RK4 derivative, strains, factor and tendon speeds at one point.
@@ -181,6 +188,10 @@ impl<'a> Shooter<'a> {
             speeds: vec![0.0; max_t],
             hint: Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0),
             slope: Vector6::zeros(),
+            memory: Vec::new(),
+            memory_grid: Vec::new(),
+            cursor: 0,
+            reuse: false,
         }
     }
 
@@ -212,6 +223,11 @@ impl<'a> Shooter<'a> {
         }
         self.plates.clear();
         self.hint = Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
+        self.reuse = self.memory_grid == self.steps && !self.memory.is_empty();
+        if !self.reuse {
+            self.memory.clear();
+        }
+        self.cursor = 0;
         let mut next_station = 0;
         for (i, sec) in pb.sections.iter().enumerate() {
             self.max_u[i] = 0.0;
@@ -266,7 +282,7 @@ impl<'a> Shooter<'a> {
                         let st = stations[next_station];
                         let y0 = x.nominal();
                         let dh = st.s - s0;
-                        let (y1, _) = self.rk4::<0>(sec, s0, dh, &y0, &n_a, a, false);
+                        let (y1, _) = self.rk4::<0>(sec, s0, dh, &y0, &n_a, a, false, false);
                         let n_s = n_a - sec.weight_density * (st.s - a);
                         let hint = self.hint;
                         let z = self.eval::<0>(sec, st.s, &y1, &n_s, &hint).z;
@@ -280,7 +296,7 @@ impl<'a> Shooter<'a> {
                         next_station += 1;
                     }
                     let (x1, umax) =
-                        self.rk4::<C>(sec, s0, s1 - s0, &x, &n_a, a, self.record_lengths);
+                        self.rk4::<C>(sec, s0, s1 - s0, &x, &n_a, a, self.record_lengths, true);
                     self.max_u[i] = self.max_u[i].max(umax);
                     x = x1;
                 }
@@ -294,6 +310,8 @@ impl<'a> Shooter<'a> {
                 ));
             }
         }
+        self.memory.truncate(self.cursor);
+        self.memory_grid.clone_from(&self.steps);
         let last = pb.sections.len() - 1;
         connector(&mut x, &n, &pb.sections[last].connector);
         let tool = x;
@@ -322,6 +340,7 @@ impl<'a> Shooter<'a> {
         n_a: &Vec3,
         a: Real,
         lengths: bool,
+        main: bool,
     ) -> (State<C>, Real) {
         let nf = |s: Real| n_a - sec.weight_density * (s - a);
         let sh = s0 + 0.5 * h;
@@ -329,19 +348,48 @@ impl<'a> Shooter<'a> {
         // Strain hints for the inner Newton solve: the last point's strains, extrapolated
         // along the previous step's slope (halves the iterations; the answer does not depend
         // on them).
-        let h1 = self.hint;
+        let remembered = main && self.reuse && self.cursor + 4 <= self.memory.len();
+        let at = self.cursor;
+        let h1 = if remembered {
+            self.memory[at]
+        } else {
+            self.hint
+        };
         let k1 = self.eval(sec, s0, x, &nf(s0), &h1);
         self.add_lengths(sec, lengths, w);
-        let h2 = k1.z + self.slope * (0.5 * h);
+        let h2 = if remembered {
+            self.memory[at + 1]
+        } else {
+            k1.z + self.slope * (0.5 * h)
+        };
         let k2 = self.eval(sec, sh, &x.add(&k1.d, 0.5 * h), &nf(sh), &h2);
         self.add_lengths(sec, lengths, 2.0 * w);
-        let k3 = self.eval(sec, sh, &x.add(&k2.d, 0.5 * h), &nf(sh), &k2.z);
+        let h3 = if remembered {
+            self.memory[at + 2]
+        } else {
+            k2.z
+        };
+        let k3 = self.eval(sec, sh, &x.add(&k2.d, 0.5 * h), &nf(sh), &h3);
         self.add_lengths(sec, lengths, 2.0 * w);
-        let h4 = k3.z * 2.0 - k1.z;
+        let h4 = if remembered {
+            self.memory[at + 3]
+        } else {
+            k3.z * 2.0 - k1.z
+        };
         let k4 = self.eval(sec, s0 + h, &x.add(&k3.d, h), &nf(s0 + h), &h4);
         self.add_lengths(sec, lengths, w);
         if h != 0.0 {
             self.slope = (k4.z - k1.z) / h;
+        }
+        if main {
+            let zs = [k1.z, k2.z, k3.z, k4.z];
+            if remembered {
+                self.memory[at..at + 4].copy_from_slice(&zs);
+            } else {
+                self.memory.truncate(at);
+                self.memory.extend_from_slice(&zs);
+            }
+            self.cursor = at + 4;
         }
         self.hint = k4.z;
         let umax = [&k1, &k2, &k3, &k4]
@@ -402,8 +450,15 @@ impl<'a> Shooter<'a> {
         let mb = rt * x.m;
         let y = Vector6::new(nb.x, nb.y, nb.z, mb.x, mb.y, mb.z);
         let mut z = *hint;
-        let factor = match solve_strains(&sec.k, &sec.zstar, tendons, &y, &mut z, &mut self.speeds)
-        {
+        let factor = match solve_strains(
+            C > 0,
+            &sec.k,
+            &sec.zstar,
+            tendons,
+            &y,
+            &mut z,
+            &mut self.speeds,
+        ) {
             Ok(f) => f,
             Err(_) => {
                 // Non-finite strains propagate and are caught at the end of the shot.

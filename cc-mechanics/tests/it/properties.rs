@@ -87,12 +87,14 @@ proptest! {
         let scaled = shot.residual.norm() * robot.length() / 0.010_18;
         prop_assert!(scaled <= settings.tolerance, "residual {}", scaled);
         let (dp, dr) = cc_kinematics::math::pose_distance(&shot.tip, &sol.tip);
-        prop_assert!(dp < 1e-14 && dr < 1e-12, "{} {}", dp, dr);
+        prop_assert!(dp < 1e-12 && dr < 1e-11, "{} {}", dp, dr);
         let ends = sol.backbone(&robot, &loads, &[(0, 0.0), (1, 0.2)]).expect("on the rod");
         let (bp, br) = cc_kinematics::math::pose_distance(&ends[0].pose, robot.base());
         prop_assert!(bp == 0.0 && br < 1e-15);
         prop_assert!((ends[1].force - Vec3::from(f)).amax() < 1e-14);
         prop_assert!((ends[1].moment - Vec3::from(m)).norm() <= settings.tolerance * 0.010_18 / robot.length() + 1e-16);
-        prop_assert!(ends[1].pose.translation.vector == sol.tip.translation.vector);
+        // Re-integrated on the same grid; strain solves stop at 1e-12 relative in shots without
+        // variational columns, so the two tips agree to about 1e-12 of the 0.4 m length.
+        prop_assert!((ends[1].pose.translation.vector - sol.tip.translation.vector).norm() < 1e-12);
     }
 }
