@@ -7,6 +7,7 @@ mod fk;
 mod hw;
 mod ik;
 mod kcompare;
+mod mechanics;
 mod planning;
 mod sensing;
 
@@ -15,5 +16,6 @@ criterion::criterion_main!(
     ik::benches,
     planning::benches,
     hw::benches,
-    sensing::benches
+    sensing::benches,
+    mechanics::benches
 );
