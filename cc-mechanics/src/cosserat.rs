@@ -415,9 +415,15 @@ impl BackbonePoint {
     }
 }
 
-/// The nearest rotation to an almost-orthonormal matrix (RK4 drifts by its truncation error).
+/// The nearest rotation to an almost-orthonormal matrix (RK4 drifts by its truncation error):
+/// Björck's iteration `R ← R (3I − RᵀR) / 2`, which converges quadratically to the polar
+/// factor; three passes take a drift of 1e-4 to rounding.
 pub(crate) fn orthonormal(r: &Matrix3<Real>) -> Rotation3<Real> {
-    Rotation3::from_matrix_eps(r, 1e-15, 20, Rotation3::from_matrix_unchecked(*r))
+    let mut m = *r;
+    for _ in 0..3 {
+        m = m * (Matrix3::identity() * 3.0 - m.transpose() * m) * 0.5;
+    }
+    Rotation3::from_matrix_unchecked(m)
 }
 
 /// Solves the Cosserat model for a robot under a load case.

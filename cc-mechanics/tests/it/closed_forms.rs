@@ -198,7 +198,7 @@ fn returned_shapes_balance_their_point_loads() {
     ];
     let mut loads = LoadCase::tensions(&[1.0, 3.0, 0.0, 0.5, 0.0, 2.0]);
     loads.wrenches = w.to_vec();
-    let settings = CosseratSettings::default();
+    let settings = tight();
     let sol = solve_cosserat(&robot, &loads, &settings, None).expect("valid");
     assert!(sol.converged());
     let pts = sol
@@ -221,8 +221,12 @@ fn returned_shapes_balance_their_point_loads() {
     }
     assert!((sol.base_force - force).amax() < 1e-15);
     // RK4 keeps m + p × n linear along each interval exactly (same stages), so the balance
-    // holds to the tip residual: |m(L⁺)| ≤ tolerance · EI / L, plus rounding.
-    let bound = settings.tolerance * 0.010_18 / 0.4 + 1e-15;
+    // holds to the tip residual, |m(L⁺)| ≤ tolerance · EI / L, plus the offsets' lever arms
+    // seen through the returned (orthonormalised) frames instead of the integrated ones,
+    // which drift from orthonormality by the integration error (≤ 1e-11 here, 100× allowed):
+    // Σ |d| |F| · 1e-9.
+    let levers: Real = w.iter().map(|x| x.offset.norm() * x.force.norm()).sum();
+    let bound = settings.tolerance * 0.010_18 / 0.4 + levers * 1e-9 + 1e-15;
     assert!(
         (sol.base_moment - moment).norm() < bound,
         "{}",
