@@ -23,7 +23,7 @@
 //! within one) and is inherited by warm starts. The estimate is checked against step
 //! doubling in the tests; [`CosseratSettings::estimate_integration_error`] reports it per solve.
 
-use cc_kinematics::nalgebra::{Matrix3, Matrix6, Rotation3};
+use cc_kinematics::nalgebra::{DMatrix, Matrix3, Matrix6, Rotation3};
 use cc_kinematics::{Pose, Real, Vec3};
 use serde::{Deserialize, Serialize};
 
@@ -321,6 +321,83 @@ impl CosseratSolution {
             Some(inv) => jx * inv,
             None => Matrix6::from_element(Real::INFINITY),
         })
+    }
+
+    /// The tool frame's sensitivity to the tendon tensions at this equilibrium: column `i` is
+    /// the world-frame tip twist `(δp, δθ)` (m/N, rad/N) per unit tension of tendon `i`, by
+    /// implicit differentiation of the boundary-value problem with tension columns in the
+    /// variational equations (`∂F/∂τ_i = [t_i; r_i × t_i]` in the strain equations; no finite
+    /// differences). The Jacobian of inverse statics (tensions for a target under load).
+    ///
+    /// # Errors
+    /// As [`CosseratSolution::backbone`]. A singular boundary-value Jacobian (a buckling
+    /// point) gives infinite entries rather than an error.
+    pub fn tension_sensitivity(
+        &self,
+        robot: &ElasticRobot,
+        loads: &LoadCase,
+    ) -> Result<DMatrix<Real>, MechanicsError> {
+        self.check_robot(robot)?;
+        loads.validate(robot)?;
+        let nt = robot.tendon_count();
+        let mut out = DMatrix::zeros(6, nt);
+        let problem = Problem::new(robot, loads);
+        // Nine tensions per shot beside the three base-moment columns.
+        const PER_SHOT: usize = 9;
+        let e = [Vec3::x(), Vec3::y(), Vec3::z()];
+        let z = Vec3::zeros();
+        let mut seeds_m = [z; 12];
+        seeds_m[..3].copy_from_slice(&e);
+        let seeds_n = [z; 12];
+        for first in (0..nt).step_by(PER_SHOT) {
+            let mut shooter = Shooter::new(&problem, self.steps.clone(), nt);
+            shooter.tension_columns = (0..12)
+                .map(|c| (c >= 3 && first + c - 3 < nt).then(|| first + c - 3))
+                .collect();
+            let Ok(shot) =
+                shooter.shoot::<12>(&self.base_moment, &seeds_m, &seeds_n, &[], &mut Vec::new())
+            else {
+                out.fill(Real::NAN);
+                return Ok(out);
+            };
+            let cols = &shot.end.cols;
+            let jy = Matrix3::from_columns(&[cols[0].dm, cols[1].dm, cols[2].dm]);
+            let Some(jy_inv) = jy.try_inverse() else {
+                out.fill(Real::INFINITY);
+                return Ok(out);
+            };
+            let rt = shot.end.r.transpose();
+            let twist = |c: &crate::shoot::Col| {
+                let w = c.dr * rt;
+                (
+                    c.dp,
+                    Vec3::new(
+                        w[(2, 1)] - w[(1, 2)],
+                        w[(0, 2)] - w[(2, 0)],
+                        w[(1, 0)] - w[(0, 1)],
+                    ) * 0.5,
+                )
+            };
+            let base: Vec<(Vec3, Vec3)> = cols[..3].iter().map(twist).collect();
+            for (k, col) in cols[3..].iter().enumerate() {
+                let i = first + k;
+                if i >= nt {
+                    break;
+                }
+                // dy/dτ = −J_y⁻¹ ∂m/∂τ; tip = ∂X/∂y dy/dτ + ∂X/∂τ.
+                let dy = -(jy_inv * col.dm);
+                let (mut dp, mut dth) = twist(col);
+                for (j, (bp, bt)) in base.iter().enumerate() {
+                    dp += bp * dy[j];
+                    dth += bt * dy[j];
+                }
+                for r in 0..3 {
+                    out[(r, i)] = dp[r];
+                    out[(r + 3, i)] = dth[r];
+                }
+            }
+        }
+        Ok(out)
     }
 
     /// One constant-curvature arc per section fitted to this shape: the arc from each

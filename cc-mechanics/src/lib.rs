@@ -24,6 +24,7 @@
 //! | [`CosseratSolution::backbone`], [`BackbonePoint`] | frames, internal wrench and strains at any arc length |
 //! | [`CosseratSolution::compliance`] | the 6 × 6 tip compliance at an equilibrium |
 //! | [`solve_arcs`], [`ArcSettings`], [`ArcSolution`] | model 2: one constant-curvature arc per section, exact Newton; reports the twist the arcs cannot take |
+//! | [`unloaded_tensions`] | the tensions that hold given arcs without load: how a tension-driven robot realises a kinematic configuration |
 //! | [`arc_residual`], [`shooting_residual`] | the raw equations of either model with their exact Jacobians |
 //! | [`SolveStatus`] | converged / iteration limit / stalled / non-finite, always with the best iterate |
 //! | [`sorosim`] | the SoRoSim data format and its conventions, confirmed from the data |
@@ -123,7 +124,9 @@ pub use error::MechanicsError;
 pub use load::{LoadCase, Location, PointMass, PointWrench, STANDARD_GRAVITY};
 pub use material::{CrossSection, Material, Shear, Stiffness};
 pub use presets::PRESET_NAMES;
-pub use reduced::{ArcResidual, ArcSettings, ArcSolution, arc_residual, solve_arcs};
+pub use reduced::{
+    ArcResidual, ArcSettings, ArcSolution, arc_residual, solve_arcs, unloaded_tensions,
+};
 pub use robot::{ElasticRobot, ElasticRobotDescription, ElasticSection, TendonRoute};
 
 /// The linear-algebra crate of the public API.

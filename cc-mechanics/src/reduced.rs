@@ -666,6 +666,80 @@ pub fn solve_arcs(
     })
 }
 
+/// The tendon tensions (N) that hold the given arcs in equilibrium without any external load:
+/// the exact inverse of the reduced model's tendon-only equilibrium, `∇V_t(τ) = −∇E(q)`, a
+/// linear system with one equation per section variable and one unknown per tendon, solved
+/// in the least-squares sense (exactly when it is square and regular, as for the origami
+/// modules and the benchmark robot). How a tension-controlled robot realises a kinematic
+/// (constant-curvature) configuration when it ignores its load.
+///
+/// Tensions come out negative where the arcs need a tendon to push (too little compression
+/// for the bend asked); the caller decides (clamp, or refuse the configuration). Returns
+/// `None` when the system is rank-deficient (no tendons, or fewer independent directions
+/// than the arcs need).
+///
+/// # Errors
+/// [`MechanicsError::WarmStart`] for a configuration of the wrong length,
+/// [`MechanicsError::Unsupported`] for helical tendons.
+///
+/// # Example
+/// ```
+/// use cc_mechanics::{ArcSettings, ElasticRobot, LoadCase, solve_arcs, unloaded_tensions};
+/// use cc_kinematics::ArcParams;
+///
+/// let robot = ElasticRobot::origami_gen2();
+/// let arc = ArcParams::new(0.14, 1.0, 0.7);
+/// let t = unloaded_tensions(&robot, &[arc.to_exp()])?.expect("three independent tendons");
+/// assert!(t.iter().all(|&x| x >= 0.0));
+/// let back = solve_arcs(&robot, &LoadCase::tensions(&t), &ArcSettings::default(), None)?;
+/// let got = back.arcs()[0];
+/// assert!((got.length - 0.14).abs() < 1e-12 && (got.curvature - 1.0).abs() < 1e-10);
+/// // More bend at that length would need a tendon to push (the module's bending stiffness,
+/// // see `presets`, is that of Fig. 2.7):
+/// let t = unloaded_tensions(&robot, &[ArcParams::new(0.14, 3.0, 0.7).to_exp()])?.expect("square");
+/// assert!(t.iter().any(|&x| x < 0.0));
+/// # Ok::<(), cc_mechanics::MechanicsError>(())
+/// ```
+pub fn unloaded_tensions(
+    robot: &ElasticRobot,
+    config: &[ExpCoords],
+) -> Result<Option<Vec<Real>>, MechanicsError> {
+    if config.len() != robot.section_count() {
+        return Err(MechanicsError::WarmStart {
+            expected: robot.section_count(),
+            got: config.len(),
+        });
+    }
+    let zero = LoadCase::tensions(&vec![0.0; robot.tendon_count()]);
+    let model = Model::new(robot, &zero)?;
+    let nv = 3 * model.n;
+    let nt = robot.tendon_count();
+    if nt == 0 {
+        return Ok(None);
+    }
+    // Column t: ∂V_t/∂q per unit tension of tendon t.
+    let mut a = DMatrix::zeros(nv, nt);
+    for (t, route) in robot.tendons().iter().enumerate() {
+        let (sin, cos) = route.angle.sin_cos();
+        for sec in route.first_section..=route.last_section {
+            a[(3 * sec, t)] = 1.0;
+            a[(3 * sec + 1, t)] = -route.radius * cos;
+            a[(3 * sec + 2, t)] = -route.radius * sin;
+        }
+    }
+    let q: Vec<Real> = config.iter().flat_map(|e| [e.length, e.u, e.v]).collect();
+    let rhs = DVector::from_fn(nv, |i, _| -model.k[i] * (q[i] - model.q0[i]));
+    let svd = a.svd(true, true);
+    let smax = svd.singular_values.max();
+    if svd.rank(1e-12 * smax) < nt.min(nv) {
+        return Ok(None);
+    }
+    Ok(svd
+        .solve(&rhs, 1e-12 * smax)
+        .ok()
+        .map(|x| x.iter().copied().collect()))
+}
+
 /// The tendon-only equilibrium: `K (q − q0) + ∇V_t = 0`.
 fn tendon_only(model: &Model) -> Vec<Real> {
     (0..3 * model.n)

@@ -157,6 +157,9 @@ pub(crate) struct Shooter<'a> {
     memory_grid: Vec<usize>,
     cursor: usize,
     reuse: bool,
+    /// For each variational column, the tendon whose tension it differentiates, if any
+    /// (empty: none). Such a column starts from zero seeds and picks up `∂F/∂τ_i`.
+    pub(crate) tension_columns: Vec<Option<usize>>,
 }
 
 /// RK4 derivative, strains, factor and tendon speeds at one point.
@@ -192,6 +195,7 @@ impl<'a> Shooter<'a> {
             memory_grid: Vec::new(),
             cursor: 0,
             reuse: false,
+            tension_columns: Vec::new(),
         }
     }
 
@@ -483,7 +487,17 @@ impl<'a> Shooter<'a> {
             if force_seeds {
                 dnb += rt * col.dn;
             }
-            let rhs = Vector6::new(dnb.x, dnb.y, dnb.z, dmb.x, dmb.y, dmb.z);
+            let mut rhs = Vector6::new(dnb.x, dnb.y, dnb.z, dmb.x, dmb.y, dmb.z);
+            // A tension column: F depends on τ_i through τ_i [t_i; r_i × t_i].
+            if let Some(Some(i)) = self.tension_columns.get(c)
+                && let Some(j) = sec.tendons.iter().position(|t| t.index == *i)
+            {
+                let t = &tendons[j];
+                let w = v + u.cross(&t.r) + t.dr;
+                let tan = w / w.norm();
+                let m = t.r.cross(&tan);
+                rhs -= Vector6::new(tan.x, tan.y, tan.z, m.x, m.y, m.z);
+            }
             let dz = factor.solve(&sec.k, &rhs);
             let dv = Vec3::new(dz[0], dz[1], dz[2]);
             let du = Vec3::new(dz[3], dz[4], dz[5]);

@@ -123,6 +123,60 @@ fn compliance_matches_finite_differences_of_loaded_equilibria() {
 }
 
 #[test]
+fn tension_sensitivity_matches_finite_differences_of_equilibria() {
+    // Helical tendons on the benchmark robot, one at zero tension (outside the strain
+    // Jacobian, still differentiable), a tip force.
+    let mut d = ElasticRobot::tdcr_benchmark().description().clone();
+    for t in &mut d.tendons {
+        t.angle_rate = 2.0;
+    }
+    let robot = ElasticRobot::new(d).expect("valid");
+    let tau = [2.0, 0.0, 1.0, 0.5, 1.5, 0.3];
+    let force = PointWrench::at_tip(Vec3::new(0.05, -0.03, 0.02), Vec3::zeros());
+    let loads = |t: &[Real]| LoadCase::tensions(t).with_wrench(force);
+    let s = tight();
+    let sol = solve_cosserat(&robot, &loads(&tau), &s, None).expect("valid");
+    let sens = sol
+        .tension_sensitivity(&robot, &loads(&tau))
+        .expect("valid");
+    // Central differences, h = 1e-4 N against the tension scale EI/(r L) ≈ 2.5 N: truncation
+    // ~ C (h/2.5)² ≈ 2e-9 C, rounding ~1e-12 rad / h = 1e-8; 1e-5 of the column.
+    let h = 1e-4;
+    for i in 0..6 {
+        let (mut up, mut dn) = (tau, tau);
+        up[i] += h;
+        dn[i] -= h;
+        if dn[i] < 0.0 {
+            dn[i] = 0.0;
+            up[i] = 2.0 * h;
+        }
+        let width = up[i] - dn[i];
+        let plus = solve_cosserat(&robot, &loads(&up), &s, Some(&sol)).expect("valid");
+        let minus = solve_cosserat(&robot, &loads(&dn), &s, Some(&sol)).expect("valid");
+        // One-sided at τ = 0 (the first-order difference then errs by h/2 · second derivative).
+        let dp = (plus.tip.translation.vector - minus.tip.translation.vector) / width;
+        let dth = (plus.tip.rotation * minus.tip.rotation.inverse()).scaled_axis() / width;
+        let scale = sens.column(i).amax();
+        let tol = if tau[i] == 0.0 { 1e-3 } else { 1e-5 } * scale;
+        for r in 0..3 {
+            assert!(
+                (dp[r] - sens[(r, i)]).abs() < tol,
+                "({r},{i}): {} vs {}",
+                dp[r],
+                sens[(r, i)]
+            );
+            assert!(
+                (dth[r] - sens[(r + 3, i)]).abs() < tol,
+                "({},{i}): {} vs {}",
+                r + 3,
+                dth[r],
+                sens[(r + 3, i)]
+            );
+        }
+    }
+}
+
+#[test]
 fn large_deflection_elastica_matches_elliptic_integrals() {
     let robot = one_section(1.0, elastica_stiffness(), vec![]);
     // λ L² = 10 takes the continuation path (load parameter above the direct threshold).
