@@ -266,7 +266,19 @@ impl CosseratSolution {
             .sections()
             .iter()
             .enumerate()
-            .flat_map(|(i, sec)| (0..=per).map(move |k| (i, sec.length * k as Real / per as Real)))
+            .flat_map(|(i, sec)| {
+                // k/per·L can round above L at k = per: end exactly on the tip plate.
+                (0..=per).map(move |k| {
+                    (
+                        i,
+                        if k == per {
+                            sec.length
+                        } else {
+                            sec.length * k as Real / per as Real
+                        },
+                    )
+                })
+            })
             .collect();
         self.backbone(robot, loads, &stations)
     }
