@@ -124,7 +124,10 @@ fn sorosim_set(c: &mut Criterion) {
     g.bench_function("all_500_cold", |b| {
         b.iter(|| {
             for l in &cases {
-                black_box(solve_cosserat(&robot, l, &settings, None).expect("valid"));
+                assert!(
+                    black_box(solve_cosserat(&robot, l, &settings, None).expect("valid"))
+                        .converged()
+                );
             }
         })
     });
