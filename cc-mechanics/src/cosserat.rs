@@ -3,25 +3,38 @@
 //!
 //! # The boundary-value problem
 //! The base is clamped (`p(0)`, `R(0)` from the robot's base pose); the tool frame is free:
-//! after its own loads the internal wrench there vanishes. Because every load is dead, the
-//! internal *force* is known in closed form everywhere (the sum of the forces distal to `s`,
-//! [`crate::shoot`]): the base force is `Σ F`, and the shooting unknowns reduce to the base
-//! moment `m(0)` (3 numbers), with the tip moment residual `m(L⁺)` (3 numbers) as residual.
-//! Its Jacobian `∂m(L⁺)/∂m(0)` comes from the variational equations of the same RK4 steps
-//! (exact to rounding); Newton's step is safeguarded by a backtracking line search on the
-//! scaled residual and, if that fails, Levenberg–Marquardt steps. A problem that still does
-//! not converge is solved by continuation in load (all loads scaled by `λ: 0 → 1`, each step
-//! warm-started from the last). Every outcome is a [`SolveStatus`] with the best iterate.
+//! after its own loads the internal wrench there vanishes. The state carries the *total*
+//! internal wrench across a cut (backbone plus severed tendons), which balances the external
+//! loads alone; the strains follow from it by a strictly convex algebraic solve at every
+//! point. Because every load is dead, the internal force is known in closed form (the sum of
+//! the forces distal to `s`): the base force is `Σ F`, and the shooting unknowns reduce to the
+//! base moment `m(0)`, with the tip moment `m(L⁺)` as residual. Its Jacobian
+//! `∂m(L⁺)/∂m(0)` comes from the variational equations of the same RK4 stages: the exact
+//! derivative of the discrete map (to the strain solve's 1e-9 relative convergence).
+//!
+//! # Newton, warm starts, continuation
+//! Newton's method in a dogleg trust region, in rotation-scaled variables (`y L / EI_min`,
+//! rad). Cold solves start from the moment of the external loads about the base with the
+//! lever arms of the tendon-only shape; when the load parameter (`Σ |F| s² / EI + …`) says
+//! several equilibria may exist (compressive part above 2, near Euler's π²/4, or total above
+//! 6), they follow the load path from the unloaded rod by continuation instead, so the
+//! equilibrium returned is the one the rod reaches as its loads grow. Warm solves start from
+//! the previous solution, extrapolated along a trajectory, and fall back to continuation.
+//! Every outcome is a [`SolveStatus`] with the best iterate.
 //!
 //! # Integrator
 //! Fixed-step classical RK4 (smooth in the unknowns, so Newton sees an exactly differentiable
-//! residual), with the number of steps per section chosen from an error estimate: for a rod
-//! bending at `|u|` over a step `h`, RK4's local error in `R` is `(h|u|)⁵/120`, so the tip
-//! position error of a section of bending angle `θ = L |u|` is about `L θ (h|u|)⁴ / 240`;
-//! `N = θ^{5/4} / (240 ε)^{1/4}` steps keep it below `ε L`. `|u|` is the largest curvature of
-//! the current iterate, so the count grows during a solve as the rod bends (never shrinks
-//! within one) and is inherited by warm starts. The estimate is checked against step
-//! doubling in the tests; [`CosseratSettings::estimate_integration_error`] reports it per solve.
+//! residual). The number of steps per section starts from an a-priori rule: for a rod bending
+//! at `|u|` over a step `h`, RK4's local error in `R` is `(h|u|)⁵/120`, so a section of bending
+//! angle `θ = L |u|` has a tip error of about `L θ (h|u|)⁴ / 240`, and `N = θ^{5/4} / (240 ε)^{1/4}`
+//! steps keep it below `ε L`. That rule ignores the variation of the curvature along the
+//! section (a tip force), so after convergence the integration check
+//! ([`CosseratSettings::check_integration`]) compares the tool position with a shot on twice
+//! the steps and refines the grid until the step-doubling estimate is below
+//! `integration_tolerance × length`; the refinement is inherited by warm starts. Measured
+//! against an 8× finer grid on 200 random cases of the benchmark robot (tensions 0–5 N, tip
+//! forces up to 0.3 N per axis, default settings), the true error was 0.29 of the tolerance in
+//! the median, 0.77 at the 90th percentile and 2.1 times it at worst.
 
 use cc_kinematics::nalgebra::{DMatrix, Matrix3, Matrix6, Rotation3};
 use cc_kinematics::{Pose, Real, Vec3};

@@ -22,7 +22,7 @@
 //! | [`LoadCase`], [`PointWrench`], [`PointMass`], [`Location`] | tensions (N), gravity (m/s²), dead point loads |
 //! | [`solve_cosserat`], [`CosseratSettings`], [`CosseratSolution`] | model 1: the Cosserat rod, shooting with exact Jacobians, warm starts, continuation |
 //! | [`CosseratSolution::backbone`], [`BackbonePoint`] | frames, internal wrench and strains at any arc length |
-//! | [`CosseratSolution::compliance`] | the 6 × 6 tip compliance at an equilibrium |
+//! | [`CosseratSolution::compliance`], [`CosseratSolution::tension_sensitivity`] | the 6 × 6 tip compliance and the tip's sensitivity to every tension, at an equilibrium |
 //! | [`solve_arcs`], [`ArcSettings`], [`ArcSolution`] | model 2: one constant-curvature arc per section, exact Newton; reports the twist the arcs cannot take |
 //! | [`unloaded_tensions`] | the tensions that hold given arcs without load: how a tension-driven robot realises a kinematic configuration |
 //! | [`arc_residual`], [`shooting_residual`] | the raw equations of either model with their exact Jacobians |
@@ -87,7 +87,10 @@
 //! * **Dead loads make the base force known**: it is the sum of the external forces, so the
 //!   shooting unknowns are the three base moments only (not six).
 //! * **Origami modules** are uniform rods of their uncompressed length with the measured axial
-//!   and torsional rates and a bending stiffness derived from Fig. 2.7 ([`presets`]); their
+//!   and torsional rates and a bending stiffness derived from Fig. 2.7 ([`presets`]: that test
+//!   locked the cables, and a tension-driven model with its stiffness reaches only bends of
+//!   about 0.2 rad, where the kinematic workspace has 95.5°; [`presets`] gives the value the
+//!   workspace implies, 0.038 N m²); their
 //!   tendons are modelled as running along the body (continuous routing) where the kinematic
 //!   presets use straight chords (n = 1, eq. 2.4): the mechanical model needs the tendon's
 //!   path, and the cables run along the body's edges.
@@ -95,7 +98,9 @@
 //!
 //! # Limitations
 //! * Tensions are inputs; length-controlled tendons (the origami robot's encoders), tendon
-//!   elasticity, slack and friction are not modelled.
+//!   elasticity and friction are not modelled, and a tendon cannot go slack by itself (zero
+//!   tension is the caller's choice). Inverse statics is left to the caller, with the exact
+//!   [`CosseratSolution::tension_sensitivity`] (the `payload` example does it in a few lines).
 //! * No stability test: beyond a buckling load several equilibria exist and cold solves return
 //!   the one continuation in load reaches.
 //! * Fixed-step RK4: the integration check keeps the tip error near `integration_tolerance`

@@ -41,6 +41,18 @@
 //!   `EI / (EA R²)` of gen 1 is kept (for a thin tube it is 1/2; the measured gen-1 ratio,
 //!   2.8, includes the locked cables): `EI₂ = EI₁ (EA₂/EA₁) (R₂/R₁)²` with `R` = 4.0 and
 //!   3.5 cm.
+//! * **What Fig. 2.7 measured, and what it implies for a tension-driven model.** The cables
+//!   were *locked*: the module was a truss of a compressible body and three fixed-length
+//!   tendons, much stiffer in bending than the body alone. With that stiffness as the body's
+//!   own `EI`, a module held by tensions can bend only `θ ≤ Στ L r / (2 EI)` before a tendon
+//!   would have to push (`Στ = EA (1 − s/L)` is all the compression there is): 0.18 rad at
+//!   14 cm and 0.27 rad at 12 cm for gen 2, where the kinematic presets allow 95.5°. Reaching
+//!   Table 3.1's 95.5° at the `(l_max, l_min, l_min)` corner (two tendons pulling, s = 11.3 cm)
+//!   takes `EI ≈ 0.038 N m²` (gen 1's 38.2°: 0.030 N m²). The presets keep the measured
+//!   (locked-cable) values, as the issue asks; for tension-driven studies over the full
+//!   workspace, set `stiffness.bending_x`/`bending_y` to the workspace value. The same
+//!   stiffness makes an *upright* three-module arm under tension control buckle under
+//!   `π² EI / 4L² ≈ 1.6 N` at its tip (0.16 kg): the `payload` example hangs the arm.
 //! * **Shear.** Not measured. For a thin tube `J = 2I` and the shear area is about `A/2`, so
 //!   `GA = (GJ / 2EI) · EA / 2` (the ratio `G/E` read off the measured torsion and bending).
 //!   Shear hardly matters at these slendernesses; the value keeps the model honest.

@@ -18,7 +18,7 @@
 //!
 //! # Solution
 //! Newton's method with the *exact* Jacobian: `∇²E` is diagonal, `V_t` is linear, and `∂Q/∂q`
-//! is assembled from each arc's first and second derivatives ([`crate::arcdiff`]) and the
+//! is assembled from each arc's first and second derivatives (`src/arcdiff.rs`) and the
 //! chain's spatial twists `ξ_a = (ω_a, v_a)`: for a load distal to the section of `a`,
 //! `Q_a = ω_a · (x × F + M) + v_a · F`, and `∂ξ_a/∂q_b = [ξ_b, ξ_a]` for `b` proximal to `a`. A
 //! dead moment has no potential, so the Jacobian need not be symmetric; the merit function is
