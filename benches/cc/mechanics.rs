@@ -49,9 +49,22 @@ fn trajectory(k: usize) -> LoadCase {
 }
 
 fn cosserat(c: &mut Criterion) {
+    cosserat_with(
+        c,
+        "mechanics/cosserat_tdcr_benchmark",
+        &CosseratSettings::default(),
+    );
+    cosserat_with(
+        c,
+        "mechanics/cosserat_tdcr_benchmark_realtime",
+        &CosseratSettings::realtime(),
+    );
+}
+
+fn cosserat_with(c: &mut Criterion, group: &str, settings: &CosseratSettings) {
     let robot = ElasticRobot::tdcr_benchmark();
-    let settings = CosseratSettings::default();
-    let mut g = c.benchmark_group("mechanics/cosserat_tdcr_benchmark");
+    let settings = settings.clone();
+    let mut g = c.benchmark_group(group);
     for (name, loads) in [
         (
             "cold_tendons_only",

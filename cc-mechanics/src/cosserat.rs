@@ -123,6 +123,18 @@ impl Default for CosseratSettings {
 }
 
 impl CosseratSettings {
+    /// For control loops: the tool position integrated to 1e-4 of the length (40 µm on the
+    /// 0.4 m benchmark robot, a hundredth of the 1 % to which Cosserat models of the same
+    /// robot are expected to agree) and the residual to 1e-8 rad-equivalent; about half the
+    /// RK4 steps of the default.
+    pub fn realtime() -> Self {
+        Self {
+            integration_tolerance: 1e-4,
+            tolerance: 1e-8,
+            ..Self::default()
+        }
+    }
+
     /// Checks every field.
     ///
     /// # Errors

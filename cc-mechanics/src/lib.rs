@@ -67,6 +67,24 @@
 //! So: model 2 for tendon-dominated shapes and light loads (within about 1 % of length while
 //! `PL²/EI ≲ 0.5`), model 1 for payloads, external forces and anything that twists.
 //!
+//! # Performance (medians, `cargo bench --bench cc -- mechanics/`, one core of the shared
+//! 2-core development machine)
+//!
+//! | what | this crate | tdcr-modeling (C++) | ratio |
+//! | --- | --- | --- | --- |
+//! | Cosserat, `tdcr-benchmark`, cold from straight, tensions only | 38 µs | 52 ms | 1370× |
+//! | … cold, mid-range case (1–2 N, 0.17 N at the tip) | 161 µs (`realtime()`: 93 µs) | 52 ms | 320× (560×) |
+//! | … cold, heavy corner (5 N, 0.87 N, continuation) | 1.04 ms (0.67 ms) | 52 ms | 50× (78×) |
+//! | … one warm step of a tension trajectory | 85 µs (54 µs) | 6.8 ms | 80× (126×) |
+//! | reduced model, `tdcr-benchmark`, cold / warm step | 17 / 15 µs | pseudo-rigid body 0.3 s | 18 000× |
+//! | all 500 SoRoSim shapes, cold | 17.5 ms | (opencr-mujoco's MuJoCo: 308 s) | 17 600× |
+//!
+//! The targets were 200 µs cold, 30 µs warm and 5 µs for the reduced model: the cold
+//! target is met, the warm step misses by 2.8× (1.8× with `realtime()`), the reduced model by
+//! 3.4×. A warm step is two shots of about 20 RK4 steps each, every stage a 6 × 6 strain solve
+//! with two Newton iterations; an integrator exact for constant curvature (a Lie-group
+//! RKMK method) would cut the steps for tendon-dominated shapes, and is the next thing to try.
+//!
 //! # Units and frames
 //! SI throughout: m, N, N m, kg, Pa, rad. Every load is given in the **world frame** and is
 //! *dead* (keeps its direction as the robot deforms); its point of application rides on the
