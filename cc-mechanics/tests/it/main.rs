@@ -2,6 +2,7 @@
 
 mod closed_forms;
 mod common;
+mod errors;
 mod properties;
 mod reduced;
 mod sorosim;
