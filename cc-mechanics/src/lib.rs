@@ -6,7 +6,7 @@
 //! leaves constant curvature. This crate gives it mechanics in two models: a Cosserat rod with
 //! tendons (Rucker & Webster, IEEE T-RO 2011), solved by shooting with an exact Jacobian from
 //! the variational equations and validated against SoRoSim's equilibria of a spring-steel rod
-//! (500 shapes: tip error 0.026 % of length on average, 0.10 % at worst, 33 ms for the set);
+//! (500 shapes: tip error 0.026 % of length on average, 0.10 % at worst, 17.5 ms for the set);
 //! and a fast reduced model in which every section stays a constant-curvature arc of
 //! [`cc_kinematics`] whose `(s, κ, φ)` balance the loads.
 //!
