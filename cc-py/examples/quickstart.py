@@ -44,13 +44,25 @@ except ImportError:
 
 fig = plt.figure(figsize=(5, 6))
 ax = fig.add_subplot(projection="3d")
-for config, style in [(robot.straight(), "k--"), (q, "b-"), (result.config, "r:")]:
+points = []
+for config, style, label in [
+    (robot.straight(), "k--", "straight"),
+    (q, "b-", "q"),
+    (result.config, "r:", "IK solution (same tip pose)"),
+]:
     p = robot.backbone(config, per_section=30)
-    ax.plot(p[:, 0], p[:, 1], p[:, 2], style)
+    points.append(p)
+    ax.plot(p[:, 0], p[:, 1], p[:, 2], style, label=label)
+# Equal scales on the three axes, so that the arcs keep their shapes.
+allp = np.concatenate(points)
+centre, half = allp.mean(axis=0), (allp.max(axis=0) - allp.min(axis=0)).max() / 2
+for set_lim, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
+    set_lim(c - half, c + half)
+ax.legend(loc="upper left")
 ax.set_xlabel("x [m]")
 ax.set_ylabel("y [m]")
 ax.set_zlabel("z [m]")
-ax.set_title("origami-arm: straight, q, IK solution")
+ax.set_title("origami-arm backbones")
 out = sys.argv[1] if len(sys.argv) > 1 else "quickstart.png"
 fig.savefig(out, dpi=100)
 print("wrote", out)
