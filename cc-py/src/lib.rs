@@ -10,6 +10,7 @@
 //! | `grow`, `gait` | [`cc_planning::plan_growth`], [`cc_planning::gait_schedule`] |
 //! | `wrap`, `ShapeClassifier` | [`cc_planning::WrapProblem`], [`cc_planning::classify`] |
 //! | `magnet_field`, `generate_dataset`, `ShapeModel` (KNN and MLP) | [`cc_sensing`] |
+//! | `ElasticRobot`, `statics`, `StaticsResult` | [`cc_mechanics`] (Cosserat rod, reduced arc model) |
 //!
 //! Units are SI everywhere (metres, radians, seconds, tesla); configurations are `(s, κ, φ)`
 //! rows in (m, 1/m, rad); poses are 4 × 4 homogeneous matrices in the world frame. Batch
@@ -20,6 +21,7 @@
 mod array;
 mod error;
 mod ik;
+mod mechanics;
 mod planning;
 mod robot;
 mod sensing;
@@ -37,6 +39,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ik::IkBatchResult>()?;
     m.add_function(wrap_pyfunction!(ik::ik, m)?)?;
     m.add_function(wrap_pyfunction!(ik::ik_trajectory, m)?)?;
+    mechanics::register(m)?;
     planning::register(m)?;
     sensing::register(m)?;
     Ok(())

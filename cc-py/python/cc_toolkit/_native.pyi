@@ -227,3 +227,65 @@ class ShapeModel:
     def to_json(self) -> str: ...
     @staticmethod
     def from_json(text: str) -> ShapeModel: ...
+
+class ElasticRobot:
+    """A robot with mechanical parameters (stiffness, mass, tendon routes), SI units."""
+
+    @staticmethod
+    def preset(name: str) -> ElasticRobot: ...
+    @staticmethod
+    def preset_names() -> List[str]: ...
+    @staticmethod
+    def from_json(text: str) -> ElasticRobot: ...
+    def to_json(self) -> str: ...
+    @property
+    def section_count(self) -> int: ...
+    @property
+    def tendon_count(self) -> int: ...
+    @property
+    def length(self) -> float:
+        """Reference backbone length, m."""
+    @property
+    def mass(self) -> float:
+        """kg."""
+
+class StaticsResult:
+    """An equilibrium (or the best iterate): world frame, m, N, N m."""
+
+    @property
+    def status(self) -> Literal["converged", "iteration_limit", "stalled", "non_finite"]: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def model(self) -> Literal["cosserat", "arc"]: ...
+    @property
+    def residual(self) -> float: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def solve_time_us(self) -> float: ...
+    @property
+    def tip(self) -> Array:
+        """(4, 4) tool frame."""
+    @property
+    def tip_plates(self) -> Array: ...
+    @property
+    def tendon_lengths(self) -> List[float]: ...
+    @property
+    def config(self) -> Array:
+        """(n, 3) arcs (s, kappa, phi)."""
+    def backbone(self, per_section: int = 20) -> Array: ...
+    def compliance(self) -> Array:
+        """(6, 6) tip twist per unit tip wrench (Cosserat model)."""
+    @property
+    def twist(self) -> Optional[List[float]]: ...
+
+def statics(
+    robot: ElasticRobot,
+    loads: Mapping[str, Any],
+    model: Literal["cosserat", "arc"] = "cosserat",
+    settings: Settings = None,
+    warm: Optional[StaticsResult] = None,
+) -> StaticsResult:
+    """Equilibrium under a load case {"tensions": [N..], "gravity": [m/s^2..],
+    "wrenches": [{"location": {"at": "tip"}, "force": [..], "moment": [..]}], "masses": [..]}."""
