@@ -74,7 +74,7 @@ impl<T: ErrorType + ?Sized> ErrorType for &mut T {
 #[non_exhaustive]
 pub enum HwError {
     /// A setting or parameter is outside its domain. Fix the named field.
-    #[error("`{name}` = {value} is invalid: {reason}")]
+    #[error("`{name}` = {}: {reason}", cc_kinematics::param::Shown(*value))]
     InvalidParameter {
         /// Field name.
         name: &'static str,

@@ -10,11 +10,17 @@ pub enum IkError {
     /// A target pose has a NaN or infinite entry.
     #[error("target pose has a non-finite entry")]
     NonFiniteTarget,
+    /// A target lies farther than [`crate::MAX_TARGET_DISTANCE`] from the world origin.
+    #[error("target position is {distance:.3e} m from the world origin: at most 1000 m")]
+    TargetOutOfRange {
+        /// Its distance, m.
+        distance: f64,
+    },
     /// The initial or previous configuration is not valid for the robot (size, NaN, sign).
     #[error("initial configuration: {0}")]
     Initial(#[source] KinematicsError),
     /// A setting is out of its domain. `name` says which.
-    #[error("setting {name} = {value} is invalid: {reason}")]
+    #[error("{name} = {}: {reason}", cc_kinematics::param::Shown(*value))]
     Setting {
         /// Setting name.
         name: &'static str,

@@ -59,7 +59,8 @@ pub use dls::{DlsSettings, ReachSettings, seed, solve_dls};
 pub use error::IkError;
 pub use feedback::{SimulatedPlant, TaskSpaceFeedback};
 pub use problem::{
-    IkSolution, IkStatus, IkTarget, Space, Tolerances, Weights, pose_error, project_to_limits,
+    IkSolution, IkStatus, IkTarget, MAX_TARGET_DISTANCE, Space, Tolerances, Weights, pose_error,
+    project_to_limits,
 };
 pub use sqp::{Cost, SqpSettings, solve_constrained};
 pub use trajectory::{Method, Trajectory, jerkiness, solve_trajectory};

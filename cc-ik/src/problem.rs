@@ -33,19 +33,41 @@ impl IkTarget {
         }
     }
 
+    /// Checks what every solver checks first: finite entries, and a position within
+    /// [`MAX_TARGET_DISTANCE`] of the world origin.
+    ///
+    /// # Errors
+    /// [`IkError::NonFiniteTarget`], [`IkError::TargetOutOfRange`].
+    pub fn validate(&self) -> Result<(), IkError> {
+        self.check()
+    }
+
     pub(crate) fn check(&self) -> Result<(), IkError> {
         let finite = self.pose.translation.vector.iter().all(|v| v.is_finite())
             && self.pose.rotation.matrix().iter().all(|v| v.is_finite());
         if !finite {
             return Err(IkError::NonFiniteTarget);
         }
+        // Finite entries have a finite or infinite (overflowed) norm, never NaN.
+        let distance = self.pose.translation.vector.norm();
+        if distance > MAX_TARGET_DISTANCE {
+            return Err(IkError::TargetOutOfRange { distance });
+        }
         Ok(())
     }
 }
 
+/// Farthest a target may lie from the world origin, m: 1000. No continuum robot reaches a
+/// kilometre, so a farther target is a unit mistake; and the solvers square pose errors, which
+/// for targets beyond about 1e150 m overflow to infinity and leave nothing to minimise.
+/// Unreachable targets within the bound are solved as usual (the closest pose, not
+/// converged).
+pub const MAX_TARGET_DISTANCE: Real = 1e3;
+
 /// The variables a solver iterates on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Space {
     /// Tendon lengths `(l₁, l₂, l₃)` per section, metres: the dissertation's choice.
     #[default]
@@ -163,7 +185,7 @@ impl IkStatus {
 }
 
 /// The result of one solve: status, the best iterate in both spaces, residuals.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct IkSolution {
     /// How the solve ended.
     pub status: IkStatus,

@@ -53,6 +53,7 @@ use serde::{Deserialize, Serialize};
 /// The cost functions of eq. 3.8.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Cost {
     /// Cost 1: weighted pose error within the limits.
     PoseError,

@@ -52,7 +52,7 @@ pub enum KinematicsError {
         value: Real,
     },
     /// An arc length is negative.
-    #[error("section {section}: arc length s = {value} m is negative")]
+    #[error("section {section}: arc length s = {} m is negative", crate::param::Shown(*value))]
     NegativeLength {
         /// Section index.
         section: usize,
@@ -60,7 +60,7 @@ pub enum KinematicsError {
         value: Real,
     },
     /// A configuration lies outside a section's limits (see [`crate::Section::check_arc`]).
-    #[error("section {section}: {quantity} = {value} violates {bound} = {limit}")]
+    #[error("section {section}: {quantity} = {} violates {bound} = {}", crate::param::Shown(*value), crate::param::Shown(*limit))]
     OutOfLimits {
         /// Section index.
         section: usize,
@@ -84,7 +84,7 @@ pub enum KinematicsError {
         reason: TendonIssue,
     },
     /// An arc-length position along a section lies outside `[0, s]`.
-    #[error("section {section}: arc position {value} m is outside [0, {length}] m")]
+    #[error("section {section}: arc position {} m is outside [0, {}] m", crate::param::Shown(*value), crate::param::Shown(*length))]
     ArcPositionOutOfRange {
         /// Section index.
         section: usize,
@@ -110,7 +110,7 @@ pub enum KinematicsError {
         got: usize,
     },
     /// A setting is out of its domain (for example a Taylor degree of 0).
-    #[error("{name} = {value} is invalid: {reason}")]
+    #[error("{name} = {}: {reason}", crate::param::Shown(*value))]
     InvalidSetting {
         /// Setting name.
         name: &'static str,
@@ -199,8 +199,9 @@ fn location(field: &Option<String>) -> String {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum UrdfError {
-    /// The number of links per section must be at least 1.
-    #[error("links per section must be at least 1, got {0}")]
+    /// The number of links per section must be 1 to
+    /// [`MAX_LINKS_PER_SECTION`](crate::urdf::MAX_LINKS_PER_SECTION).
+    #[error("links per section = {0}: must be at least 1 and at most {max}", max = crate::urdf::MAX_LINKS_PER_SECTION)]
     LinksPerSection(usize),
     /// The configuration passed to the joint map is not valid for the robot.
     #[error(transparent)]

@@ -43,6 +43,7 @@ use nalgebra::{Matrix3, Matrix6xX, Vector3};
 
 /// The coordinates whose derivatives the Jacobian columns are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Coordinates {
     /// `(s, κ, φ)` per section. Rank-deficient at straight sections (the `φ` column is zero).
     Arc,

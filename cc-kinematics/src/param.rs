@@ -15,9 +15,34 @@
 
 use crate::math::Real;
 
+/// A number as messages show it: the shortest text that reads back as the same value, in
+/// exponent form outside `[1e-4, 1e15)` (`1e308`, not 309 digits; `1e-9`, not `0.000000001`).
+///
+/// ```
+/// use cc_kinematics::param::Shown;
+///
+/// assert_eq!(Shown(1e308).to_string(), "1e308");
+/// assert_eq!(Shown(0.25).to_string(), "0.25");
+/// assert_eq!(Shown(-3e-9).to_string(), "-3e-9");
+/// assert_eq!(Shown(f64::NAN).to_string(), "NaN");
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shown(pub Real);
+
+impl std::fmt::Display for Shown {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&v.abs()) {
+            write!(f, "{v}")
+        } else {
+            write!(f, "{v:e}")
+        }
+    }
+}
+
 /// A scalar parameter that broke its rule: which one, its value, and the rule.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
-#[error("{name} = {value}: {rule}")]
+#[error("{name} = {}: {rule}", Shown(*value))]
 pub struct InvalidParameter {
     /// The parameter's name as the caller knows it (a field name, with its unit where useful).
     pub name: &'static str,

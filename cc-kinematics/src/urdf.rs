@@ -44,8 +44,14 @@ pub fn sagitta(length: Real, bend_angle: Real, links_per_section: usize) -> Real
     length * theta * b / (4.0 * k * k)
 }
 
+/// Most chord links per section [`Robot::to_urdf`] and [`Robot::urdf_joint_values`] accept:
+/// 100. The chords then lie within [`sagitta`] `≈ s θ / 8K²` of the arc, 8 µm for a 0.2 m
+/// section bent by π, far below what a module can be positioned to; more links only make the
+/// file larger (several joints and links per chord, per section).
+pub const MAX_LINKS_PER_SECTION: usize = 100;
+
 fn check_links(k: usize) -> Result<(), UrdfError> {
-    if k == 0 {
+    if k == 0 || k > MAX_LINKS_PER_SECTION {
         Err(UrdfError::LinksPerSection(k))
     } else {
         Ok(())

@@ -1,7 +1,7 @@
 //! Errors for input the caller must fix, and refused plans.
 
 use cc_kinematics::KinematicsError;
-use cc_kinematics::param::InvalidParameter;
+use cc_kinematics::param::{InvalidParameter, Shown};
 
 /// Invalid planning input, or a plan that cannot be executed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -19,7 +19,7 @@ pub enum PlanError {
         reason: String,
     },
     /// The robot's final module lengths would leave their limits.
-    #[error("module {module}: final length {length} m is outside [{min}, {max}] m")]
+    #[error("module {module}: final length {} m is outside [{}, {}] m", Shown(*length), Shown(*min), Shown(*max))]
     FinalLength {
         /// Module index.
         module: usize,
@@ -37,7 +37,7 @@ pub enum PlanError {
         module: usize,
     },
     /// A setting is out of its domain.
-    #[error("{name} = {value} is invalid: {reason}")]
+    #[error("{name} = {}: {reason}", Shown(*value))]
     Setting {
         /// Setting name.
         name: &'static str,

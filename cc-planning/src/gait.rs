@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 /// Which gait.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum GaitKind {
     /// Lateral undulation (serpentine), eq. 5.1.
     Serpentine,
@@ -100,7 +101,8 @@ pub struct GaitSample {
 
 /// The schedule of `modules` modules of `robot` (the first `modules` sections, or the first
 /// section repeated when the robot has fewer) over `duration` seconds at `rate_hz` samples per
-/// second. Every sample is checked against the module limits.
+/// second. Every sample is checked against the module limits. [`gait_samples`] gives the same
+/// samples one at a time.
 ///
 /// # Errors
 /// [`PlanError::Setting`] for a non-positive or non-finite duration, rate, bend or gait rate,
@@ -113,12 +115,28 @@ pub fn gait_schedule(
     duration: Real,
     rate_hz: Real,
 ) -> Result<Vec<GaitSample>, PlanError> {
+    gait_samples(robot, params, modules, duration, rate_hz)?.collect()
+}
+
+/// The samples of [`gait_schedule`], computed one at a time as the iterator advances, so that
+/// a long schedule is never held whole (a consumer can write each sample out).
+///
+/// # Errors
+/// As [`gait_schedule`], for the settings; each item is an error when its sample leaves
+/// the module limits.
+pub fn gait_samples(
+    robot: &Robot,
+    params: &GaitParams,
+    modules: usize,
+    duration: Real,
+    rate_hz: Real,
+) -> Result<GaitSamples, PlanError> {
     param::positive("duration [s]", duration)?;
     param::positive("rate [Hz]", rate_hz)?;
     param::positive("bend [rad]", params.bend)?;
     param::finite("offset [rad]", params.offset)?;
     param::positive("gait rate [rad/s]", params.rate)?;
-    // The schedule holds every sample: refuse a request that could not fit in memory.
+    // A schedule holds every sample: refuse a request that could not fit in memory.
     param::at_most(
         "duration × rate",
         duration * rate_hz,
@@ -140,22 +158,56 @@ pub fn gait_schedule(
     let snake = Robot::new(d).map_err(|e| PlanError::InvalidRobot {
         reason: e.to_string(),
     })?;
-    let n = (duration * rate_hz).floor() as usize;
-    let mut out = Vec::with_capacity(n + 1);
-    for k in 0..=n {
-        let t = k as Real / rate_hz;
-        let config: Vec<ArcParams> = snake
+    Ok(GaitSamples {
+        snake,
+        params: *params,
+        rate_hz,
+        next: 0,
+        last: (duration * rate_hz).floor() as usize,
+    })
+}
+
+/// The iterator of [`gait_samples`].
+#[derive(Clone, Debug)]
+pub struct GaitSamples {
+    snake: Robot,
+    params: GaitParams,
+    rate_hz: Real,
+    next: usize,
+    last: usize,
+}
+
+impl Iterator for GaitSamples {
+    type Item = Result<GaitSample, PlanError>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.next > self.last {
+            return None;
+        }
+        let t = self.next as Real / self.rate_hz;
+        self.next += 1;
+        let config: Vec<ArcParams> = self
+            .snake
             .sections()
             .iter()
             .enumerate()
-            .map(|(i, s)| params.module_at(i, t, 0.5 * (s.length_min + s.length_max)))
+            .map(|(i, s)| {
+                self.params
+                    .module_at(i, t, 0.5 * (s.length_min + s.length_max))
+            })
             .collect();
-        snake.check_limits(&config)?;
-        out.push(GaitSample {
-            t,
-            tendon_lengths: snake.tendon_lengths(&config)?,
-            config,
+        let sample = self.snake.check_limits(&config).and_then(|()| {
+            Ok(GaitSample {
+                t,
+                tendon_lengths: self.snake.tendon_lengths(&config)?,
+                config,
+            })
         });
+        Some(sample.map_err(PlanError::from))
     }
-    Ok(out)
+
+    fn size_hint(&self) -> (usize, Option<usize>) {
+        let left = (self.last + 1).saturating_sub(self.next);
+        (left, Some(left))
+    }
 }

@@ -51,6 +51,7 @@ use std::time::Instant;
 /// The grow-to-shape planners.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Planner {
     /// Optimise every module every step (eq. 3.9).
     Full,
@@ -93,6 +94,38 @@ impl Default for GrowSettings {
             insertion: 0.0,
             insertion_steps: 0,
         }
+    }
+}
+
+/// Most growth steps, and most insertion steps, a plan may have: 10⁴ each. A plan holds
+/// every step; at 10⁴ steps a 0.5 m robot grows 50 µm per step, finer than its tendons can be
+/// set, and the optimising planners take minutes.
+pub const MAX_GROW_STEPS: usize = 10_000;
+
+impl GrowSettings {
+    /// Checks the counts (`steps` 1 to [`MAX_GROW_STEPS`], `insertion_steps` at most
+    /// [`MAX_GROW_STEPS`], `points_per_module` at least 1) and `path_weight` in `[0, 1]`.
+    /// [`GrowthProblem::new`] calls it.
+    ///
+    /// # Errors
+    /// [`PlanError::Setting`] naming the first field that breaks its rule.
+    pub fn validate(&self) -> Result<(), PlanError> {
+        at_least_one("steps", self.steps)?;
+        for (name, n) in [
+            ("steps", self.steps),
+            ("insertion_steps", self.insertion_steps),
+        ] {
+            if n > MAX_GROW_STEPS {
+                return Err(PlanError::Setting {
+                    name,
+                    value: n as Real,
+                    reason: "must be at most 10000",
+                });
+            }
+        }
+        at_least_one("points_per_module", self.points_per_module)?;
+        param::fraction("path_weight", self.path_weight)?;
+        Ok(())
     }
 }
 
@@ -151,9 +184,7 @@ impl<'a> GrowthProblem<'a> {
         path: &'a DesiredPath,
         settings: GrowSettings,
     ) -> Result<Self, PlanError> {
-        at_least_one("steps", settings.steps)?;
-        at_least_one("points_per_module", settings.points_per_module)?;
-        param::fraction("path_weight", settings.path_weight)?;
+        settings.validate()?;
         let n = robot.section_count();
         let mut connectors = Vec::with_capacity(n);
         for (m, sec) in robot.sections().iter().enumerate() {

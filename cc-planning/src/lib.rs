@@ -54,8 +54,10 @@ pub mod scenes;
 pub mod wrap;
 
 pub use error::PlanError;
-pub use gait::{GaitKind, GaitParams, GaitSample, gait_schedule};
-pub use grow::{GrowPlan, GrowSettings, GrowStep, GrowthProblem, Planner, plan_growth};
+pub use gait::{GaitKind, GaitParams, GaitSample, GaitSamples, gait_samples, gait_schedule};
+pub use grow::{
+    GrowPlan, GrowSettings, GrowStep, GrowthProblem, MAX_GROW_STEPS, Planner, plan_growth,
+};
 pub use objects::{ObjectClass, ObjectSpec, WrapObject};
 pub use path::{DesiredPath, PathSegment};
 pub use wrap::{

@@ -61,12 +61,14 @@ use std::f64::consts::FRAC_PI_2;
 /// Where each section's touch sensor sits along it.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum TouchPlacement {
     /// Centred mid-section (the 3-section arm of Fig. 5.4a).
     Middle,
     /// Ending at the section's distal plate (the 4-section arm of Fig. 5.4b).
     Distal,
     /// Centred at this fraction of the section's length (0 base, 1 tip).
+    #[cfg_attr(feature = "clap", value(skip))]
     Fraction(Real),
 }
 
@@ -101,6 +103,7 @@ impl Default for TouchSettings {
 /// Planar or spatial wraps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum WrapMode {
     /// Every section wraps in the base `x`–`z` plane.
     Planar,
@@ -162,7 +165,7 @@ impl WrapSettings {
     /// let bad = WrapSettings { bend_step: -0.1, ..WrapSettings::default() };
     /// assert_eq!(
     ///     bad.validate().unwrap_err().to_string(),
-    ///     "bend_step = -0.1 is invalid: must be positive and finite"
+    ///     "bend_step = -0.1: must be positive and finite"
     /// );
     /// ```
     ///

@@ -68,6 +68,7 @@ use std::path::Path;
 /// Which sensor readings a regressor sees.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum FeatureSet {
     /// The three encoder counts.
     Encoder,
@@ -126,6 +127,7 @@ impl FeatureSet {
 /// How a sample was taken.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum SampleKind {
     /// A point of the spiral sweep (no external load).
     Sweep,

@@ -7,7 +7,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum SensingError {
     /// A parameter is NaN, infinite, or outside its documented range. Fix the input.
-    #[error("invalid {field}: {value} ({reason})")]
+    #[error("{field} = {}: {reason}", cc_kinematics::param::Shown(*value))]
     Invalid {
         /// Which parameter.
         field: &'static str,
@@ -113,6 +113,6 @@ mod tests {
             other => panic!("expected Invalid, got {other:?}"),
         }
         let e = SensingError::from(cc_kinematics::param::finite("x [m]", f64::NAN).unwrap_err());
-        assert_eq!(e.to_string(), "invalid x [m]: NaN (must be finite)");
+        assert_eq!(e.to_string(), "x [m] = NaN: must be finite");
     }
 }

@@ -23,6 +23,7 @@ use std::num::NonZeroUsize;
 /// Distance of the neighbour search.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum Distance {
     /// `√Σ(xᵢ − yᵢ)²` (the default).
     #[default]

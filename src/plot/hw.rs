@@ -1,7 +1,7 @@
 //! SVG plots of the simulated-module experiments of [`crate::reproduce::module`]: the step
-//! response (Fig. 2.10) and circle tracking (Fig. 2.11 / Table 2.4), built on [`line_panels`].
+//! response (Fig. 2.10) and circle tracking (Fig. 2.11 / Table 2.4), built on [`line_panels`](super::line_panels).
 
-use super::{Panel, PlotError, line_panels};
+use super::{Panel, PlotError, line_panels_svg, save};
 use crate::reproduce::module::{CircleErrors, StepResponse};
 use cc_kinematics::{ArcParams, Real};
 use std::path::Path;
@@ -22,6 +22,17 @@ pub fn step_response_svg(
     open: &StepResponse,
     closed: &StepResponse,
 ) -> Result<(), PlotError> {
+    save(path, &step_response_svg_string(open, closed)?)
+}
+
+/// The SVG text of [`step_response_svg`].
+///
+/// # Errors
+/// When the picture cannot be drawn.
+pub fn step_response_svg_string(
+    open: &StepResponse,
+    closed: &StepResponse,
+) -> Result<String, PlotError> {
     type Get = fn(&ArcParams) -> Real;
     let params: [(&str, &str, Get); 4] = [
         ("(a) arc length s", "s [cm]", |m| m.length * 100.0),
@@ -46,7 +57,7 @@ pub fn step_response_svg(
             ],
         })
         .collect();
-    line_panels(path, (1000, 700), 2, &panels)
+    line_panels_svg((1000, 700), 2, &panels)
 }
 
 /// Fig. 2.11 / Table 2.4: tip paths seen from above and the horizontal and vertical errors,
@@ -59,6 +70,14 @@ pub fn circle_svg(
     open: &CircleErrors,
     closed: &CircleErrors,
 ) -> Result<(), PlotError> {
+    save(path, &circle_svg_string(open, closed)?)
+}
+
+/// The SVG text of [`circle_svg`].
+///
+/// # Errors
+/// When the picture cannot be drawn.
+pub fn circle_svg_string(open: &CircleErrors, closed: &CircleErrors) -> Result<String, PlotError> {
     let xy = |e: &CircleErrors, desired: bool| -> Vec<(Real, Real)> {
         e.samples
             .iter()
@@ -113,5 +132,5 @@ pub fn circle_svg(
             ],
         },
     ];
-    line_panels(path, (1200, 420), 3, &panels)
+    line_panels_svg((1200, 420), 3, &panels)
 }

@@ -1,27 +1,54 @@
-//! `cctk hw …` (simulated module experiments, soak, bus scan) and `cctk scalability`.
+//! `cctk hw sim-step|circle|soak|scan`: simulated module experiments, the soak test and the
+//! bus scan (cc-hw).
 
-use crate::kinematics::{DEFAULT_ROBOT, print_json};
-use crate::{Cli, Command};
-use anyhow::{Context, Result, bail};
+use crate::Globals;
+use crate::common::{DEFAULT_ROBOT, hardware, hardware_choice};
+use crate::io;
+use anyhow::{Result, bail};
 use cc_hw::control::LoopKind;
-use cc_hw::{BusMaster, FaultSettings, HardwarePreset, ModuleHardware, SimBus, SimSettings};
-use cc_kinematics::Robot;
-use cc_kinematics::presets::RobotPreset;
-use cc_toolkit::reproduce::arm::{SoakSettings, soak};
+use cc_hw::{BusMaster, FaultSettings, ModuleInfo, SimBus, SimSettings};
+use cc_kinematics::Real;
+use cc_kinematics::param::Shown;
+use cc_toolkit::reproduce::arm::{SoakReport, SoakSettings, soak};
 use cc_toolkit::reproduce::module::{
-    CircleErrors, Rig, StepMetrics, StepResponse, TABLE_2_4, fig_2_10_target, scalability_report,
-    scalability_rows,
+    CircleErrors, Rig, StepMetrics, StepResponse, TABLE_2_4, fig_2_10_target,
 };
 use serde::Serialize;
-use serde_json::json;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-/// The `hw` subcommands.
+/// Longest `sim-step --duration`, s: 60. The step settles in about 1 s; a minute holds sixty
+/// settling times.
+const MAX_STEP_DURATION: Real = 60.0;
+/// Longest `circle --period`, s: 600. The dissertation's circle takes 10 s.
+const MAX_PERIOD: Real = 600.0;
+/// Most `soak --commands`: 10⁶ (the default 2000 takes about a second).
+const MAX_COMMANDS: usize = 1_000_000;
+/// `soak --rate` range, Hz: 1 to 1000 (the modules' control loop runs at 100 Hz; a command
+/// slower than one a second is not a trajectory).
+const RATE_RANGE: (Real, Real) = (1.0, 1_000.0);
+/// Longest simulated soak, s (`commands / rate`): an hour.
+const MAX_SOAK_TIME: Real = 3_600.0;
+
+/// `cctk hw` and its options shared by every hardware subcommand.
+#[derive(Debug, clap::Args)]
+pub(crate) struct HwArgs {
+    /// Module hardware: origami-gen1, origami-gen2 or a JSON file of cc_hw::ModuleHardware
+    /// [default: the --robot preset's; origami-gen2 for a robot read from a file].
+    #[arg(long, global = true)]
+    hardware: Option<String>,
+    /// Simulation settings (JSON of cc_hw::SimSettings; missing fields keep their defaults);
+    /// default: cc_hw::SimSettings::default().
+    #[arg(long, global = true)]
+    sim: Option<PathBuf>,
+    #[command(subcommand)]
+    command: HwCommand,
+}
+
 #[derive(Debug, clap::Subcommand)]
-pub(crate) enum HwCommand {
+enum HwCommand {
     /// Step response of Fig. 2.10 on the simulated first section, open and closed loop.
     SimStep {
-        /// Simulated duration, s.
+        /// Simulated duration, s: 0.5 to 60.
         #[arg(long, default_value_t = 3.0)]
         duration: f64,
         /// Write an SVG of the four parameters over time.
@@ -30,7 +57,7 @@ pub(crate) enum HwCommand {
     },
     /// Circle tracking of Table 2.4 on the simulated first section, open and closed loop.
     Circle {
-        /// Time for one turn of phi, s.
+        /// Time for one turn of phi, s: positive, at most 600.
         #[arg(long, default_value_t = 10.0)]
         period: f64,
         /// Write an SVG of the tip paths and errors.
@@ -45,10 +72,10 @@ pub(crate) enum HwCommand {
         /// Seed of the fault injection.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Arm commands to give.
+        /// Arm commands to give: 1 to 1000000, at most an hour of commands at --rate.
         #[arg(long, default_value_t = 2000)]
         commands: usize,
-        /// Command rate, Hz.
+        /// Command rate, Hz: 1 to 1000.
         #[arg(long, default_value_t = 50.0)]
         rate: f64,
     },
@@ -60,152 +87,216 @@ pub(crate) enum HwCommand {
     },
 }
 
-/// Parses a JSON file, naming the offending field on failure.
-fn json_file<T: serde::de::DeserializeOwned>(p: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
-    let de = &mut serde_json::Deserializer::from_str(&text);
-    serde_path_to_error::deserialize(de)
-        .map_err(|e| anyhow::anyhow!("{}: `{}`: {}", p.display(), e.path(), e.inner()))
+/// The four parameters' step figures.
+#[derive(Serialize)]
+pub(crate) struct StepOut {
+    s: StepMetrics,
+    phi: StepMetrics,
+    kappa: StepMetrics,
+    theta: StepMetrics,
 }
 
-/// Runs `cctk hw …` and `cctk scalability`: the robot from `--robot`, the module hardware
-/// from `--hardware` or, by default, from the `--robot` preset ([`hardware_choice`]).
-pub(crate) fn dispatch(cli: &Cli) -> Result<()> {
-    let robot = Robot::from_preset_or_file(cli.robot.as_deref().unwrap_or(DEFAULT_ROBOT))
-        .context("--robot")?;
-    match &cli.command {
-        Command::Hw {
-            hardware,
-            sim,
-            command,
-        } => {
-            let choice = hardware_choice(cli.robot.as_deref(), hardware.as_deref());
-            print_json(&run(&robot, choice, sim.as_deref(), command)?, cli.pretty)
+impl From<&StepResponse> for StepOut {
+    fn from(r: &StepResponse) -> Self {
+        Self {
+            s: r.s,
+            phi: r.phi,
+            kappa: r.kappa,
+            theta: r.theta,
         }
-        Command::Scalability { table, hardware } => {
-            let choice = hardware_choice(cli.robot.as_deref(), hardware.as_deref());
-            let out = scalability_cmd(&robot, choice, *table)?;
-            if *table {
-                print!("{out}");
-                Ok(())
-            } else {
-                print_json(&out, cli.pretty)
+    }
+}
+
+/// The commanded step: an arc and its bend angle.
+#[derive(Serialize)]
+pub(crate) struct Target {
+    s: Real,
+    kappa: Real,
+    phi: Real,
+    theta: Real,
+}
+
+/// The step response as the dissertation states it.
+#[derive(Serialize)]
+pub(crate) struct PrintedStep {
+    rise_time_s: Real,
+    overshoot: Real,
+    settling_time_s: Real,
+}
+
+/// What `hw sim-step` prints.
+#[derive(Serialize)]
+pub(crate) struct SimStepOut {
+    robot: Option<String>,
+    section: usize,
+    target: Target,
+    open_loop: StepOut,
+    closed_loop: StepOut,
+    dissertation: PrintedStep,
+}
+
+/// Table 2.4's errors, m.
+#[derive(Serialize)]
+pub(crate) struct PrintedErrors {
+    max_horizontal_m: Real,
+    rms_horizontal_m: Real,
+    max_vertical_m: Real,
+    rms_vertical_m: Real,
+}
+
+impl PrintedErrors {
+    fn row(i: usize) -> Self {
+        let r = TABLE_2_4[i];
+        Self {
+            max_horizontal_m: r[0],
+            rms_horizontal_m: r[1],
+            max_vertical_m: r[2],
+            rms_vertical_m: r[3],
+        }
+    }
+}
+
+/// Table 2.4 as printed.
+#[derive(Serialize)]
+pub(crate) struct PrintedCircle {
+    open_loop: PrintedErrors,
+    closed_loop: PrintedErrors,
+}
+
+/// What `hw circle` prints.
+#[derive(Serialize)]
+pub(crate) struct CircleOut {
+    robot: Option<String>,
+    section: usize,
+    period_s: Real,
+    open_loop: CircleErrors,
+    closed_loop: CircleErrors,
+    dissertation: PrintedCircle,
+}
+
+/// What `hw scan` prints.
+#[derive(Serialize)]
+pub(crate) struct ScanOut {
+    bus: String,
+    modules: Vec<ModuleInfo>,
+    failed: Vec<(u8, String)>,
+}
+
+/// The output of the subcommand run.
+#[derive(Serialize)]
+#[serde(untagged)]
+pub(crate) enum HwOut {
+    SimStep(Box<SimStepOut>),
+    Circle(Box<CircleOut>),
+    Soak(SoakReport),
+    Scan(ScanOut),
+}
+
+fn in_range(option: &str, value: Real, (lo, hi): (Real, Real), unit: &str) -> Result<()> {
+    if !(lo..=hi).contains(&value) {
+        bail!(
+            "{option} {}: must be {} to {} {unit}",
+            Shown(value),
+            Shown(lo),
+            Shown(hi)
+        );
+    }
+    Ok(())
+}
+
+/// Runs one `hw` subcommand on the first section of `--robot` (sim-step, circle) or the
+/// whole robot (soak, scan).
+pub(crate) fn run(g: &Globals, a: &HwArgs) -> Result<HwOut> {
+    // The options first: they are cheap to check and name what to fix.
+    match &a.command {
+        HwCommand::SimStep { duration, .. } => {
+            in_range("--duration", *duration, (0.5, MAX_STEP_DURATION), "s")?;
+        }
+        HwCommand::Circle { period, .. } => {
+            if !(period.is_finite() && *period > 0.0 && *period <= MAX_PERIOD) {
+                bail!(
+                    "--period {}: must be positive and at most {} s",
+                    Shown(*period),
+                    Shown(MAX_PERIOD)
+                );
             }
         }
-        _ => bail!("not a hardware command"),
+        HwCommand::Soak { commands, rate, .. } => {
+            if *commands == 0 || *commands > MAX_COMMANDS {
+                bail!("--commands {commands}: must be 1 to {MAX_COMMANDS}");
+            }
+            in_range("--rate", *rate, RATE_RANGE, "Hz")?;
+            let time = *commands as Real / rate;
+            if time > MAX_SOAK_TIME {
+                bail!(
+                    "--commands {commands} at --rate {} Hz last {} s: at most {} s (an hour)",
+                    Shown(*rate),
+                    Shown(time),
+                    Shown(MAX_SOAK_TIME)
+                );
+            }
+        }
+        HwCommand::Scan { .. } => {}
     }
-}
-
-/// `--hardware` as given or, when it is absent and `--robot` names a preset (or is absent:
-/// the default robot), the name of that preset's hardware ([`HardwarePreset::for_robot`]).
-/// `None` for a robot read from a file without `--hardware`.
-pub(crate) fn hardware_choice<'a>(
-    robot_arg: Option<&str>,
-    hardware_arg: Option<&'a str>,
-) -> Option<&'a str> {
-    hardware_arg.or_else(|| {
-        RobotPreset::from_name(robot_arg.unwrap_or(DEFAULT_ROBOT))
-            .map(|p| HardwarePreset::for_robot(p).name())
-    })
-}
-
-/// The module hardware: a preset name (`origami-gen1`, `origami-gen2`), a JSON file of
-/// [`ModuleHardware`], or, for `None`, [`HardwarePreset::FOR_ROBOT_FILES`] (the second
-/// generation), validated.
-pub(crate) fn hardware(choice: Option<&str>) -> Result<ModuleHardware> {
-    let hw = match choice {
-        Some(name) => match HardwarePreset::from_name(name) {
-            Some(p) => p.hardware(),
-            None => json_file(Path::new(name))?,
-        },
-        None => HardwarePreset::FOR_ROBOT_FILES.hardware(),
-    };
-    hw.validate().context("--hardware")?;
-    Ok(hw)
-}
-
-#[derive(Serialize)]
-struct StepOut<'a> {
-    s: &'a StepMetrics,
-    phi: &'a StepMetrics,
-    kappa: &'a StepMetrics,
-    theta: &'a StepMetrics,
-}
-
-fn step_out(r: &StepResponse) -> StepOut<'_> {
-    StepOut {
-        s: &r.s,
-        phi: &r.phi,
-        kappa: &r.kappa,
-        theta: &r.theta,
-    }
-}
-
-fn circle_out(e: &CircleErrors) -> serde_json::Value {
-    json!({
-        "max_horizontal_m": e.max_horizontal_m,
-        "rms_horizontal_m": e.rms_horizontal_m,
-        "max_vertical_m": e.max_vertical_m,
-        "rms_vertical_m": e.rms_vertical_m,
-    })
-}
-
-fn printed_circle_errors(row: usize) -> serde_json::Value {
-    let r = TABLE_2_4[row];
-    json!({"max_horizontal_m": r[0], "rms_horizontal_m": r[1], "max_vertical_m": r[2], "rms_vertical_m": r[3]})
-}
-
-/// Runs one `hw` subcommand with the hardware `hardware_choice` ([`hardware`]); returns its
-/// JSON.
-pub(crate) fn run(
-    robot: &Robot,
-    hardware_choice: Option<&str>,
-    sim_file: Option<&Path>,
-    command: &HwCommand,
-) -> Result<String> {
-    let hw = hardware(hardware_choice)?;
-    let sim: SimSettings = match sim_file {
-        Some(p) => json_file(p)?,
+    let robot = g.robot(DEFAULT_ROBOT)?;
+    let hw = hardware(hardware_choice(g.robot.as_deref(), a.hardware.as_deref()))?;
+    let sim: SimSettings = match &a.sim {
+        Some(p) => io::json_file(p, "--sim", "a JSON object of cc_hw::SimSettings")?,
         None => SimSettings::default(),
     };
-    sim.validate().context("--sim")?;
+    sim.validate().map_err(|e| anyhow::anyhow!("--sim: {e}"))?;
     let section = &robot.sections()[0];
+    let name = robot.name().map(str::to_owned);
     let rig = Rig::new(section, &hw, &sim);
-    match command {
+    Ok(match &a.command {
         HwCommand::SimStep { duration, plot } => {
-            if !(duration.is_finite() && *duration >= 0.5) {
-                bail!("--duration must be at least 0.5 s, got {duration}");
-            }
             let open = rig.step_response(LoopKind::Open, *duration)?;
             let closed = rig.step_response(LoopKind::Closed, *duration)?;
-            if let Some(p) = plot {
-                cc_toolkit::plot::hw::step_response_svg(p, &open, &closed)?;
-            }
             let t = fig_2_10_target(section);
-            Ok(serde_json::to_string(&json!({
-                "robot": robot.name(),
-                "section": 0,
-                "target": {"s": t.length, "kappa": t.curvature, "phi": t.bend_direction, "theta": t.bend_angle()},
-                "open_loop": step_out(&open),
-                "closed_loop": step_out(&closed),
-                "dissertation": {"rise_time_s": 0.5, "overshoot": 0.0, "settling_time_s": 1.0},
-            }))?)
+            let out = SimStepOut {
+                robot: name,
+                section: 0,
+                target: Target {
+                    s: t.length,
+                    kappa: t.curvature,
+                    phi: t.bend_direction,
+                    theta: t.bend_angle(),
+                },
+                open_loop: (&open).into(),
+                closed_loop: (&closed).into(),
+                dissertation: PrintedStep {
+                    rise_time_s: 0.5,
+                    overshoot: 0.0,
+                    settling_time_s: 1.0,
+                },
+            };
+            io::check_finite(&out, "the step response")?;
+            if let Some(p) = plot {
+                let svg = cc_toolkit::plot::hw::step_response_svg_string(&open, &closed)?;
+                io::write_file(p, "--plot", svg.as_bytes())?;
+            }
+            HwOut::SimStep(Box::new(out))
         }
         HwCommand::Circle { period, plot } => {
             let lead_in = 2.0;
             let open = rig.circle_tracking(LoopKind::Open, *period, lead_in)?;
             let closed = rig.circle_tracking(LoopKind::Closed, *period, lead_in)?;
             if let Some(p) = plot {
-                cc_toolkit::plot::hw::circle_svg(p, &open, &closed)?;
+                io::check_finite(&(&open, &closed), "the circle errors")?;
+                let svg = cc_toolkit::plot::hw::circle_svg_string(&open, &closed)?;
+                io::write_file(p, "--plot", svg.as_bytes())?;
             }
-            Ok(serde_json::to_string(&json!({
-                "robot": robot.name(),
-                "section": 0,
-                "period_s": period,
-                "open_loop": circle_out(&open),
-                "closed_loop": circle_out(&closed),
-                "dissertation": {"open_loop": printed_circle_errors(0), "closed_loop": printed_circle_errors(1)},
-            }))?)
+            HwOut::Circle(Box::new(CircleOut {
+                robot: name,
+                section: 0,
+                period_s: *period,
+                open_loop: open,
+                closed_loop: closed,
+                dissertation: PrintedCircle {
+                    open_loop: PrintedErrors::row(0),
+                    closed_loop: PrintedErrors::row(1),
+                },
+            }))
         }
         HwCommand::Soak {
             faults,
@@ -219,73 +310,45 @@ pub(crate) fn run(
                 faults: FaultSettings::at_rate(*faults, *seed),
                 ..SoakSettings::default()
             };
-            settings.faults.validate().context("--faults")?;
-            let r = soak(robot, &hw, &sim, &settings)?;
-            Ok(serde_json::to_string(&r)?)
+            settings
+                .faults
+                .validate()
+                .map_err(|e| anyhow::anyhow!("--faults: {e}"))?;
+            HwOut::Soak(soak(&robot, &hw, &sim, &settings)?)
         }
         HwCommand::Scan { device } => match device {
             None => {
                 let bus = SimBus::chain(robot.sections(), &hw, &sim)?;
                 let r = BusMaster::new(bus).scan();
-                Ok(serde_json::to_string(
-                    &json!({"bus": "simulated", "modules": r.modules, "failed": r.failed}),
-                )?)
+                HwOut::Scan(ScanOut {
+                    bus: "simulated".into(),
+                    modules: r.modules,
+                    failed: r.failed,
+                })
             }
-            Some(path) => scan_device(path),
+            Some(path) => HwOut::Scan(scan_device(path)?),
         },
-    }
+    })
 }
 
 #[cfg(feature = "linux-i2c")]
-fn scan_device(path: &Path) -> Result<String> {
+fn scan_device(path: &std::path::Path) -> Result<ScanOut> {
+    use anyhow::Context;
     let dev = linux_embedded_hal::I2cdev::new(path)
-        .with_context(|| format!("opening {}", path.display()))?;
+        .with_context(|| format!("--device {}", path.display()))?;
     let r = BusMaster::new(dev).scan();
-    Ok(serde_json::to_string(
-        &json!({"bus": path.display().to_string(), "modules": r.modules, "failed": r.failed}),
-    )?)
+    Ok(ScanOut {
+        bus: path.display().to_string(),
+        modules: r.modules,
+        failed: r.failed,
+    })
 }
 
 #[cfg(not(feature = "linux-i2c"))]
-fn scan_device(path: &Path) -> Result<String> {
+fn scan_device(path: &std::path::Path) -> Result<ScanOut> {
     bail!(
-        "cannot open {}: cctk was built without the `linux-i2c` feature \
+        "--device {}: cctk was built without the `linux-i2c` feature \
          (cargo build --features linux-i2c)",
         path.display()
     )
-}
-
-/// `cctk scalability` with the hardware `hardware_choice` ([`hardware`]): JSON, or a
-/// readable table with `--table`.
-pub(crate) fn scalability_cmd(
-    robot: &Robot,
-    hardware_choice: Option<&str>,
-    table: bool,
-) -> Result<String> {
-    let hw = hardware(hardware_choice)?;
-    let r = scalability_report(&robot.sections()[0], &hw)?;
-    if !table {
-        let mut v = serde_json::to_value(&r)?;
-        v["robot"] = json!(robot.name());
-        v["hardware"] = serde_json::to_value(&hw)?;
-        return Ok(serde_json::to_string(&v)?);
-    }
-    let mut out = format!(
-        "Table 2.3 for {} (first principles | dissertation | printed eqs. at printed counts)\n",
-        robot.name().unwrap_or("robot")
-    );
-    out += &format!(
-        "{:<30} {:<20} {:<20} {:<20}\n",
-        "limit", "ours", "dissertation", "printed eqs."
-    );
-    for [name, ours, printed, equations] in scalability_rows(&r) {
-        // "axial loading" -> "Axial loading": a table row starts with a capital.
-        let mut chars = name.chars();
-        let name: String = chars
-            .next()
-            .map(|c| c.to_uppercase().chain(chars).collect())
-            .unwrap_or_default();
-        out += &format!("{name:<30} {ours:<20} {printed:<20} {equations:<20}\n");
-    }
-    Ok(out)
 }

@@ -1,16 +1,20 @@
 //! `cctk ik`: inverse kinematics of JSON targets.
 
+use crate::Globals;
+use crate::common::DEFAULT_ROBOT;
+use crate::io;
 use anyhow::{Context, Result, bail};
-use cc_ik::{Cost, DlsSettings, IkTarget, Method, ReachSettings, Space, SqpSettings};
+use cc_ik::{Cost, DlsSettings, IkSolution, IkTarget, Method, ReachSettings, Space, SqpSettings};
 use cc_kinematics::pose_serde::PoseJson;
-use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Robot};
+use cc_kinematics::{ArcParams, ExpCoords, Pose, Real};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
-/// Solver choice on the command line.
+/// Solver choice: damped least squares or the constrained solver with one of its costs
+/// (the library's [`Method`] carries settings, so the command line names it here).
 #[derive(Clone, Copy, Debug, clap::ValueEnum)]
 pub(crate) enum IkMethod {
-    /// Damped least squares (eqs. 3.5–3.6).
+    /// Damped least squares.
     Dls,
     /// Cost 1: minimum weighted pose error within the limits.
     PoseError,
@@ -20,13 +24,19 @@ pub(crate) enum IkMethod {
     MinStep,
 }
 
-/// Iteration space on the command line.
-#[derive(Clone, Copy, Debug, clap::ValueEnum)]
-pub(crate) enum IkSpace {
-    /// Tendon lengths.
-    Tendon,
-    /// Arc parameters (exponential coordinates).
-    Arc,
+/// Options of `cctk ik`.
+#[derive(Debug, clap::Args)]
+pub(crate) struct IkArgs {
+    /// Solver.
+    #[arg(long, value_enum, default_value = "dls")]
+    method: IkMethod,
+    /// Iteration space.
+    #[arg(long, value_enum, default_value = "tendon")]
+    space: Space,
+    /// Solve the targets as a trajectory, each warm-started from the previous solution
+    /// (otherwise each from `initial`, by default every section straight at mid length).
+    #[arg(long)]
+    trajectory: bool,
 }
 
 #[derive(Deserialize)]
@@ -48,35 +58,23 @@ struct Request {
     position_only: bool,
 }
 
+/// One target's solution and its solve time.
 #[derive(Serialize)]
-struct Out {
-    status: &'static str,
-    config: Vec<ArcParams>,
-    tendon_lengths: Vec<[Real; 3]>,
-    position_error: Real,
-    orientation_error: Real,
-    iterations: usize,
-    restarts: usize,
+pub(crate) struct IkOut {
+    #[serde(flatten)]
+    solution: IkSolution,
     solve_time_us: Real,
 }
 
-pub(crate) fn run(
-    robot: &Robot,
-    method: IkMethod,
-    space: IkSpace,
-    trajectory: bool,
-    request: &str,
-) -> Result<String> {
-    let de = &mut serde_json::Deserializer::from_str(request);
-    let req: Request = serde_path_to_error::deserialize(de).map_err(|e| {
-        anyhow::anyhow!(
-            "stdin is not an ik request {{\"targets\":[POSE,..],\"initial\":CONFIG?,\"position_only\":bool?}} at `{}`: {}",
-            e.path(),
-            e.inner()
-        )
-    })?;
+const REQUEST: &str =
+    "an ik request {\"targets\":[POSE,..],\"initial\":CONFIG?,\"position_only\":bool?}";
+
+/// Reads the request, checks every target, and solves them in turn.
+pub(crate) fn run(g: &Globals, a: &IkArgs) -> Result<Vec<IkOut>> {
+    let robot = g.robot(DEFAULT_ROBOT)?;
+    let req: Request = io::stdin_json(REQUEST)?;
     if req.targets.is_empty() {
-        bail!("`targets` is empty");
+        bail!("stdin: `targets` is empty: give at least one target");
     }
     let targets = req
         .targets
@@ -94,10 +92,12 @@ pub(crate) fn run(
             }
             .to_pose()
             .map_err(|e| anyhow::anyhow!("targets[{i}]: {e}"))?;
-            Ok(IkTarget {
+            let target = IkTarget {
                 pose,
                 position_only: req.position_only,
-            })
+            };
+            target.validate().with_context(|| format!("targets[{i}]"))?;
+            Ok(target)
         })
         .collect::<Result<Vec<_>>>()?;
     let initial: Vec<ExpCoords> = match &req.initial {
@@ -107,10 +107,7 @@ pub(crate) fn run(
         }
         None => robot.mid_straight(),
     };
-    let space = match space {
-        IkSpace::Tendon => Space::Tendon,
-        IkSpace::Arc => Space::Arc,
-    };
+    let space = a.space;
     let constrained = |cost| {
         Method::Constrained(SqpSettings {
             cost,
@@ -121,7 +118,7 @@ pub(crate) fn run(
             ..SqpSettings::default()
         })
     };
-    let method = match method {
+    let method = match a.method {
         IkMethod::Dls => Method::Dls(DlsSettings {
             space,
             ..DlsSettings::default()
@@ -132,26 +129,23 @@ pub(crate) fn run(
     };
     let mut current = initial.clone();
     let mut out = Vec::with_capacity(targets.len());
-    for t in &targets {
-        let start = if trajectory {
+    for (i, t) in targets.iter().enumerate() {
+        let start = if a.trajectory {
             current.clone()
         } else {
             initial.clone()
         };
         let t0 = Instant::now();
-        let sol = method.solve(robot, t, &start, Some(&start))?;
+        let sol = method
+            .solve(&robot, t, &start, Some(&start))
+            .with_context(|| format!("targets[{i}]"))?;
         let us = t0.elapsed().as_secs_f64() * 1e6;
         current = sol.config.iter().map(ArcParams::to_exp).collect();
-        out.push(Out {
-            status: sol.status.as_str(),
-            config: sol.config,
-            tendon_lengths: sol.tendon_lengths,
-            position_error: sol.position_error,
-            orientation_error: sol.orientation_error,
-            iterations: sol.iterations,
-            restarts: sol.restarts,
+        io::check_finite(&sol, &format!("the solution of targets[{i}]"))?;
+        out.push(IkOut {
+            solution: sol,
             solve_time_us: us,
         });
     }
-    Ok(serde_json::to_string(&out)?)
+    Ok(out)
 }

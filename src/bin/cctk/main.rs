@@ -1,13 +1,61 @@
 //! `cctk`: the cc-toolkit command line. JSON on stdin and stdout, errors on stderr.
+//!
+//! # Layout
+//! - `main.rs` (this file): the global options ([`Globals`]: `--robot`, `--pretty`), the
+//!   [`Command`] list, one dispatch line per subcommand, the JSON `CONTRACT` of `--help`, and
+//!   the error report (exit status 1; clap exits with 2 for usage errors).
+//! - `io.rs`: everything read or written — stdin as exactly one JSON document with
+//!   field-path errors, stdout with every number checked finite (a closed pipe or a full disk
+//!   is an error), output files written whole or not at all and never over an input.
+//! - `common.rs`: the few domain helpers more than one subcommand needs (configurations read
+//!   and checked against the robot, the module hardware of `--hardware`).
+//! - `progress.rs`: an indicatif bar on a terminal only.
+//! - One file per subcommand. It owns its clap `Args`, its output types and its limits, and
+//!   imports nothing from another subcommand file (only from `io`, `common`, `progress` and
+//!   this file's [`Globals`]).
+//!
+//! # Adding a subcommand
+//! 1. Create `src/bin/cctk/<name>.rs` with a module doc, `#[derive(Debug, clap::Args)]
+//!    pub(crate) struct <Name>Args { … }` (document every option; put limits in the help
+//!    text: "at most 10⁴ (…why…)"), and `pub(crate) fn run(g: &Globals, a: &<Name>Args) ->
+//!    anyhow::Result<Out>` where `Out: Serialize` is the output value. Serialize library
+//!    types directly where they derive `Serialize`; for enum options use the library enum
+//!    itself (the library crates derive `clap::ValueEnum` under their `clap` feature, which
+//!    this package enables).
+//! 2. Read stdin with `io::stdin_json::<Request>("a … request {…}")` (a struct with
+//!    `#[serde(deny_unknown_fields)]`), input files with `io::read_file`/`io::json_file`, or
+//!    register a file a library reads itself with `io::input_file(path, "--option")`.
+//!    Validate the inputs (library `validate()`, bounded counts) before long work.
+//! 3. Write output files only after everything is computed, with `io::write_file` or
+//!    `io::write_json_file` (checks finiteness, refuses an input as output, atomic).
+//! 4. Add `mod <name>;`, a `Command` variant `<Name>(<name>::<Name>Args)` with a doc comment
+//!    (its one-line help), and one dispatch line in [`dispatch`]:
+//!    `Command::<Name>(a) => io::print_json(&<name>::run(g, a)?, g.pretty)` (or
+//!    `io::print_json_seq` for an iterator of results, streamed).
+//! 5. Document the JSON in `CONTRACT` below and add the subcommand's rows to the hostile
+//!    table of `tests/it/hostile.rs`.
 
+mod classify;
+mod common;
+mod config;
+mod export_urdf;
+mod fk;
+mod gait;
+mod grow;
 mod hw;
 mod ik;
-mod kinematics;
-mod planning;
+mod io;
+mod jacobian;
+mod magnet_field;
 mod progress;
-mod sensing;
+mod robot;
+mod scalability;
+mod sense;
+mod urdf_joints;
 mod wrap;
 
+use anyhow::Result;
+use cc_kinematics::Robot;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -102,18 +150,54 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
   A NaN, a missing field or an out-of-limits value is refused with a message naming it,
   on stderr, with exit status 1 (2 for command-line usage errors).";
 
+/// Most sections a robot may have: 112, the modules one I2C bus can address (7-bit
+/// addresses 0x08..=0x77). Every module of the robot is a bus target, so a longer robot
+/// cannot be built; the limit also bounds the work of IK, wrapping and planning, whose cost
+/// grows faster than linearly with the number of sections.
+pub(crate) const MAX_SECTIONS: usize = cc_hw::protocol::USABLE_ADDRESSES;
+
+/// The options every subcommand takes.
+#[derive(Debug, clap::Args)]
+pub(crate) struct Globals {
+    /// Robot: a preset (origami-gen1, origami-gen2, origami-arm, wrap-arm, wrap-arm-4) or a
+    /// TOML/JSON file, at most 112 sections (one I2C bus) [default: origami-arm; wrap-arm
+    /// for wrap and classify].
+    #[arg(long, global = true)]
+    pub(crate) robot: Option<String>,
+
+    /// Pretty-print JSON output.
+    #[arg(long, global = true)]
+    pub(crate) pretty: bool,
+}
+
+impl Globals {
+    /// The `--robot`, or the preset `default` when it is absent; at most [`MAX_SECTIONS`].
+    pub(crate) fn robot(&self, default: &str) -> Result<Robot> {
+        let name = self.robot.as_deref().unwrap_or(default);
+        let path = std::path::Path::new(name);
+        let robot = if cc_kinematics::PRESET_NAMES.contains(&name) || !path.exists() {
+            Robot::from_preset_or_file(name)
+        } else {
+            io::input_file(path, "--robot")?;
+            Robot::from_preset_or_file(name)
+        }
+        .map_err(|e| anyhow::anyhow!("--robot {name}: {e}"))?;
+        let n = robot.sections().len();
+        if n > MAX_SECTIONS {
+            anyhow::bail!(
+                "--robot {name} has {n} sections: at most {MAX_SECTIONS} (the modules one I2C bus can address)"
+            );
+        }
+        Ok(robot)
+    }
+}
+
 /// cc-toolkit command line: continuum-robot kinematics as JSON in, JSON out.
 #[derive(Debug, Parser)]
 #[command(name = "cctk", version, about, after_long_help = CONTRACT)]
 struct Cli {
-    /// Robot: a preset (origami-gen1, origami-gen2, origami-arm, wrap-arm, wrap-arm-4) or a
-    /// TOML/JSON file [default: origami-arm; wrap-arm for wrap and classify].
-    #[arg(long, global = true)]
-    robot: Option<String>,
-
-    /// Pretty-print JSON output.
-    #[arg(long, global = true)]
-    pretty: bool,
+    #[command(flatten)]
+    globals: Globals,
 
     #[command(subcommand)]
     command: Command,
@@ -122,169 +206,83 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Print the robot description as JSON.
-    Robot,
+    Robot(robot::RobotArgs),
     /// Forward kinematics of configurations read from stdin.
-    Fk,
+    Fk(fk::FkArgs),
     /// Configurations from tendon lengths read from stdin.
-    Config,
+    Config(config::ConfigArgs),
     /// Tip Jacobians of configurations read from stdin.
-    Jacobian {
-        /// Coordinates of the columns: arc (s, kappa, phi), exponential (s, u, v), tendon (l1, l2, l3).
-        #[arg(long, value_enum, default_value = "tendon")]
-        wrt: kinematics::Wrt,
-        /// Use the Taylor-expanded model of this degree (2 to 19) instead of the exact one.
-        #[arg(long)]
-        taylor: Option<u32>,
-    },
+    Jacobian(jacobian::JacobianArgs),
     /// Write the rigid-link URDF approximation.
-    ExportUrdf {
-        /// Chord links per section (K >= 1); section-end frames are exact for every K.
-        #[arg(long, default_value_t = 4)]
-        links_per_section: usize,
-        /// Output file; the URDF goes to stdout when absent.
-        #[arg(short, long)]
-        output: Option<std::path::PathBuf>,
-    },
+    ExportUrdf(export_urdf::ExportUrdfArgs),
     /// URDF joint values of configurations read from stdin.
-    UrdfJoints {
-        /// Chord links per section, as for export-urdf.
-        #[arg(long, default_value_t = 4)]
-        links_per_section: usize,
-    },
+    UrdfJoints(urdf_joints::UrdfJointsArgs),
     /// Grow-to-shape plan for a path read from stdin.
-    Grow {
-        /// Planner.
-        #[arg(long, value_enum, default_value = "full")]
-        method: planning::GrowMethod,
-    },
+    Grow(grow::GrowArgs),
     /// Snake-gait schedule.
-    Gait {
-        /// Gait.
-        #[arg(long, value_enum)]
-        kind: planning::Gait,
-        /// Number of modules.
-        #[arg(long, default_value_t = 4)]
-        modules: usize,
-        /// Duration, s.
-        #[arg(long, default_value_t = 4.0)]
-        duration: f64,
-        /// Samples per second.
-        #[arg(long, default_value_t = 20.0)]
-        rate: f64,
-    },
+    Gait(gait::GaitArgs),
     /// Shape sensing: simulate datasets, train and evaluate regressors (chapter 4).
-    Sense {
-        /// What to do.
-        #[command(subcommand)]
-        command: sensing::SenseCommand,
-    },
+    Sense(sense::SenseArgs),
     /// Field of a cylinder magnet at points read from stdin.
-    MagnetField {
-        /// Point-dipole approximation instead of the exact field.
-        #[arg(long)]
-        dipole: bool,
-    },
+    MagnetField(magnet_field::MagnetFieldArgs),
     /// Inverse kinematics of targets read from stdin.
-    Ik {
-        /// Solver.
-        #[arg(long, value_enum, default_value = "dls")]
-        method: ik::IkMethod,
-        /// Iteration space.
-        #[arg(long, value_enum, default_value = "tendon")]
-        space: ik::IkSpace,
-        /// Solve the targets as a trajectory, each warm-started from the previous solution
-        /// (otherwise each from `initial`, by default every section straight at mid length).
-        #[arg(long)]
-        trajectory: bool,
-    },
+    Ik(ik::IkArgs),
     /// Simulated module experiments, soak test and bus scan (cc-hw).
-    Hw {
-        /// Module hardware: origami-gen1, origami-gen2 or a JSON file of cc_hw::ModuleHardware
-        /// [default: the --robot preset's; origami-gen2 for a robot read from a file].
-        #[arg(long, global = true)]
-        hardware: Option<String>,
-        /// Simulation settings (JSON of cc_hw::SimSettings); default: cc_hw::SimSettings::default().
-        #[arg(long, global = true)]
-        sim: Option<std::path::PathBuf>,
-        #[command(subcommand)]
-        command: hw::HwCommand,
-    },
+    Hw(hw::HwArgs),
     /// Scalability limits of Table 2.3 and the battery life, from the module parameters.
-    Scalability {
-        /// Print a readable table instead of JSON.
-        #[arg(long)]
-        table: bool,
-        /// Module hardware: origami-gen1, origami-gen2 or a JSON file of cc_hw::ModuleHardware
-        /// [default: the --robot preset's; origami-gen2 for a robot read from a file].
-        #[arg(long)]
-        hardware: Option<String>,
-    },
+    Scalability(scalability::ScalabilityArgs),
     /// Touch-based wraps of an object read from stdin (section 5.2).
-    Wrap {
-        #[command(flatten)]
-        options: wrap::WrapOptions,
-        /// Also write an SVG of the wraps (top view of the base x-z plane).
-        #[arg(long)]
-        plot: Option<std::path::PathBuf>,
-    },
+    Wrap(wrap::WrapArgs),
     /// Shape-based classification from wraps: train a model, or wrap and classify an object.
-    Classify {
-        #[command(subcommand)]
-        action: ClassifyAction,
-    },
+    Classify(classify::ClassifyArgs),
 }
 
-#[derive(Debug, Subcommand)]
-enum ClassifyAction {
-    /// Simulate wraps of random bottles, boxes and teapots and train a linear SVM on them.
-    Train(wrap::TrainOptions),
-    /// Wrap the object read from stdin in simulation and classify it.
-    Predict {
-        /// Model written by `classify train`.
-        #[arg(long)]
-        model: std::path::PathBuf,
-        #[command(flatten)]
-        options: wrap::WrapOptions,
-    },
-}
-
-fn dispatch(cli: &Cli) -> anyhow::Result<()> {
-    use anyhow::Context;
-    let robot_or = |default: &str| {
-        cc_kinematics::Robot::from_preset_or_file(cli.robot.as_deref().unwrap_or(default))
-            .context("--robot")
-    };
-    match &cli.command {
-        Command::Wrap { options, plot } => wrap::wrap(
-            &robot_or(wrap::DEFAULT_ROBOT)?,
-            options,
-            plot.as_deref(),
-            cli.pretty,
-        ),
-        Command::Classify {
-            action: ClassifyAction::Train(o),
-        } => wrap::train(&robot_or(wrap::DEFAULT_ROBOT)?, o, cli.pretty),
-        Command::Classify {
-            action: ClassifyAction::Predict { model, options },
-        } => {
-            let robot = match &cli.robot {
-                Some(_) => Some(robot_or(wrap::DEFAULT_ROBOT)?),
-                None => None,
-            };
-            wrap::predict(robot.as_ref(), model, options, cli.pretty)
-        }
-        // The module hardware defaults from the --robot preset, so these read --robot here.
-        Command::Hw { .. } | Command::Scalability { .. } => hw::dispatch(cli),
-        _ => kinematics::run(cli),
+/// Runs the subcommand and prints its output: one line each.
+fn dispatch(g: &Globals, command: &Command) -> Result<()> {
+    match command {
+        Command::Robot(a) => io::print_json(&robot::run(g, a)?, g.pretty),
+        Command::Fk(a) => io::print_json_seq(fk::run(g, a)?, g.pretty),
+        Command::Config(a) => io::print_json_seq(config::run(g, a)?, g.pretty),
+        Command::Jacobian(a) => io::print_json_seq(jacobian::run(g, a)?, g.pretty),
+        Command::ExportUrdf(a) => export_urdf::run(g, a)?.print(g.pretty),
+        Command::UrdfJoints(a) => io::print_json_seq(urdf_joints::run(g, a)?, g.pretty),
+        Command::Grow(a) => io::print_json(&grow::run(g, a)?, g.pretty),
+        Command::Gait(a) => io::print_json_seq(gait::run(g, a)?, g.pretty),
+        Command::Sense(a) => io::print_json(&sense::run(g, a)?, g.pretty),
+        Command::MagnetField(a) => io::print_json(&magnet_field::run(g, a)?, g.pretty),
+        Command::Ik(a) => io::print_json(&ik::run(g, a)?, g.pretty),
+        Command::Hw(a) => io::print_json(&hw::run(g, a)?, g.pretty),
+        Command::Scalability(a) => scalability::run(g, a)?.print(g.pretty),
+        Command::Wrap(a) => io::print_json(&wrap::run(g, a)?, g.pretty),
+        Command::Classify(a) => io::print_json(&classify::run(g, a)?, g.pretty),
     }
+}
+
+/// The error and its causes, each said once: a cause whose text the message before it
+/// already contains (a library error that prints its OS error, then returns it as its
+/// source) is left out.
+fn report(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if text.is_empty() || out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match dispatch(&cli) {
+    io::register_stdin();
+    match dispatch(&cli.globals, &cli.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("cctk: error: {e:#}");
+            eprintln!("cctk: error: {}", report(&e));
             ExitCode::FAILURE
         }
     }
