@@ -22,7 +22,7 @@
 
 use crate::error::HwError;
 use cc_kinematics::Real;
-use cc_kinematics::param::{fraction, non_negative, positive};
+use cc_kinematics::param::{at_most, fraction, non_negative, positive};
 use cc_kinematics::presets::RobotPreset;
 use serde::{Deserialize, Serialize};
 
@@ -244,6 +244,10 @@ impl HardwarePreset {
     }
 }
 
+/// Heaviest module [`ModuleHardware::validate`] accepts, kg: 100, a thousand times the
+/// origami modules (a module no person could lift is not a continuum-robot module).
+pub const MAX_MODULE_MASS: Real = 100.0;
+
 /// Mass, stiffness, actuation and electrical parameters of one module.
 ///
 /// Allowed displacements are the criteria of Table 2.3 ("expected displacement").
@@ -252,7 +256,7 @@ impl HardwarePreset {
 pub struct ModuleHardware {
     /// Hardware generation reported by the module (1 or 2).
     pub generation: u8,
-    /// Module mass, kg (gen 1: `0.110`, Table 2.2).
+    /// Module mass, kg, at most [`MAX_MODULE_MASS`] (gen 1: `0.110`, Table 2.2).
     pub mass: Real,
     /// Axial stiffness, N/m (gen 1: `748.2`, Table 2.2's 7.482 N/cm).
     pub axial_stiffness: Real,
@@ -349,6 +353,12 @@ impl ModuleHardware {
     /// [`HwError::InvalidParameter`] naming the first bad field.
     pub fn validate(&self) -> Result<(), HwError> {
         positive("mass", self.mass)?;
+        at_most(
+            "mass",
+            self.mass,
+            MAX_MODULE_MASS,
+            "must be at most 100 kg (the scalability figures multiply it by module counts)",
+        )?;
         positive("axial_stiffness", self.axial_stiffness)?;
         positive("torsional_stiffness", self.torsional_stiffness)?;
         positive("bend_stiffness", self.bend_stiffness)?;

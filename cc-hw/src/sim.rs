@@ -56,11 +56,14 @@ use cc_kinematics::{Real, Section};
 use cc_sensing::{Magnetometer, SensorPlacement};
 use serde::{Deserialize, Serialize};
 
+/// Smallest [`SimSettings::dt`], s: 10 µs.
+pub const MIN_DT: Real = 1e-5;
+
 /// Settings of a simulated module. Gains are on the output shaft (duty per radian).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimSettings {
-    /// Integration and PID step, s (default: `1e-3`).
+    /// Integration and PID step, s: [`MIN_DT`] to 0.01 (default: `1e-3`).
     pub dt: Real,
     /// Proportional gain, duty/rad (default: `2.0`).
     pub kp: Real,
@@ -74,7 +77,8 @@ pub struct SimSettings {
     pub slack: Real,
     /// Cable stiffness, N/m (default: `5000`, assumed: nylon line about 6 cm long).
     pub cable_stiffness: Real,
-    /// True tendon radius over the model's (default: `1.03`, a 3 % fabrication error).
+    /// True tendon radius over the model's, 0.5 to 2 (default: `1.03`, a 3 % fabrication
+    /// error).
     pub plant_radius_scale: Real,
     /// True tendon length at zero counts minus the calibrated one, m (default: `5e-4`).
     pub zero_offset: Real,
@@ -88,7 +92,8 @@ pub struct SimSettings {
     pub magnetometer: Magnetometer,
     /// Watchdog timeout at power-up, s; 0 = off (default: `0.5`).
     pub watchdog: Real,
-    /// Time a driven motor may show no encoder change before a fault latches, s (default: `0.05`).
+    /// Time a driven motor may show no encoder change before a fault latches, s: at least
+    /// `2 dt` (default: `0.05`).
     pub fault_window: Real,
     /// Tendon travel between the section's limits and the body's mechanical stops, m
     /// (default: `5e-4`, assumed; about 40 encoder counts). The stops are at length
@@ -141,6 +146,14 @@ impl SimSettings {
     /// [`HwError::InvalidParameter`] naming the first bad field.
     pub fn validate(&self) -> Result<(), HwError> {
         positive("dt", self.dt)?;
+        if self.dt < MIN_DT {
+            return Err(HwError::InvalidParameter {
+                name: "dt",
+                value: self.dt,
+                reason: "must be at least 1e-5 s (the motor's 29 ms time constant is resolved \
+                         by 2900 steps; finer steps only cost time)",
+            });
+        }
         param::at_most(
             "dt",
             self.dt,
@@ -159,7 +172,13 @@ impl SimSettings {
                 reason: "must be positive (infinity for a rigid cable)",
             });
         }
-        positive("plant_radius_scale", self.plant_radius_scale)?;
+        if !(0.5..=2.0).contains(&self.plant_radius_scale) {
+            return Err(HwError::InvalidParameter {
+                name: "plant_radius_scale",
+                value: self.plant_radius_scale,
+                reason: "must be 0.5 to 2 (a fabrication error of at most a factor of two)",
+            });
+        }
         param::finite("zero_offset", self.zero_offset)?;
         if let Some(p) = &self.sensor_placement {
             p.validate()?;
@@ -167,6 +186,14 @@ impl SimSettings {
         self.magnetometer.validate()?;
         non_negative("watchdog", self.watchdog)?;
         positive("fault_window", self.fault_window)?;
+        if self.fault_window < 2.0 * self.dt {
+            return Err(HwError::InvalidParameter {
+                name: "fault_window",
+                value: self.fault_window,
+                reason: "must be at least 2 dt (a slow motor may show no encoder change for a \
+                         step; a window of one step latches a fault on the first command)",
+            });
+        }
         non_negative("stop_margin", self.stop_margin)?;
         Ok(())
     }

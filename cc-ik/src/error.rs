@@ -11,7 +11,7 @@ pub enum IkError {
     #[error("target pose has a non-finite entry")]
     NonFiniteTarget,
     /// A target lies farther than [`crate::MAX_TARGET_DISTANCE`] from the world origin.
-    #[error("target position is {distance:.3e} m from the world origin: at most 1000 m")]
+    #[error("target position is {} m from the world origin: at most 1000 m", cc_kinematics::param::Shown(*distance))]
     TargetOutOfRange {
         /// Its distance, m.
         distance: f64,

@@ -48,8 +48,14 @@ impl IkTarget {
         if !finite {
             return Err(IkError::NonFiniteTarget);
         }
-        // Finite entries have a finite or infinite (overflowed) norm, never NaN.
-        let distance = self.pose.translation.vector.norm();
+        // Scaled by the largest entry, so that the norm of finite entries stays finite.
+        let v = self.pose.translation.vector;
+        let largest = v.amax();
+        let distance = if largest > 0.0 {
+            largest * (v / largest).norm()
+        } else {
+            0.0
+        };
         if distance > MAX_TARGET_DISTANCE {
             return Err(IkError::TargetOutOfRange { distance });
         }

@@ -8,7 +8,7 @@
 //!  "sections": [{"tendon_radius": 0.04, "tendon_angles": [1.5708, 3.6652, 5.7596],
 //!                "routing": {"kind": "disks", "count": 1},
 //!                "length_min": 0.08, "length_max": 0.18, "bend_max": 1.6668,
-//!                "curvature_max": null, "body_radius": 0.04,
+//!                "body_radius": 0.04,
 //!                "connector": {"translation": [0, 0, 0.01], "rotation": [[1,0,0],[0,1,0],[0,0,1]]}}]}
 //! ```
 //!
@@ -16,7 +16,8 @@
 //! with the rotation matrix row-major, metres. A rotation must be orthonormal with determinant
 //! +1 to 1e-6 (so that six printed decimals are accepted); it is then projected onto the
 //! nearest rotation, so that downstream products stay orthonormal to rounding.
-//! `curvature_max`, `body_radius` and `name` may be omitted. Unknown fields are refused, so a
+//! `curvature_max`, `body_radius` and `name` may be omitted (and are left out of the JSON
+//! when unset: no number is ever written as `null`). Every length is at most [`MAX_LENGTH`]. Unknown fields are refused, so a
 //! misspelt field name is reported rather than ignored.
 
 use crate::error::DescriptionError;
@@ -30,7 +31,7 @@ use std::path::Path;
 #[serde(deny_unknown_fields)]
 pub struct RobotDescription {
     /// Optional name (the preset name for presets).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
     /// World ← robot-base pose.
     #[serde(with = "pose_serde")]
@@ -56,18 +57,39 @@ impl RobotDescription {
     }
 }
 
-/// Refuses non-finite poses. (Orthonormality is enforced when a pose is parsed.)
+/// Largest length a description may hold, m: 1000, for every section length and radius and
+/// every translation of a pose (the base, the connectors). The longest continuum robots are a
+/// few metres; a kilometre is a unit mistake, and far beyond it the kinematics overflows
+/// (a connector of 1e308 m turns the Jacobian infinite).
+pub const MAX_LENGTH: Real = 1e3;
+
+/// Refuses non-finite poses and translations beyond [`MAX_LENGTH`]. (Orthonormality is
+/// enforced when a pose is parsed.)
 pub(crate) fn validate_pose(p: &Pose, field: &str) -> Result<(), DescriptionError> {
     let finite = p.translation.vector.iter().all(|v| v.is_finite())
         && p.rotation.matrix().iter().all(|v| v.is_finite());
-    if finite {
-        Ok(())
-    } else {
-        Err(DescriptionError::Invalid {
+    if !finite {
+        return Err(DescriptionError::Invalid {
             field: field.into(),
             reason: "pose has non-finite entries".into(),
-        })
+        });
     }
+    if let Some((i, v)) = p
+        .translation
+        .vector
+        .iter()
+        .enumerate()
+        .find(|(_, v)| v.abs() > MAX_LENGTH)
+    {
+        return Err(DescriptionError::Invalid {
+            field: format!("{field}.translation[{i}]"),
+            reason: format!(
+                "{} m: must be at most {MAX_LENGTH} m in size",
+                crate::param::Shown(*v)
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// Deserialises a description, reporting the path of the failing field.

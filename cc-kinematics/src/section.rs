@@ -1,8 +1,10 @@
 //! The description of one section: tendon geometry, routing, limits and connector.
 
 use crate::arc::SectionShape;
+use crate::description::MAX_LENGTH;
 use crate::error::{Bound, DescriptionError, KinematicsError};
 use crate::math::{Pose, Real};
+use crate::param::Shown;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -53,10 +55,10 @@ pub struct Section {
     /// Largest bending angle `|θ| = |κ s|`, rad.
     pub bend_max: Real,
     /// Largest curvature `|κ|`, 1/m, where the limit is stated in curvature (chapter 5.2's arm).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub curvature_max: Option<Real>,
     /// Outer radius of the body, m, for drawing and collision checks; the tendon radius when absent.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub body_radius: Option<Real>,
     /// Rigid transform from this section's tip plate to the next section's base frame
     /// (for the last section: to the robot's tool frame).
@@ -124,17 +126,28 @@ impl Section {
         let positive = |field: &'static str, v: Real| {
             crate::param::positive(field, v)
                 .map(|_| ())
-                .map_err(|e| bad(e.name, format!("{}, got {}", e.rule, e.value)))
+                .map_err(|e| bad(e.name, format!("{}, got {}", e.rule, Shown(e.value))))
         };
-        positive("tendon_radius", self.tendon_radius)?;
-        positive("length_min", self.length_min)?;
-        positive("length_max", self.length_max)?;
+        // A length: positive and at most MAX_LENGTH.
+        let length = |field: &'static str, v: Real| {
+            positive(field, v)?;
+            if v > MAX_LENGTH {
+                return Err(bad(
+                    field,
+                    format!("{} m: must be at most {MAX_LENGTH} m", Shown(v)),
+                ));
+            }
+            Ok(())
+        };
+        length("tendon_radius", self.tendon_radius)?;
+        length("length_min", self.length_min)?;
+        length("length_max", self.length_max)?;
         positive("bend_max", self.bend_max)?;
         if let Some(k) = self.curvature_max {
             positive("curvature_max", k)?;
         }
         if let Some(b) = self.body_radius {
-            positive("body_radius", b)?;
+            length("body_radius", b)?;
         }
         for (i, a) in self.tendon_angles.iter().enumerate() {
             if !a.is_finite() {
@@ -164,7 +177,8 @@ impl Section {
                 "length_max",
                 format!(
                     "{} m is below length_min = {} m",
-                    self.length_max, self.length_min
+                    Shown(self.length_max),
+                    Shown(self.length_min)
                 ),
             ));
         }
@@ -177,7 +191,7 @@ impl Section {
                     "bend_max",
                     format!(
                         "{} rad reaches {count} pi, where {count} chord(s) can no longer tell bending angles apart",
-                        self.bend_max
+                        Shown(self.bend_max)
                     ),
                 ));
             }
@@ -189,10 +203,11 @@ impl Section {
             return Err(bad(
                 "bend_max",
                 format!(
-                    "at length_min = {} m a bend of {} rad would need a tendon of length {worst} m \
+                    "at length_min = {} m a bend of {} rad would need a tendon of length {} m \
                      (tendon_radius * bend must stay below length_min)",
-                    self.length_min,
-                    self.bend_limit_at(self.length_min)
+                    Shown(self.length_min),
+                    Shown(self.bend_limit_at(self.length_min)),
+                    Shown(worst)
                 ),
             ));
         }

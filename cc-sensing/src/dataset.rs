@@ -726,34 +726,64 @@ impl Dataset {
         Ok(())
     }
 
-    /// Reads CSV with a header row; refuses unknown or missing columns and non-finite values.
+    /// Reads CSV with a header row; refuses unknown or missing columns, non-finite values and
+    /// values far outside any module (`s_m` in `(0, 1000]` m, `theta_rad` in `[0, 1000]`,
+    /// `|phi_rad| ≤ 1000`, fields at most 10 T, `|time_s| ≤ 1e9` s).
     pub fn read_csv<R: std::io::Read>(reader: R) -> Result<Self, SensingError> {
         let mut r = csv::Reader::from_reader(reader);
         let mut samples = Vec::new();
         for (i, row) in r.deserialize::<Sample>().enumerate() {
             let s = row.map_err(|e| SensingError::Csv(format!("row {}: {e}", i + 1)))?;
-            for (name, v) in [
-                ("time_s", s.time_s),
-                ("s_m", s.s_m),
-                ("theta_rad", s.theta_rad),
-                ("phi_rad", s.phi_rad),
-                ("bx_t", s.bx_t),
-                ("by_t", s.by_t),
-                ("bz_t", s.bz_t),
-            ] {
-                if !v.is_finite() {
-                    return Err(SensingError::Csv(format!(
-                        "row {}: {name} is not finite ({v})",
-                        i + 1
-                    )));
-                }
-            }
-            if s.s_m <= 0.0 || s.theta_rad < 0.0 {
-                return Err(SensingError::Csv(format!(
-                    "row {}: need s_m > 0 and theta_rad >= 0 (got {}, {})",
-                    i + 1,
+            // Ranges far beyond any module, so that sums of squares stay finite.
+            let checks: [(&str, Real, bool, &str); 7] = [
+                (
+                    "time_s",
+                    s.time_s,
+                    s.time_s.abs() <= 1e9,
+                    "must be finite and at most 1e9 s in size",
+                ),
+                (
+                    "s_m",
                     s.s_m,
-                    s.theta_rad
+                    s.s_m > 0.0 && s.s_m <= 1e3,
+                    "must be positive and at most 1000 m",
+                ),
+                (
+                    "theta_rad",
+                    s.theta_rad,
+                    (0.0..=1e3).contains(&s.theta_rad),
+                    "must be 0 to 1000 rad",
+                ),
+                (
+                    "phi_rad",
+                    s.phi_rad,
+                    s.phi_rad.abs() <= 1e3,
+                    "must be finite and at most 1000 rad in size",
+                ),
+                (
+                    "bx_t",
+                    s.bx_t,
+                    s.bx_t.abs() <= 10.0,
+                    "must be finite and at most 10 T in size",
+                ),
+                (
+                    "by_t",
+                    s.by_t,
+                    s.by_t.abs() <= 10.0,
+                    "must be finite and at most 10 T in size",
+                ),
+                (
+                    "bz_t",
+                    s.bz_t,
+                    s.bz_t.abs() <= 10.0,
+                    "must be finite and at most 10 T in size",
+                ),
+            ];
+            if let Some((name, v, _, rule)) = checks.iter().find(|c| !c.2) {
+                return Err(SensingError::Csv(format!(
+                    "row {}: {name} = {}: {rule}",
+                    i + 1,
+                    cc_kinematics::param::Shown(*v)
                 )));
             }
             samples.push(s);

@@ -39,6 +39,8 @@ use serde::{Deserialize, Serialize};
 
 mod training;
 
+pub use training::{MAX_PARAMETERS, parameter_count};
+
 /// MLP and training settings (module docs). Dimensionless: `μ`, `α` and the gradient refer
 /// to the objective `F` over standardized targets.
 ///

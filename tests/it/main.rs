@@ -1,6 +1,7 @@
 //! Integration tests of the root package: the `cctk` JSON contract and the plots.
 
 mod cli;
+mod hostile;
 mod hw;
 mod plot;
 mod reproduce_hw;

@@ -129,11 +129,29 @@ impl Evidence {
     }
 }
 
+/// Most weights and biases a network [`Mlp::train`] accepts: 5000. Each epoch builds the
+/// `N × N` Gauss–Newton matrix and solves it (200 MB and about 4·10¹⁰ operations at 5000,
+/// seconds per epoch); Table 4.1's networks have a few hundred.
+pub const MAX_PARAMETERS: usize = 5000;
+
+/// Weights and biases of a network of `inputs` inputs, `hidden` layers and 3 outputs
+/// (saturating: a huge layer gives `usize::MAX`, not a wrapped count).
+pub fn parameter_count(inputs: usize, hidden: &[usize]) -> usize {
+    let mut n: usize = 0;
+    let mut prev = inputs;
+    for &h in hidden.iter().chain(&[3]) {
+        n = n.saturating_add(prev.saturating_add(1).saturating_mul(h));
+        prev = h;
+    }
+    n
+}
+
 impl Mlp {
     /// Trains a network on `data` (module docs).
     ///
     /// # Errors
-    /// [`SensingError::Invalid`] for invalid settings ([`MlpSettings::validate`]),
+    /// [`SensingError::Invalid`] for invalid settings ([`MlpSettings::validate`]) or a
+    /// network of more than [`MAX_PARAMETERS`] weights and biases,
     /// [`SensingError::Empty`] for an empty dataset, [`SensingError::Model`] when a feature or
     /// label is not finite. How training ended is [`TrainingReport::status`], not an error.
     pub fn train(
@@ -155,6 +173,15 @@ impl Mlp {
         mut progress: impl FnMut(usize, usize),
     ) -> Result<Self, SensingError> {
         settings.validate()?;
+        let np = parameter_count(features.len(), &settings.hidden);
+        if np > MAX_PARAMETERS {
+            return Err(SensingError::Invalid {
+                field: "mlp.hidden",
+                value: np as Real,
+                reason: "weights and biases these hidden layers give: at most 5000 (training \
+                         holds a square matrix of that size per epoch)",
+            });
+        }
         let set = Standardized::new(&training_subset(data, settings.max_samples)?, features)?;
         let mut net = Self::initial(features, &set, settings);
         let np = net.parameters();

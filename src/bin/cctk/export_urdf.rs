@@ -24,6 +24,7 @@ pub(crate) struct ExportUrdfArgs {
 /// What `-o` prints.
 #[derive(Serialize)]
 pub(crate) struct UrdfSummary {
+    #[serde(skip_serializing_if = "Option::is_none")]
     file: Option<String>,
     links_per_section: usize,
     movable_joints: usize,

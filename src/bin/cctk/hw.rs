@@ -28,6 +28,11 @@ const MAX_COMMANDS: usize = 1_000_000;
 const RATE_RANGE: (Real, Real) = (1.0, 1_000.0);
 /// Longest simulated soak, s (`commands / rate`): an hour.
 const MAX_SOAK_TIME: Real = 3_600.0;
+/// Most simulated module steps of one run (simulated time / `dt` × modules): 10⁸, about two
+/// minutes of computing at about 1 µs a step. Bounds the work when `--sim` sets a fine `dt`.
+const MAX_MODULE_STEPS: Real = 1e8;
+/// Time the circle is approached before it is tracked, s.
+const LEAD_IN: Real = 2.0;
 
 /// `cctk hw` and its options shared by every hardware subcommand.
 #[derive(Debug, clap::Args)]
@@ -37,7 +42,8 @@ pub(crate) struct HwArgs {
     #[arg(long, global = true)]
     hardware: Option<String>,
     /// Simulation settings (JSON of cc_hw::SimSettings; missing fields keep their defaults);
-    /// default: cc_hw::SimSettings::default().
+    /// default: cc_hw::SimSettings::default(). A run simulates at most 1e8 module steps of
+    /// `dt` (simulated time / dt × modules).
     #[arg(long, global = true)]
     sim: Option<PathBuf>,
     #[command(subcommand)]
@@ -127,6 +133,8 @@ pub(crate) struct PrintedStep {
 /// What `hw sim-step` prints.
 #[derive(Serialize)]
 pub(crate) struct SimStepOut {
+    /// Absent for an unnamed robot (no JSON `null`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     robot: Option<String>,
     section: usize,
     target: Target,
@@ -166,6 +174,8 @@ pub(crate) struct PrintedCircle {
 /// What `hw circle` prints.
 #[derive(Serialize)]
 pub(crate) struct CircleOut {
+    /// Absent for an unnamed robot (no JSON `null`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     robot: Option<String>,
     section: usize,
     period_s: Real,
@@ -245,6 +255,28 @@ pub(crate) fn run(g: &Globals, a: &HwArgs) -> Result<HwOut> {
         None => SimSettings::default(),
     };
     sim.validate().map_err(|e| anyhow::anyhow!("--sim: {e}"))?;
+    // The work of the simulation: module steps of `dt`.
+    let (simulated, modules, what) = match &a.command {
+        HwCommand::SimStep { duration, .. } => (2.0 * duration, 1, "2 × --duration"),
+        HwCommand::Circle { period, .. } => (2.0 * (period + LEAD_IN), 1, "2 × (--period + 2 s)"),
+        HwCommand::Soak { commands, rate, .. } => (
+            *commands as Real / rate,
+            robot.sections().len(),
+            "--commands / --rate",
+        ),
+        HwCommand::Scan { .. } => (0.0, 0, ""),
+    };
+    let steps = simulated / sim.dt * modules as Real;
+    if steps > MAX_MODULE_STEPS {
+        bail!(
+            "{what} = {} s of simulation at --sim dt = {} s on {modules} module(s) is {} module \
+             steps: at most {} (about two minutes of computing)",
+            Shown(simulated),
+            Shown(sim.dt),
+            Shown(steps),
+            Shown(MAX_MODULE_STEPS)
+        );
+    }
     let section = &robot.sections()[0];
     let name = robot.name().map(str::to_owned);
     let rig = Rig::new(section, &hw, &sim);
@@ -278,9 +310,8 @@ pub(crate) fn run(g: &Globals, a: &HwArgs) -> Result<HwOut> {
             HwOut::SimStep(Box::new(out))
         }
         HwCommand::Circle { period, plot } => {
-            let lead_in = 2.0;
-            let open = rig.circle_tracking(LoopKind::Open, *period, lead_in)?;
-            let closed = rig.circle_tracking(LoopKind::Closed, *period, lead_in)?;
+            let open = rig.circle_tracking(LoopKind::Open, *period, LEAD_IN)?;
+            let closed = rig.circle_tracking(LoopKind::Closed, *period, LEAD_IN)?;
             if let Some(p) = plot {
                 io::check_finite(&(&open, &closed), "the circle errors")?;
                 let svg = cc_toolkit::plot::hw::circle_svg_string(&open, &closed)?;

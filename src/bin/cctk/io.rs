@@ -3,7 +3,7 @@
 //! - **stdin** ([`stdin_json`]): exactly one JSON document of at most [`MAX_INPUT_BYTES`];
 //!   text after it is an error, and a parse error names the field (`targets[0].rotation[1]`).
 //! - **stdout** ([`print_json`], [`print_json_seq`], [`print_text`]): every float is checked
-//!   finite before anything is written ([`finite`]), so no number is ever printed as `null`;
+//!   finite, and no value may be `null`, before anything is written ([`finite`]);
 //!   a closed pipe or a full disk is an error (exit status 1), never a panic.
 //! - **files** ([`write_file`], [`write_json_file`]): written to a temporary file in the
 //!   target's directory, synced, then renamed over the target, so a failure leaves the old
@@ -189,10 +189,12 @@ fn non_finite(e: &finite::NonFinite, output: &str) -> anyhow::Error {
     } else {
         format!(" `{}`", e.path)
     };
-    anyhow!(
-        "{output}{at} would be {} (an input too large for the model, or a computation that overflowed); nothing was written",
-        e.value
-    )
+    match e.value {
+        Some(v) => anyhow!(
+            "{output}{at} would be {v} (an input too large for the model, or a computation that overflowed); nothing was written"
+        ),
+        None => anyhow!("{output}{at} would be null (a missing value); nothing was written"),
+    }
 }
 
 /// Checks that every number of `value` is finite; the error names `output` and the field.
@@ -311,7 +313,7 @@ impl<W: Write> Write for Limited<W> {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         if let Some(left) = &mut self.left {
             if *left == 0 {
-                return Err(std::io::Error::from(std::io::ErrorKind::StorageFull));
+                return Err(disk_full());
             }
             let n = buf.len().min(usize::try_from(*left).unwrap_or(usize::MAX));
             let n = self.inner.write(&buf[..n])?;
@@ -322,6 +324,19 @@ impl<W: Write> Write for Limited<W> {
     }
     fn flush(&mut self) -> std::io::Result<()> {
         self.inner.flush()
+    }
+}
+
+/// The error of a full disk, as the OS reports it.
+fn disk_full() -> std::io::Error {
+    #[cfg(unix)]
+    {
+        // ENOSPC on Linux, macOS and the BSDs.
+        std::io::Error::from_raw_os_error(28)
+    }
+    #[cfg(not(unix))]
+    {
+        std::io::Error::from(std::io::ErrorKind::StorageFull)
     }
 }
 

@@ -26,6 +26,8 @@ pub(crate) struct ScalabilityArgs {
 pub(crate) struct ScalabilityJson {
     #[serde(flatten)]
     report: ScalabilityReport,
+    /// Absent for an unnamed robot (no JSON `null`).
+    #[serde(skip_serializing_if = "Option::is_none")]
     robot: Option<String>,
     hardware: ModuleHardware,
 }

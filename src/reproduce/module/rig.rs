@@ -173,6 +173,11 @@ impl Rig {
                     value: t,
                     reason: match cc_hw::Error::kind(&e) {
                         ErrorKind::OutOfRange => "outside the module's limits",
+                        ErrorKind::Fault => {
+                            "the simulated module latched a fault (a stalled motor or a stuck \
+                             encoder: see the --sim settings fault_window, slack and \
+                             cable_stiffness)"
+                        }
                         _ => "the simulated module refused a command",
                     },
                 })?;

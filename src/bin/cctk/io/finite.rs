@@ -1,25 +1,27 @@
-//! A serializer that only checks: every `f32`/`f64` of a value must be finite.
+//! A serializer that only checks: every `f32`/`f64` of a value must be finite, and nothing
+//! may become a JSON `null`.
 //!
 //! `serde_json` writes NaN and infinities as `null`, which breaks the contract ("no JSON
-//! number is ever `null`"). [`check`] walks a value through this serializer before it is
-//! written, wrapped in [`serde_path_to_error`] so the refusal names the field
-//! (`[0].tip.translation[2]`). Written here because no crate offers it: it is the serde
-//! `Serializer` trait with every method accepting, except the two float ones.
+//! number is ever `null`"); a `None` or a unit would be `null` too. [`check`] walks a value
+//! through this serializer before it is written, wrapped in [`serde_path_to_error`] so the
+//! refusal names the field (`[0].tip.translation[2]`). Written here because no crate offers
+//! it: it is the serde `Serializer` trait with every method accepting, except the float ones
+//! and those that serde_json writes as `null` (`None`, `()`, unit structs).
 
 use serde::Serialize;
 use serde::ser;
 use std::fmt;
 
-/// The first non-finite number of a value: where, and what it was.
+/// The first non-finite number (or `null`) of a value: where, and what it was.
 #[derive(Debug)]
 pub(crate) struct NonFinite {
     /// Path of the number (`.` for the value itself).
     pub(crate) path: String,
-    /// The number (NaN, inf or -inf).
-    pub(crate) value: f64,
+    /// The number (NaN, inf or -inf); `None` for a value serde_json would write as `null`.
+    pub(crate) value: Option<f64>,
 }
 
-/// Checks that every float in `value` is finite.
+/// Checks that every float in `value` is finite and that nothing in it is `null`.
 ///
 /// # Errors
 /// [`NonFinite`] with the path of the first one that is not.
@@ -34,13 +36,17 @@ pub(crate) fn check<T: Serialize + ?Sized>(value: &T) -> Result<(), NonFinite> {
 #[derive(Clone, Copy)]
 struct Check;
 
-/// Its error: the offending number (or NaN for a custom error raised by a `Serialize` impl).
+/// Its error: the offending number, `None` for a `null` (or NaN for a custom error raised by
+/// a `Serialize` impl).
 #[derive(Debug)]
-struct Found(f64);
+struct Found(Option<f64>);
 
 impl fmt::Display for Found {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} is not finite", self.0)
+        match self.0 {
+            Some(v) => write!(f, "{v} is not finite"),
+            None => f.write_str("null"),
+        }
     }
 }
 
@@ -48,12 +54,16 @@ impl std::error::Error for Found {}
 
 impl ser::Error for Found {
     fn custom<T: fmt::Display>(_msg: T) -> Self {
-        Self(f64::NAN)
+        Self(Some(f64::NAN))
     }
 }
 
 fn float(v: f64) -> Result<(), Found> {
-    if v.is_finite() { Ok(()) } else { Err(Found(v)) }
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(Found(Some(v)))
+    }
 }
 
 macro_rules! accept {
@@ -85,16 +95,16 @@ impl ser::Serializer for Check {
         float(v)
     }
     fn serialize_none(self) -> Result<(), Found> {
-        Ok(())
+        Err(Found(None))
     }
     fn serialize_some<T: Serialize + ?Sized>(self, value: &T) -> Result<(), Found> {
         value.serialize(self)
     }
     fn serialize_unit(self) -> Result<(), Found> {
-        Ok(())
+        Err(Found(None))
     }
     fn serialize_unit_struct(self, _name: &'static str) -> Result<(), Found> {
-        Ok(())
+        Err(Found(None))
     }
     fn serialize_unit_variant(
         self,
@@ -270,12 +280,15 @@ mod tests {
         ];
         let e = check(&bad).unwrap_err();
         assert_eq!(e.path, "[1].translation[1]");
-        assert_eq!(e.value, f64::INFINITY);
+        assert_eq!(e.value, Some(f64::INFINITY));
         let mut map = std::collections::BTreeMap::new();
         map.insert("joint", f64::NAN);
         assert_eq!(check(&map).unwrap_err().path, "joint");
         assert_eq!(check(&f64::NEG_INFINITY).unwrap_err().path, ".");
         assert!(check(&Some(f32::NAN)).is_err());
-        assert!(check(&None::<f64>).is_ok());
+        let e = check(&vec![Some(1.0), None::<f64>]).unwrap_err();
+        assert_eq!((e.path.as_str(), e.value), ("[1]", None));
+        assert!(check(&()).is_err());
+        assert!(check(&Some("text")).is_ok());
     }
 }
