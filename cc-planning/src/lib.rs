@@ -11,6 +11,7 @@
 //! | [`collision::Scene`], [`collision::Obstacle`] | parry3d-f64 obstacles, robot capsules, clearance |
 //! | [`scenes::plan_in_scene`], [`scenes::ScenePreset`] | growth through walls and a maze, with clearance per step |
 //! | [`gait_schedule`], [`GaitParams`] | lateral undulation (eq. 5.1) and sidewinding (eq. 5.2) |
+//! | [`locomotion::simulate`], [`locomotion::SnakeBody`] | the OriSnake on the ground: quasi-static friction locomotion (clarabel SOCP) |
 //! | [`WrapObject`], [`ObjectSpec`], [`objects::ObjectFamilies`] | bottles, boxes, teapots by size, placed next to the arm |
 //! | [`WrapProblem`], [`WrapSettings`], [`TouchSettings`] | touch-based planar and spatial wraps with a geometric contact model |
 //! | [`Wrap`], [`wrap::WrapStep`], [`WrapStop`] | commanded and actual shapes, contacts, why a wrap stopped |
@@ -48,6 +49,7 @@ pub mod descriptor;
 mod error;
 pub mod gait;
 pub mod grow;
+pub mod locomotion;
 pub mod objects;
 pub mod path;
 pub mod scenes;

@@ -3,4 +3,5 @@
 mod collision;
 mod gait;
 mod grow;
+mod locomotion;
 mod wrap;

@@ -1,0 +1,76 @@
+//! Snake locomotion on the ground (section 5.1): the OriSnake's body, its wheels and shell on
+//! a plane with Coulomb friction, following the gaits of [`crate::gait`] through the module
+//! limits and the motors' speed, moved by the quasi-static balance of friction.
+//!
+//! | item | what it is |
+//! | --- | --- |
+//! | [`SnakeBody`], [`FrictionParams`] | the OriSnake: modules, rigid bases, head board, wheels, masses, friction |
+//! | [`ShapeModel`], [`BodyShape`] | the body's contact candidates and centre of mass for module configurations |
+//! | [`settle`], [`Rest`] | how the body rests on the ground: tipping to a stable support, loads on a suspension |
+//! | [`Contact`], [`quasi_static_step`], [`PlanarStep`] | the minimum-dissipation planar motion of a step (SOCP, clarabel) |
+//! | [`MotorRate`], [`GaitFollower`], [`FollowReport`] | the schedule through the module limits and the motors' tendon speed |
+//! | [`simulate`], [`LocomotionSettings`], [`Locomotion`] | a gait on the ground: centre-of-mass path, heading, speed |
+//! | [`sweep`], [`SweepRow`], [`fastest`] | parameter searches |
+//!
+//! # The model
+//! 1. **Schedule.** Each module's arc at time `t` is [`GaitParams::module_at`](crate::GaitParams::module_at)
+//!    at the held length [`SnakeBody::module_length`], its bend clamped to the module's limit.
+//! 2. **Motors.** [`GaitFollower`] moves the tendons towards that command no faster than
+//!    [`MotorRate::tendon_speed_max`] (Table 2.1's motor on the module's spool); when it cannot
+//!    keep up, [`FollowReport::limited_by_motors`] says so.
+//! 3. **Shape.** Forward kinematics of the body ([`SnakeBody::robot`]) gives the contact
+//!    candidates (wheels, shell rings) and the centre of mass from the modules' masses.
+//! 4. **Rest.** [`settle`] tips the body from its previous ground plane to a stable one and
+//!    loads the candidates near the ground. For the serpentine gait the body stays flat on its
+//!    wheels; for sidewinding it lifts and rolls, and the lifted parts carry nothing.
+//! 5. **Motion.** Slow gaits are quasi-static: the planar rigid motion over the step is the
+//!    minimiser of the friction work ([`quasi_static_step`]), a second-order cone program
+//!    solved with clarabel. Wheels have an elliptic limit surface with a rolling and a
+//!    lateral coefficient; the shell is isotropic.
+//!
+//! # Frames and units
+//! SI units. The world frame has `z` up and the ground at `z = 0`; the straight body starts
+//! along world `x` with its tail at the origin, wheels down. The body frame is described in
+//! [`body`](SnakeBody) (tail end, `z` towards the head, `x` the serpentine bending direction).
+//!
+//! # Validation
+//! The tests check the step against closed forms (a straight body translating, the
+//! weighted-median rule of a straight body stretching on wheels), the symmetries of the
+//! serpentine gait (no net rotation per period for a mirror-symmetric body, no net motion
+//! for a standing wave), and the friction forces against the limit surfaces and force
+//! balance.
+//!
+//! # Chapter 5.1, measured
+//! The searches of Figs. 5.2 and 5.3 (serpentine: β × α; sidewinding: β × ω), the speeds
+//! beside the dissertation's, and why they differ are `cc_toolkit::reproduce::locomotion`:
+//! see `RESULTS.md` at the repository root, sections «Serpentine parameter search» and
+//! «Sidewinding parameter search».
+//!
+//! # Limitations
+//! * Quasi-static: no inertia, so no coasting on the wheels and no dynamic tipping; the
+//!   tipping has no rolling resistance (a body tips as soon as its centre of mass leaves
+//!   the support).
+//! * The shell is rigid and the modules are torsion-free constant-curvature arcs; a module's
+//!   fabrication twist ([`SnakeBody::module_twist`]) is the only torsion.
+//! * Where this departs from the dissertation: it gives no friction coefficients, wheel
+//!   geometry, head-board mass or bending rate `γ`; the values taken are in the field docs
+//!   of [`SnakeBody`] and [`FrictionParams`].
+
+mod body;
+mod contact;
+mod follow;
+mod simulate;
+
+pub use body::{
+    BodyShape, CandidateKind, FrictionParams, GRAVITY, Rest, RestContact, RestStatus, ShapeModel,
+    SnakeBody, settle,
+};
+pub use contact::{
+    Contact, ContactFriction, PlanarStep, StepMethod, StepStatus, quasi_static_step,
+    quasi_static_step_conic,
+};
+pub use follow::{FollowReport, GaitFollower, MotorRate};
+pub use simulate::{
+    Locomotion, LocomotionSample, LocomotionSettings, MAX_STEPS, Snapshot, SweepRow, fastest,
+    simulate, sweep, sweep_with_progress,
+};
