@@ -40,6 +40,15 @@
 //! for a standing wave), and the friction forces against the limit surfaces and force
 //! balance.
 //!
+//! An isotropic-friction serpenoid does *not* stand still here. Zero net speed is the closed
+//! form for linear (viscous) isotropic drag, where force balance pins the load-weighted
+//! centroid; Coulomb friction is rate-independent but not linear, and a shape change that
+//! slides different contacts on its way out and back moves the body (the three-mass crawler
+//! on an isotropic floor is the simplest case). The OriSnake's default serpentine with every
+//! contact isotropic creeps at 3–10 % of its wheeled speed, the same at 50 and 200 steps
+//! per second (so not a discretisation error); the tests check both, and that the speed
+//! grows with the wheels' lateral-to-rolling ratio.
+//!
 //! # Chapter 5.1, measured
 //! The searches of Figs. 5.2 and 5.3 (serpentine: β × α; sidewinding: β × ω), the speeds
 //! beside the dissertation's, and why they differ are `cc_toolkit::reproduce::locomotion`:

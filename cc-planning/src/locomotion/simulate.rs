@@ -150,11 +150,13 @@ pub fn simulate(
     let weight = body.mass() * super::body::GRAVITY;
 
     let mut shape = model.shape(&follower.config(&robot)?)?;
-    // World ← body: the body's z along world x, its y (up) along world z.
+    // World ← body: the body's z along world x, its y (up) along world z, so its x (the
+    // serpentine bending direction) along world y. The columns are the body axes in world
+    // axes.
     let mut rot = Rotation3::from_matrix_unchecked(cc_kinematics::nalgebra::Matrix3::new(
-        0.0, 1.0, 0.0, //
         0.0, 0.0, 1.0, //
-        1.0, 0.0, 0.0,
+        1.0, 0.0, 0.0, //
+        0.0, 1.0, 0.0,
     ));
     let mut rest = settle(
         &shape,

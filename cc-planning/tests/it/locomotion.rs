@@ -259,6 +259,28 @@ fn wheels_are_what_propels_the_serpentine_gait() {
         last = v;
     }
     assert!(iso < 0.1 * last, "{iso} vs {last}");
+    // But it is not zero, and not a discretisation error: 50 and 200 steps per second give
+    // the same speed to 1 % (the steps are first order in the shape change; 4x finer moved
+    // it by 0.1 % when this was written).
+    assert!(iso > 0.03 * last, "{iso} vs {last}");
+    let iso_body = SnakeBody {
+        friction: FrictionParams::isotropic(0.3),
+        ..SnakeBody::orisnake()
+    };
+    let at = |rate_hz: f64| {
+        simulate(
+            &iso_body,
+            &gait,
+            &LocomotionSettings {
+                rate_hz,
+                ..unlimited()
+            },
+        )
+        .unwrap()
+        .speed
+    };
+    let (coarse, fine) = (at(50.0), at(200.0));
+    assert!((coarse - fine).abs() < 0.01 * fine, "{coarse} vs {fine}");
 }
 
 #[test]
@@ -408,4 +430,42 @@ fn the_body_is_four_tenths_of_a_metre_and_its_mass_adds_up() {
     let body = SnakeBody::orisnake();
     assert!((body.length() - 0.40).abs() < 1e-12);
     assert!((body.mass() - (4.0 * 0.135 + 0.05)).abs() < 1e-12);
+}
+
+#[test]
+fn the_straight_body_starts_along_world_x_from_the_origin() {
+    // α = 0: every module's curvature is β/s · sin(γ t) = 0 at t = 0, a straight body. It lies
+    // along world x with its tail at the origin (the module docs' frame), so its centre of
+    // mass is on the x axis at the mass-weighted mean of the parts' centres: rigid bases at
+    // 5 mm + 9 cm·i, the arcs' rings at 1 cm + 9 cm·i + 2 cm·(j + ½), the head at 38 cm.
+    let body = SnakeBody::orisnake();
+    let gait = GaitParams {
+        offset: 0.0,
+        ..GaitParams::serpentine()
+    };
+    let run = simulate(
+        &body,
+        &gait,
+        &LocomotionSettings {
+            duration: 0.1,
+            ..LocomotionSettings::default()
+        },
+    )
+    .unwrap();
+    let rigid = body.module_mass * body.rigid_mass_fraction;
+    let ring = (body.module_mass - rigid) / 4.0;
+    let mut moment = body.head_mass * 0.38;
+    for i in 0..4 {
+        let start = 0.09 * i as f64;
+        moment += rigid * (start + 0.005);
+        for j in 0..4 {
+            moment += ring * (start + 0.01 + 0.02 * (j as f64 + 0.5));
+        }
+    }
+    let x = moment / body.mass();
+    let s0 = run.samples[0];
+    // Rounding of the forward kinematics and the leveling rotation only: 1e-12 m.
+    assert!((s0.com[0] - x).abs() < 1e-12, "{:?} vs {x}", s0.com);
+    assert!(s0.com[1].abs() < 1e-12, "{:?}", s0.com);
+    assert!(s0.heading.abs() < 1e-12, "{}", s0.heading);
 }
