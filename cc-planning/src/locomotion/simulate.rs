@@ -246,7 +246,29 @@ pub fn simulate(
         if rest.status == RestStatus::Unsettled {
             out.unsettled_steps += 1;
         }
-        let tilted = level(&rot, &rest) * rot;
+        let tilt = level(&rot, &rest);
+        let tilted = tilt * rot;
+        // The body tips about its support, not about its reference point: the rotation keeps
+        // the pivot fixed, the load-weighted centroid of the contacts loaded before and after
+        // (on the tipping edge when the body rolls over one), else of the new contacts.
+        let new_load = loads(&rest, shape.candidates.len());
+        let centroid = |both: bool| {
+            let (mut sum, mut weight) = (Vector3::zeros(), 0.0);
+            for k in 0..shape.candidates.len() {
+                if new_load[k] > 0.0 && (!both || prev_load[k] > 0.0) {
+                    let w = new_load[k] + if both { prev_load[k] } else { 0.0 };
+                    // Where the candidate was before the tilt: the shape's new point under
+                    // the previous rotation.
+                    sum += (rot * shape.candidates[k]) * w;
+                    weight += w;
+                }
+            }
+            (weight > 0.0).then(|| sum / weight)
+        };
+        let pivot = centroid(true)
+            .or_else(|| centroid(false))
+            .unwrap_or_else(Vector3::zeros);
+        let shift = pivot - tilt * pivot;
         // The step is solved in a frame that turns with the body (its tail's heading), so that
         // a shape change and its reverse give opposite twists there, which the update undoes
         // exactly: pose ← pose · exp(twist).
@@ -257,9 +279,8 @@ pub fn simulate(
         let new_pos: Vec<Vector3<Real>> = shape
             .candidates
             .iter()
-            .map(|c| frame * (tilted * c))
+            .map(|c| frame * (tilted * c + shift))
             .collect();
-        let new_load = loads(&rest, shape.candidates.len());
         contacts.clear();
         let to_frame = frame * tilted;
         for c in 0..shape.candidates.len() {
@@ -312,8 +333,11 @@ pub fn simulate(
         let d = step.translation;
         let local = Vector3::new(a * d.x - b * d.y, b * d.x + a * d.y, 0.0);
         let world = frame.inverse() * local;
-        origin += Vector2::new(world.x, world.y);
         let spin = Rotation3::from_axis_angle(&Vector3::z_axis(), th);
+        // Points relative to the reference point were `tilted · c + shift` before the step
+        // and are `spin · (tilted · c + shift) + world` after it.
+        let moved = spin * shift;
+        origin += Vector2::new(world.x + moved.x, world.y + moved.y);
         rot = spin * tilted;
         prev_pos = shape.candidates.iter().map(|c| rot * c).collect();
         prev_load = new_load;
