@@ -2,9 +2,11 @@
 
 mod cli;
 mod hw;
+mod locomote;
 mod plot;
 mod reproduce_hw;
 mod reproduce_ik;
+mod reproduce_locomotion;
 mod reproduce_planning;
 mod reproduce_sensing;
 mod results;

@@ -3,6 +3,7 @@
 mod hw;
 mod ik;
 mod kinematics;
+mod locomote;
 mod planning;
 mod progress;
 mod sensing;
@@ -46,6 +47,17 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                A colliding plan is refused with the step and obstacle named.
   gait         --kind serpentine|sidewinding --modules N --duration T --rate HZ
                -> [{\"t\":s,\"config\":CONFIG,\"tendon_lengths\":[..]},..]
+  locomote     --gait serpentine|sidewinding [--beta RAD --alpha RAD --omega RAD/S --duration T
+               --rate-hz HZ --body FILE.json] -> {\"com\":[[t,x,y],..],\"heading\":[rad,..],\"speed_m_s\":..,
+               \"body_lengths_per_s\":..,\"limited_by_motors\":bool,\"solve_time_us_per_step\":..,
+               \"gait\":{\"kind\":..,\"beta\":..,\"alpha\":..,\"omega\":..},\"required_tendon_speed_m_s\":..,
+               \"tendon_speed_max_m_s\":..,\"rotation_per_period_rad\":..,\"failed_steps\":n}
+               The OriSnake on the ground (quasi-static friction locomotion, world frame, z up);
+               omega is the serpentine bending rate gamma or the sidewinding rate omega.
+               --sweep: serpentine beta in {45,60} deg x alpha 10..90 deg (at --omega), sidewinding
+               beta in {30,45,60} deg x omega in {92,184,276,368} deg/s -> {\"rows\":[{\"beta\":..,
+               \"alpha\":..,\"omega\":..,\"speed_m_s\":..,\"body_lengths_per_s\":..,\"limited_by_motors\":bool,
+               \"rotation_per_period_rad\":..},..],\"best\":{same}}
 
   wrap         {\"object\":OBJECT,\"mode\":\"planar\"|\"spatial\",\"wraps\":N}   (--robot default wrap-arm)
                OBJECT = {\"kind\":\"bottle\",\"diameter\":m,\"height\":m,\"neck\":{\"diameter\":m,\"length\":m}(optional)}
@@ -172,6 +184,8 @@ enum Command {
         #[arg(long, default_value_t = 20.0)]
         rate: f64,
     },
+    /// The OriSnake on the ground: one gait, or the parameter search (--sweep).
+    Locomote(locomote::LocomoteArgs),
     /// Shape sensing: simulate datasets, train and evaluate regressors (chapter 4).
     Sense {
         /// What to do.
@@ -273,6 +287,7 @@ fn dispatch(cli: &Cli) -> anyhow::Result<()> {
             };
             wrap::predict(robot.as_ref(), model, options, cli.pretty)
         }
+        Command::Locomote(args) => kinematics::write(&locomote::run(args)?, cli.pretty),
         // The module hardware defaults from the --robot preset, so these read --robot here.
         Command::Hw { .. } | Command::Scalability { .. } => hw::dispatch(cli),
         _ => kinematics::run(cli),
