@@ -7,6 +7,7 @@ mod fk;
 mod hw;
 mod ik;
 mod kcompare;
+mod locomotion;
 mod mechanics;
 mod planning;
 mod sensing;
@@ -17,5 +18,6 @@ criterion::criterion_main!(
     planning::benches,
     hw::benches,
     sensing::benches,
-    mechanics::benches
+    mechanics::benches,
+    locomotion::benches
 );
