@@ -55,6 +55,14 @@
 //! see `RESULTS.md` at the repository root, sections «Serpentine parameter search» and
 //! «Sidewinding parameter search».
 //!
+//! # Performance
+//! Medians of `cargo bench --bench cc -- locomotion/` (release, one core of the 2-core CI
+//! machine): a 10 s serpentine run at 100 Hz takes 44 ms (most steps certified by Newton,
+//! 4.2 µs for ten contacts), a 10 s sidewinding run 151 ms (sticking contacts send every step
+//! to clarabel, 250 µs for ten contacts), and the 18 runs of the serpentine search
+//! (β ∈ {45°, 60°} × nine α, 10 s at 100 Hz each) 0.96 s. The 50 ms per 10 s gait is
+//! met by the serpentine gait, not by sidewinding.
+//!
 //! # Limitations
 //! * Quasi-static: no inertia, so no coasting on the wheels and no dynamic tipping; the
 //!   tipping has no rolling resistance (a body tips as soon as its centre of mass leaves
