@@ -46,6 +46,7 @@ mod hw;
 mod ik;
 mod io;
 mod jacobian;
+mod locomote;
 mod magnet_field;
 mod progress;
 mod robot;
@@ -94,6 +95,17 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                A colliding plan is refused with the step and obstacle named.
   gait         --kind serpentine|sidewinding --modules N --duration T --rate HZ
                -> [{\"t\":s,\"config\":CONFIG,\"tendon_lengths\":[..]},..]
+  locomote     --gait serpentine|sidewinding [--beta RAD --alpha RAD --omega RAD/S --duration T
+               --rate-hz HZ --body FILE.json] -> {\"com\":[[t,x,y],..],\"heading\":[rad,..],\"speed_m_s\":..,
+               \"body_lengths_per_s\":..,\"limited_by_motors\":bool,\"solve_time_us_per_step\":..,
+               \"gait\":{\"kind\":..,\"beta\":..,\"alpha\":..,\"omega\":..},\"required_tendon_speed_m_s\":..,
+               \"tendon_speed_max_m_s\":..,\"rotation_per_period_rad\":..,\"failed_steps\":n}
+               The OriSnake on the ground (quasi-static friction locomotion, world frame, z up);
+               omega is the serpentine bending rate gamma or the sidewinding rate omega.
+               --sweep: serpentine beta in {45,60} deg x alpha 10..90 deg (at --omega), sidewinding
+               beta in {30,45,60} deg x omega in {92,184,276,368} deg/s -> {\"rows\":[{\"beta\":..,
+               \"alpha\":..,\"omega\":..,\"speed_m_s\":..,\"body_lengths_per_s\":..,\"limited_by_motors\":bool,
+               \"rotation_per_period_rad\":..},..],\"best\":{same}}
 
   wrap         {\"object\":OBJECT,\"mode\":\"planar\"|\"spatial\",\"wraps\":N}   (--robot default wrap-arm)
                OBJECT = {\"kind\":\"bottle\",\"diameter\":m,\"height\":m,\"neck\":{\"diameter\":m,\"length\":m}(optional)}
@@ -221,6 +233,8 @@ enum Command {
     Grow(grow::GrowArgs),
     /// Snake-gait schedule.
     Gait(gait::GaitArgs),
+    /// The OriSnake on the ground: one gait, or the parameter search (--sweep).
+    Locomote(locomote::LocomoteArgs),
     /// Shape sensing: simulate datasets, train and evaluate regressors (chapter 4).
     Sense(sense::SenseArgs),
     /// Field of a cylinder magnet at points read from stdin.
@@ -255,6 +269,7 @@ fn dispatch(g: &Globals, command: &Command) -> Result<()> {
         Command::Scalability(a) => scalability::run(g, a)?.print(g.pretty),
         Command::Wrap(a) => io::print_json(&wrap::run(g, a)?, g.pretty),
         Command::Classify(a) => io::print_json(&classify::run(g, a)?, g.pretty),
+        Command::Locomote(a) => io::print_json(&locomote::run(a)?, g.pretty),
     }
 }
 
