@@ -1,5 +1,6 @@
-//! Planning from Python: grow-to-shape (`grow`), gait schedules (`gait`), touch-based
-//! wrapping (`wrap`) and the shape classifier (`ShapeClassifier`) of `cc-planning`.
+//! Planning from Python: grow-to-shape (`grow`), gait schedules (`gait`), locomotion on the
+//! ground (`locomote`), touch-based wrapping (`wrap`) and the shape classifier
+//! (`ShapeClassifier`) of `cc-planning`.
 //!
 //! Settings are dicts with the field names of the Rust settings structs (missing fields keep
 //! their defaults); objects are dicts in the `cctk wrap` format
@@ -33,6 +34,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(gait, m)?)?;
     m.add_function(wrap_pyfunction!(wrap, m)?)?;
     m.add_class::<PyShapeClassifier>()?;
+    m.add_function(wrap_pyfunction!(locomote, m)?)?;
     Ok(())
 }
 
@@ -135,26 +137,7 @@ fn gait<'py>(
     duration: Real,
     rate_hz: Real,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let kind = match kind {
-        "serpentine" => GaitKind::Serpentine,
-        "sidewinding" => GaitKind::Sidewinding,
-        other => {
-            return Err(invalid(format!(
-                "`kind` must be \"serpentine\" or \"sidewinding\", got {other:?}"
-            )));
-        }
-    };
-    let mut base =
-        serde_json::to_value(GaitParams::of(kind)).map_err(|e| invalid(e.to_string()))?;
-    if let Some(p) = params.filter(|p| !p.is_none()) {
-        let given: serde_json::Value = value::from_py(p, "params")?;
-        if given.get("kind").is_some() {
-            return Err(invalid("`params.kind`: choose the gait with `kind`"));
-        }
-        value::overlay_value(&mut base, given, "params")?;
-    }
-    let params: GaitParams =
-        serde_json::from_value(base).map_err(|e| invalid(format!("`params`: {e}")))?;
+    let params = gait_params(kind, params)?;
     let r = &robot.inner;
     let schedule = py
         .detach(|| gait_schedule(r, &params, modules, duration, rate_hz))
@@ -176,6 +159,71 @@ fn gait<'py>(
         "tendon_lengths",
         array::new_array(py, tendons, &[k, modules, 3])?,
     )?;
+    Ok(out)
+}
+
+fn gait_params(kind: &str, params: Option<&Bound<'_, PyAny>>) -> PyResult<GaitParams> {
+    let kind = match kind {
+        "serpentine" => GaitKind::Serpentine,
+        "sidewinding" => GaitKind::Sidewinding,
+        other => {
+            return Err(invalid(format!(
+                "`kind` must be \"serpentine\" or \"sidewinding\", got {other:?}"
+            )));
+        }
+    };
+    let mut base =
+        serde_json::to_value(GaitParams::of(kind)).map_err(|e| invalid(e.to_string()))?;
+    if let Some(p) = params.filter(|p| !p.is_none()) {
+        let given: serde_json::Value = value::from_py(p, "params")?;
+        if given.get("kind").is_some() {
+            return Err(invalid("`params.kind`: choose the gait with `kind`"));
+        }
+        value::overlay_value(&mut base, given, "params")?;
+    }
+    serde_json::from_value(base).map_err(|e| invalid(format!("`params`: {e}")))
+}
+
+/// The OriSnake on the ground (section 5.1): the gait of `kind` with `params` (a dict of
+/// `GaitParams` fields over the kind's defaults: `bend` β rad, `offset` α rad, `rate` γ or ω
+/// rad/s) simulated quasi-statically on wheels with Coulomb friction. `settings`: a dict of
+/// `LocomotionSettings` fields (`duration` s, `rate_hz`, …); `body`: a dict of `SnakeBody`
+/// fields over the OriSnake's. Returns a dict with `t` `(k,)` s, `com` `(k, 2)` m and
+/// `heading` `(k,)` rad (world frame, z up), `speed` m/s, `body_lengths_per_s`,
+/// `rotation_per_period` rad, `follow` (whether the motors kept up) and the step counts.
+#[pyfunction]
+#[pyo3(signature = (kind = "serpentine", params = None, settings = None, body = None))]
+fn locomote<'py>(
+    py: Python<'py>,
+    kind: &str,
+    params: Option<&Bound<'py, PyAny>>,
+    settings: Option<&Bound<'py, PyAny>>,
+    body: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use cc_planning::locomotion::{LocomotionSettings, SnakeBody, simulate};
+    let gait = gait_params(kind, params)?;
+    let settings: LocomotionSettings = value::settings(settings, "settings")?;
+    let body: SnakeBody = match body.filter(|b| !b.is_none()) {
+        None => SnakeBody::orisnake(),
+        Some(b) => {
+            let mut base =
+                serde_json::to_value(SnakeBody::orisnake()).map_err(|e| invalid(e.to_string()))?;
+            value::overlay_value(&mut base, value::from_py(b, "body")?, "body")?;
+            serde_json::from_value(base).map_err(|e| invalid(format!("`body`: {e}")))?
+        }
+    };
+    let run = py
+        .detach(|| simulate(&body, &gait, &settings))
+        .map_err(error)?;
+    let out = value::to_py(py, &run)?.cast_into::<PyDict>()?;
+    let k = run.samples.len();
+    let t: Vec<Real> = run.samples.iter().map(|s| s.t).collect();
+    let com: Vec<Real> = run.samples.iter().flat_map(|s| s.com).collect();
+    let heading: Vec<Real> = run.samples.iter().map(|s| s.heading).collect();
+    out.del_item("samples")?;
+    out.set_item("t", array::new_array(py, t, &[k])?)?;
+    out.set_item("com", array::new_array(py, com, &[k, 2])?)?;
+    out.set_item("heading", array::new_array(py, heading, &[k])?)?;
     Ok(out)
 }
 

@@ -109,3 +109,22 @@ def test_knn_recalls_its_training_set_and_mlp_reports(tmp_path):
         cc.ShapeModel.train_knn(small, "sonar")
     with pytest.raises(cc.Error, match="is not a setting"):
         cc.ShapeModel.train_knn(small, "both", {"kk": 3})
+
+
+def test_locomotion_matches_cctk_bit_for_bit(cctk):
+    import subprocess
+
+    run = cc.locomote("serpentine", settings={"duration": 2.0, "rate_hz": 50.0})
+    assert run["com"].shape == (len(run["t"]), 2)
+    out = subprocess.run(
+        [cctk, "locomote", "--gait", "serpentine", "--duration", "2", "--rate-hz", "50"],
+        capture_output=True, text=True, check=True,
+    )
+    rust = json.loads(out.stdout)
+    assert run["speed"] == rust["speed_m_s"]
+    assert run["com"][:, 0].tolist() == [c[1] for c in rust["com"]]
+    assert run["follow"]["limited_by_motors"] == rust["limited_by_motors"]
+    with pytest.raises(cc.Error, match="duration"):
+        cc.locomote(settings={"duration": -1.0})
+    with pytest.raises(cc.Error, match="is not a setting"):
+        cc.locomote(body={"wheels": 3})

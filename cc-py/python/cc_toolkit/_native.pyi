@@ -289,3 +289,11 @@ def statics(
 ) -> StaticsResult:
     """Equilibrium under a load case {"tensions": [N..], "gravity": [m/s^2..],
     "wrenches": [{"location": {"at": "tip"}, "force": [..], "moment": [..]}], "masses": [..]}."""
+
+def locomote(
+    kind: Literal["serpentine", "sidewinding"] = "serpentine",
+    params: Settings = None,
+    settings: Settings = None,
+    body: Settings = None,
+) -> Dict[str, Any]:
+    """The OriSnake on the ground: t (k,) s, com (k, 2) m, heading (k,) rad, speed m/s, ..."""
