@@ -407,6 +407,8 @@ fn the_hostile_table_is_refused_cleanly() {
         ("eval bad model", v(&["sense", "eval", "--model", &data, "--data", &data]), String::new(), vec!["--model"]),
         ("missing data", v(&["sense", "train", "--model", "knn", "--features", "both", "--data", &out("nope.csv"), "-o", &out("h.json")]), String::new(), vec!["--data", "nope.csv"]),
         ("data is a directory", v(&["sense", "train", "--model", "knn", "--features", "both", "--data", &dir.s(""), "-o", &out("h.json")]), String::new(), vec!["--data", "directory"]),
+        ("data /dev/zero", v(&["sense", "train", "--model", "knn", "--features", "both", "--data", "/dev/zero", "-o", &out("h.json")]), String::new(), vec!["--data /dev/zero", "256 MiB"]),
+        ("robot /dev/zero", v(&["--robot", "/dev/zero", "robot"]), String::new(), vec!["--robot /dev/zero", "not a regular file"]),
         // magnet-field
         ("point 1e308", v(&["magnet-field"]), r#"{"magnet":{"diameter":0.006,"thickness":0.003,"remanence":1.3},"points":[[0,0,0.01],[1e308,0,0]]}"#.into(), vec!["points[1]", "1e308"]),
         ("magnet 1e308", v(&["magnet-field"]), r#"{"magnet":{"diameter":1e308,"thickness":0.003,"remanence":1.3},"points":[[0,0,0.01]]}"#.into(), vec!["magnet"]),

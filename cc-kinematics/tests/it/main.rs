@@ -2,6 +2,7 @@
 
 mod common;
 mod description;
+mod finite;
 mod forward;
 mod jacobian;
 mod taylor;

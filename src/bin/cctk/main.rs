@@ -148,7 +148,35 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                exact (Derby & Olbert) unless --dipole. Points on the edge circle or side wall are refused.
 
   A NaN, a missing field or an out-of-limits value is refused with a message naming it,
-  on stderr, with exit status 1 (2 for command-line usage errors).";
+  on stderr, with exit status 1 (2 for command-line usage errors). No output number is ever
+  null: a result that would not be finite is refused (exit 1) and an unset optional field is
+  left out. A closed stdout or a full disk is exit 1. Files (-o, --out, --plot) are written
+  whole or not at all (temporary file, then rename) and never over an input (--robot, --data,
+  --model, --sim, --hardware or stdin, also through links).
+
+LIMITS (each refusal names the option or field; why in parentheses)
+  stdin, input files   one JSON document, at most 256 MiB (bounded memory for any input)
+  --robot              at most 112 sections (the modules one I2C bus addresses, 0x08..0x77);
+                       lengths, radii and translations at most 1000 m (no continuum robot is a
+                       kilometre long; far beyond, the kinematics overflows)
+  export-urdf, urdf-joints  --links-per-section 1 to 100 (chords then within 10 um of the arc)
+  ik                   targets within 1000 m of the world origin
+  grow                 steps, insertion_steps at most 10000 each; (steps + insertion_steps) x
+                       sections^1.5 at most 5e4 for full/selective, 5e6 for heuristic (a minute
+                       or two of planning: the cost per step grows as sections^1.5)
+  gait                 --modules 1 to 112, --duration at most 86400 s (a day), --rate at most
+                       1000 Hz, duration x rate x modules at most 1e8 samples (streamed)
+  wrap, classify       wraps 1 to 100; objects at most 5 m; classify train at most 1000
+                       objects per class
+  hw                   sim-step --duration 0.5 to 60 s; circle --period at most 600 s; soak
+                       --commands 1 to 1e6, --rate 1 to 1000 Hz, at most an hour simulated;
+                       at most 1e8 simulated module steps; --sim dt 1e-5 to 0.01 s,
+                       plant_radius_scale 0.5 to 2, fault_window at least 2 dt;
+                       --hardware mass at most 100 kg
+  sense                --noise 0 to 100; --epochs at most 10000; MLP at most 5000 weights and
+                       biases; CSV cells s_m in (0, 1000] m, theta_rad in [0, 1000],
+                       |phi_rad| <= 1000, fields at most 10 T, |time_s| <= 1e9 s
+  magnet-field         point coordinates at most 1000 m";
 
 /// Most sections a robot may have: 112, the modules one I2C bus can address (7-bit
 /// addresses 0x08..=0x77). Every module of the robot is a bus target, so a longer robot
