@@ -31,8 +31,8 @@ pub(crate) struct LocomoteArgs {
     /// Offset between modules α, rad (default: 50° serpentine, π/2 sidewinding).
     #[arg(long, conflicts_with = "sweep")]
     alpha: Option<Real>,
-    /// Bending rate γ (serpentine) or bending-plane rate ω (sidewinding), rad/s
-    /// (default: 180°/s serpentine, 276°/s sidewinding).
+    /// Bending rate γ (serpentine) or bending-plane rate ω (sidewinding), rad/s, positive and
+    /// at most 100 (default: 180°/s serpentine, 276°/s sidewinding).
     #[arg(long)]
     omega: Option<Real>,
     /// Simulated time, s.
@@ -159,6 +159,36 @@ fn body(path: Option<&std::path::Path>) -> Result<SnakeBody> {
     Ok(body)
 }
 
+/// Largest `--omega`, rad/s: 100 rad/s is about 20 times the dissertation's fastest gait
+/// (276°/s), far beyond what the modules' motors follow; larger rates only overflow the
+/// schedule.
+const MAX_RATE: Real = 100.0;
+
+/// The gait options in their ranges: `|β| ≤ π`, `|α| ≤ 2π`, `0 < ω ≤ MAX_RATE`.
+fn check_gait(g: &GaitParams) -> Result<()> {
+    use std::f64::consts::{PI, TAU};
+    for (name, v, max) in [
+        ("--beta", g.bend, PI),
+        ("--alpha", g.offset, TAU),
+        ("--omega", g.rate, MAX_RATE),
+    ] {
+        let shown = cc_kinematics::param::Shown(v);
+        if !v.is_finite() {
+            bail!("{name} {shown} must be finite");
+        }
+        if v.abs() > max {
+            bail!("{name} {shown}: must be at most {max:.4} in magnitude");
+        }
+    }
+    if g.rate <= 0.0 {
+        bail!(
+            "--omega {}: must be positive",
+            cc_kinematics::param::Shown(g.rate)
+        );
+    }
+    Ok(())
+}
+
 fn degrees(d: Real) -> Real {
     d.to_radians()
 }
@@ -180,6 +210,9 @@ pub(crate) fn run(args: &LocomoteArgs) -> Result<Output> {
         LocomoteGait::Sidewinding => GaitKind::Sidewinding,
     };
     let base = GaitParams::of(kind);
+    if let Some(w) = args.omega {
+        check_gait(&GaitParams { rate: w, ..base })?;
+    }
     if args.sweep {
         let gaits: Vec<GaitParams> = match kind {
             GaitKind::Serpentine => {
@@ -229,15 +262,7 @@ pub(crate) fn run(args: &LocomoteArgs) -> Result<Output> {
         rate: args.omega.unwrap_or(base.rate),
         ..base
     };
-    for (name, v) in [
-        ("--beta", gait.bend),
-        ("--alpha", gait.offset),
-        ("--omega", gait.rate),
-    ] {
-        if !v.is_finite() {
-            bail!("{name} {v} must be finite");
-        }
-    }
+    check_gait(&gait)?;
     let start = std::time::Instant::now();
     let run: Locomotion = simulate(&body, &gait, &settings)?;
     let elapsed = start.elapsed().as_secs_f64();
