@@ -20,14 +20,20 @@
 //! tendon vector, mapped to arc parameters by the exact closed-form inverse; a step the
 //! routing model cannot realise is halved.
 //!
-//! When an attempt stalls or exhausts its iterations, the solver restarts from a fixed,
-//! deterministic set of bent seed configurations and keeps the best iterate over all attempts.
+//! Where the first attempt starts is [`DlsSettings::seeding`]: by default
+//! ([`Seeding::Nearest`]) at the nearest entry of the robot's [`SeedTable`] unless the
+//! caller's `initial` configuration is already nearer the target (a warm start). When an
+//! attempt stalls or exhausts its iterations, the solver restarts from the next table
+//! entries, then from a fixed, deterministic set of bent seed configurations ([`seed`]), and
+//! keeps the best iterate over all attempts; [`IkSolution::restarts`] counts every attempt
+//! after the first.
 
 use crate::error::IkError;
 use crate::problem::{
     IkSolution, IkStatus, IkTarget, Space, Tolerances, Weights, cap_step, check_initial,
     pose_error, project_to_limits, solution, step_config,
 };
+use crate::seeds::{NEIGHBOURS, SeedTable, Seeding};
 use cc_kinematics::nalgebra::{
     DVector, Matrix3, Matrix6, Matrix6xX, SMatrix, SVector, Vector3, Vector6,
 };
@@ -52,8 +58,18 @@ pub struct DlsSettings {
     pub damping_max: Real,
     /// Iterations per attempt, at least 1 (default: `60`).
     pub max_iterations: usize,
-    /// Restarts from seed configurations ([`seed`]) after a failed attempt (default: `16`).
+    /// Restarts after a failed attempt, from the next seed-table entries (with
+    /// [`Seeding::Nearest`]) and then the seed configurations of [`seed`] (default: `16`).
     pub restarts: usize,
+    /// Where the first attempt starts, and which starts the restarts take first (default:
+    /// [`Seeding::Nearest`]).
+    pub seeding: Seeding,
+    /// Iterations of an attempt that starts at a seed-table entry, at least 1; at most
+    /// `max_iterations` are used (default: `12`). From an entry the pose is within the
+    /// table's spacing and Gauss–Newton converges in 3–5 iterations on the default arm (99 %
+    /// of first attempts within 9, `cold_start` of `cc_toolkit::reproduce::ik`); an attempt
+    /// that takes longer is crawling along a limit, and the next entry is cheaper.
+    pub seed_iterations: usize,
     /// Convergence tolerances (default: [`Tolerances::default`], 1e-7 m and 1e-6 rad).
     pub tolerances: Tolerances,
     /// Error weights (default: [`Weights::default`], 1 per m and 0.1 per rad).
@@ -73,6 +89,8 @@ impl Default for DlsSettings {
             damping_max: 0.05,
             max_iterations: 60,
             restarts: 16,
+            seeding: Seeding::Nearest,
+            seed_iterations: 12,
             tolerances: Tolerances::default(),
             weights: Weights::default(),
             max_length_step: 0.02,
@@ -90,7 +108,8 @@ impl DlsSettings {
         }
     }
 
-    /// Checks every field: the real-valued ones positive and finite, `max_iterations ≥ 1`.
+    /// Checks every field: the real-valued ones positive and finite, `max_iterations ≥ 1`,
+    /// `seed_iterations ≥ 1`.
     ///
     /// # Errors
     /// [`IkError::Setting`] naming the first field out of its domain.
@@ -127,8 +146,12 @@ pub struct ReachSettings {
     pub damping_max: Real,
     /// Iterations per attempt, at least 1 (default: `60`).
     pub max_iterations: usize,
-    /// Restarts from seed configurations after a failed attempt (default: `16`).
+    /// Restarts after a failed attempt (default: `16`).
     pub restarts: usize,
+    /// Where the first attempt starts (default: [`Seeding::Nearest`]).
+    pub seeding: Seeding,
+    /// Iterations of an attempt from a seed-table entry, at least 1 (default: `12`).
+    pub seed_iterations: usize,
     /// Largest change of one length variable per iteration, m (default: `0.02`).
     pub max_length_step: Real,
     /// Largest change of `u` or `v` per iteration, rad (default: `0.4`).
@@ -150,6 +173,8 @@ impl From<DlsSettings> for ReachSettings {
             damping_max: s.damping_max,
             max_iterations: s.max_iterations,
             restarts: s.restarts,
+            seeding: s.seeding,
+            seed_iterations: s.seed_iterations,
             max_length_step: s.max_length_step,
             max_angle_step: s.max_angle_step,
         }
@@ -160,6 +185,7 @@ impl From<DlsSettings> for ReachSettings {
 /// [`crate::SqpSettings`].
 struct FieldNames {
     singular_region: &'static str,
+    seed_iterations: &'static str,
     damping_max: &'static str,
     max_iterations: &'static str,
     max_length_step: &'static str,
@@ -168,6 +194,7 @@ struct FieldNames {
 
 const PLAIN_NAMES: FieldNames = FieldNames {
     singular_region: "singular_region",
+    seed_iterations: "seed_iterations",
     damping_max: "damping_max",
     max_iterations: "max_iterations",
     max_length_step: "max_length_step",
@@ -176,6 +203,7 @@ const PLAIN_NAMES: FieldNames = FieldNames {
 
 const REACH_NAMES: FieldNames = FieldNames {
     singular_region: "reach.singular_region",
+    seed_iterations: "reach.seed_iterations",
     damping_max: "reach.damping_max",
     max_iterations: "reach.max_iterations",
     max_length_step: "reach.max_length_step",
@@ -192,6 +220,8 @@ impl ReachSettings {
             damping_max: self.damping_max,
             max_iterations: self.max_iterations,
             restarts: self.restarts,
+            seeding: self.seeding,
+            seed_iterations: self.seed_iterations,
             tolerances,
             weights,
             max_length_step: self.max_length_step,
@@ -213,7 +243,8 @@ impl ReachSettings {
         positive(names.damping_max, self.damping_max)?;
         positive(names.max_length_step, self.max_length_step)?;
         positive(names.max_angle_step, self.max_angle_step)?;
-        at_least_one(names.max_iterations, self.max_iterations)
+        at_least_one(names.max_iterations, self.max_iterations)?;
+        at_least_one(names.seed_iterations, self.seed_iterations)
     }
 }
 
@@ -363,7 +394,7 @@ fn evaluate(
 
 /// Smallest eigenvalue of a symmetric positive (semi)definite matrix by inverse iteration on
 /// its Cholesky factor; `None` when the factorisation fails (numerically singular).
-fn smallest_eigenvalue<const N: usize>(a: &SMatrix<Real, N, N>) -> Option<Real> {
+pub(crate) fn smallest_eigenvalue<const N: usize>(a: &SMatrix<Real, N, N>) -> Option<Real> {
     let chol = a.cholesky()?;
     let mut x = SVector::<Real, N>::repeat(1.0 / (N as Real).sqrt());
     let mut lambda = Real::INFINITY;
@@ -493,37 +524,189 @@ fn attempt(
 }
 
 /// Solves one target by damped least squares from `initial` (exponential coordinates; use
-/// [`Robot::mid_straight`] for the default start). See the [module docs](self).
+/// [`Robot::mid_straight`] for the default start). See the [module docs](self). With
+/// [`Seeding::Nearest`] (the default) a cold start uses the robot's shared seed table
+/// ([`SeedTable::shared`], built on first use).
+///
+/// # Errors
+/// [`IkError`] for invalid settings, a non-finite target or an `initial` that does not fit
+/// the robot.
 pub fn solve_dls(
     robot: &Robot,
     target: &IkTarget,
     initial: &[ExpCoords],
     settings: &DlsSettings,
 ) -> Result<IkSolution, IkError> {
+    solve_dls_from(robot, target, initial, settings, Table::Shared)
+}
+
+/// [`solve_dls`] with a given seed table instead of the shared one (used only with
+/// [`Seeding::Nearest`]).
+///
+/// # Errors
+/// As [`solve_dls`], and [`IkError::SeedTableRobot`] when `table` was built for another
+/// robot.
+pub fn solve_dls_seeded(
+    robot: &Robot,
+    target: &IkTarget,
+    initial: &[ExpCoords],
+    settings: &DlsSettings,
+    table: &SeedTable,
+) -> Result<IkSolution, IkError> {
+    solve_dls_from(robot, target, initial, settings, Table::Given(table))
+}
+
+/// Which seed table a solve uses.
+#[derive(Clone, Copy)]
+pub(crate) enum Table<'a> {
+    /// [`SeedTable::shared`], fetched when first needed.
+    Shared,
+    /// The caller's.
+    Given(&'a SeedTable),
+}
+
+impl Table<'_> {
+    /// Checks that a given table belongs to `robot`.
+    pub(crate) fn check(&self, robot: &Robot) -> Result<(), IkError> {
+        match self {
+            Table::Given(t) if t.robot() != robot => Err(IkError::SeedTableRobot),
+            _ => Ok(()),
+        }
+    }
+}
+
+/// The start configurations of one solve, in the order they are tried (see
+/// [`Seeding::Nearest`]), each with whether its attempt is short (`seed_iterations`).
+struct Starts<'a> {
+    robot: &'a Robot,
+    target: &'a IkTarget,
+    initial: &'a [ExpCoords],
+    table: HeldTable<'a>,
+    list: Vec<(Vec<ExpCoords>, bool)>,
+    /// More table entries join the list after the first attempt.
+    pending: bool,
+}
+
+/// The seed table a solve holds, if it uses one.
+enum HeldTable<'a> {
+    None,
+    Shared(std::sync::Arc<SeedTable>),
+    Given(&'a SeedTable),
+}
+
+impl<'a> Starts<'a> {
+    fn new(
+        robot: &'a Robot,
+        target: &'a IkTarget,
+        initial: &'a [ExpCoords],
+        seeding: Seeding,
+        table: Table<'a>,
+    ) -> Result<Self, IkError> {
+        let mut starts = Self {
+            robot,
+            target,
+            initial,
+            table: HeldTable::None,
+            list: vec![(initial.to_vec(), false)],
+            pending: false,
+        };
+        if seeding == Seeding::Initial {
+            return Ok(starts);
+        }
+        starts.table = match table {
+            Table::Given(t) => HeldTable::Given(t),
+            Table::Shared => HeldTable::Shared(SeedTable::shared(robot)),
+        };
+        starts.pending = true;
+        if let Some(t) = starts.table() {
+            let tip = robot.tip_pose(initial).map_err(IkError::Initial)?;
+            let d0 = t.distance(target, &tip);
+            // A warm start is kept without a lookup, and so is an `initial` nearer than
+            // every entry.
+            if d0 > t.spacing()
+                && let Some((q, d)) = t.nearest(target)
+                && d < d0
+            {
+                starts.list = vec![(q.to_vec(), true), (initial.to_vec(), true)];
+            }
+        }
+        Ok(starts)
+    }
+
+    fn table(&self) -> Option<&SeedTable> {
+        match &self.table {
+            HeldTable::None => None,
+            HeldTable::Shared(t) => Some(t),
+            HeldTable::Given(t) => Some(t),
+        }
+    }
+
+    /// Start `k` (0 is the first attempt's), and whether its attempt is short.
+    fn get(&mut self, k: usize) -> (Vec<ExpCoords>, bool) {
+        if k > 0 && self.pending {
+            // The first attempt failed: the next nearest entries.
+            self.pending = false;
+            if let Some(t) = self.table() {
+                let more: Vec<(Vec<ExpCoords>, bool)> = t
+                    .nearest_n(self.target, NEIGHBOURS)
+                    .into_iter()
+                    .map(|(q, _)| (q.to_vec(), true))
+                    .filter(|q| !self.list.iter().any(|p| p.0 == q.0))
+                    .collect();
+                self.list.extend(more);
+            }
+        }
+        match self.list.get(k) {
+            Some(q) => q.clone(),
+            None => (
+                seed(self.robot, k + 1 - self.list.len(), self.initial),
+                false,
+            ),
+        }
+    }
+}
+
+pub(crate) fn solve_dls_from(
+    robot: &Robot,
+    target: &IkTarget,
+    initial: &[ExpCoords],
+    settings: &DlsSettings,
+    table: Table<'_>,
+) -> Result<IkSolution, IkError> {
     settings.validate()?;
     target.check()?;
     check_initial(robot, initial)?;
+    table.check(robot)?;
     let mut work = Work {
         jac: Matrix6xX::zeros(robot.dof()),
         blocks: Vec::with_capacity(robot.section_count()),
         jp: Matrix6xX::zeros(robot.dof()),
     };
+    let mut starts = Starts::new(robot, target, initial, settings.seeding, table)?;
+    // Attempts from table entries stop sooner (see `seed_iterations`).
+    let from_table = DlsSettings {
+        max_iterations: settings.seed_iterations.min(settings.max_iterations),
+        ..*settings
+    };
     let mut total = 0;
+    let mut exhausted = true;
     let mut best: Option<(Vec<ExpCoords>, Real)> = None;
     for k in 0..=settings.restarts {
-        let (q, cost, converged, iterations) =
-            attempt(robot, target, seed(robot, k, initial), settings, &mut work)?;
+        let (start, short) = starts.get(k);
+        let s = if short { &from_table } else { settings };
+        let (q, cost, converged, iterations) = attempt(robot, target, start, s, &mut work)?;
         total += iterations;
         if converged {
             return solution(robot, target, &q, IkStatus::Converged, total, k);
         }
+        exhausted &= iterations >= s.max_iterations;
         if best.as_ref().is_none_or(|b| cost < b.1) {
             best = Some((q, cost));
         }
     }
     let (q, _) = best.unwrap_or_else(|| (initial.to_vec(), Real::INFINITY));
     // Every attempt stalled or ran out: report the closest pose found as best effort.
-    let status = if total >= (settings.restarts + 1) * settings.max_iterations {
+    let status = if exhausted {
         IkStatus::IterationLimit
     } else {
         IkStatus::Infeasible

@@ -23,6 +23,10 @@ pub enum IkError {
         /// What it must be.
         reason: &'static str,
     },
+    /// A [`crate::SeedTable`] built for another robot was given to a solver: build one with
+    /// [`crate::SeedTable::new`] for this robot, or use [`crate::SeedTable::shared`].
+    #[error("the seed table was built for another robot")]
+    SeedTableRobot,
     /// An empty trajectory was given.
     #[error("a trajectory needs at least one target")]
     EmptyTrajectory,

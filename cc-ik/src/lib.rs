@@ -12,6 +12,8 @@
 //! | [`solve_dls`], [`DlsSettings`] | damped least squares with the variable damping of eq. 3.5 |
 //! | [`solve_constrained`], [`SqpSettings`], [`ReachSettings`], [`Cost`] | eqs. 3.7–3.8 as SQPs with exact limit cones (clarabel) |
 //! | [`solve_trajectory`], [`Method`], [`jerkiness`] | warm-started sequences and their smoothness |
+//! | [`solve_many`] | independent targets in parallel (rayon), the same results for every thread count |
+//! | [`SeedTable`], [`Seeding`] | cold starts from the nearest of a table of poses over the workspace |
 //! | [`TaskSpaceFeedback`], [`SimulatedPlant`] | the task-space loop of Fig. 3.8 and a plant with model error |
 //! | [`IkTarget`], [`Space`], [`Weights`], [`Tolerances`] | what to solve, and how |
 //! | [`IkSolution`], [`IkStatus`] | what came out |
@@ -48,20 +50,24 @@
 //! 7.5 µs with Cost 3 (`ik/trajectory_step_warm`); a cold solve from straight with damped
 //! least squares 74 µs on average over a cycle of 200 targets (`ik/cold_from_straight`).
 
+pub mod batch;
 pub mod dls;
 mod error;
 pub mod feedback;
 mod problem;
+pub mod seeds;
 pub mod sqp;
 pub mod trajectory;
 
-pub use dls::{DlsSettings, ReachSettings, seed, solve_dls};
+pub use batch::solve_many;
+pub use dls::{DlsSettings, ReachSettings, seed, solve_dls, solve_dls_seeded};
 pub use error::IkError;
 pub use feedback::{SimulatedPlant, TaskSpaceFeedback};
 pub use problem::{
     IkSolution, IkStatus, IkTarget, Space, Tolerances, Weights, pose_error, project_to_limits,
 };
-pub use sqp::{Cost, SqpSettings, solve_constrained};
+pub use seeds::{SeedTable, SeedTableSettings, Seeding};
+pub use sqp::{Cost, SqpSettings, solve_constrained, solve_constrained_seeded};
 pub use trajectory::{Method, Trajectory, jerkiness, solve_trajectory};
 
 pub use cc_kinematics as kinematics;

@@ -34,12 +34,13 @@
 //! start). Clarabel is an interior-point method without a primal warm start, and its
 //! presolve is off so that it never prints; `verbose` is off.
 
-use crate::dls::{DlsSettings, ReachSettings, at_least_one, solve_dls};
+use crate::dls::{DlsSettings, ReachSettings, Table, at_least_one, solve_dls_from};
 use crate::error::IkError;
 use crate::problem::{
     IkSolution, IkStatus, IkTarget, Tolerances, Weights, cap_step, check_initial, pose_error,
     project_to_limits, solution, step_config,
 };
+use crate::seeds::SeedTable;
 use cc_kinematics::nalgebra::{DMatrix, DVector, Matrix6xX};
 use cc_kinematics::param::{at_most, non_negative, positive};
 use cc_kinematics::{Coordinates, ExpCoords, Expansion, Real, Robot};
@@ -174,6 +175,60 @@ struct Qp<'a> {
     q: &'a [ExpCoords],
     /// Trust region `(Δ_s, Δ_θ)`; `None` for none (the caller scales the step instead).
     trust: Option<(Real, Real)>,
+    /// Bend cones linearised at `q` (linear inequalities, solved by the active set alone)
+    /// instead of exact (second-order cones, clarabel).
+    linear_cones: bool,
+}
+
+/// A constraint of the active set, held as the equality `a · d = b`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Active {
+    /// A box bound `d_var = value`; `upper` for an upper bound.
+    Bound {
+        var: usize,
+        value: Real,
+        upper: bool,
+    },
+    /// Section `section`'s bend cone (`curvature = false`: `|w| ≤ bend_max`; `true`:
+    /// `|w| ≤ κ_max s`) linearised at the current iterate:
+    /// `n · d_w − slope d_s ≤ rhs`, `n` the unit normal (`w / |w|`).
+    Cone {
+        section: usize,
+        curvature: bool,
+        normal: [Real; 2],
+        slope: Real,
+        rhs: Real,
+    },
+}
+
+impl Active {
+    /// The row `a` (sparse: at most three entries) and `b`.
+    fn row(&self) -> ([(usize, Real); 3], usize, Real) {
+        match *self {
+            Self::Bound { var, value, .. } => ([(var, 1.0), (0, 0.0), (0, 0.0)], 1, value),
+            Self::Cone {
+                section,
+                normal,
+                slope,
+                rhs,
+                ..
+            } => (
+                [
+                    (3 * section + 1, normal[0]),
+                    (3 * section + 2, normal[1]),
+                    (3 * section, -slope),
+                ],
+                3,
+                rhs,
+            ),
+        }
+    }
+
+    /// `a · d − b`: positive when `d` violates the inequality.
+    fn excess(&self, d: &DVector<Real>) -> Real {
+        let (a, len, b) = self.row();
+        a[..len].iter().map(|&(k, c)| c * d[k]).sum::<Real>() - b
+    }
 }
 
 impl Qp<'_> {
@@ -209,12 +264,51 @@ impl Qp<'_> {
             })
     }
 
-    /// Dense KKT solve with the equality rows plus `fixed` variables held at given values.
-    /// Returns the step and the multipliers of the fixed variables.
-    fn kkt(&self, fixed: &[(usize, Real)]) -> Option<(DVector<Real>, Vec<Real>)> {
+    /// The linearised cones of section `i` that `d` violates (by more than `slack`), as
+    /// [`Active::Cone`] constraints with their excess. The normal is `w / |w|` at the
+    /// current iterate, or the direction of `w + d_w` at a straight section (where `|w|` has
+    /// no gradient).
+    fn violated_cones(&self, i: usize, d: &DVector<Real>, slack: Real) -> Vec<(Active, Real)> {
+        let (sec, e) = (&self.robot.sections()[i], &self.q[i]);
+        let theta = e.bend_angle();
+        let normal = if theta > 1e-12 {
+            [e.u / theta, e.v / theta]
+        } else {
+            let (wu, wv) = (e.u + d[3 * i + 1], e.v + d[3 * i + 2]);
+            let t = wu.hypot(wv);
+            if t == 0.0 {
+                return Vec::new();
+            }
+            [wu / t, wv / t]
+        };
+        let along = normal[0] * e.u + normal[1] * e.v;
+        let mut out = Vec::new();
+        let mut push = |curvature: bool, slope: Real, limit: Real| {
+            let c = Active::Cone {
+                section: i,
+                curvature,
+                normal,
+                slope,
+                rhs: limit - along,
+            };
+            let x = c.excess(d);
+            if x > slack {
+                out.push((c, x));
+            }
+        };
+        push(false, 0.0, sec.bend_max);
+        if let Some(k) = sec.curvature_max {
+            push(true, k, k * e.length);
+        }
+        out
+    }
+
+    /// Dense KKT solve with the equality rows plus the `active` constraints held as
+    /// equalities. Returns the step and the multipliers of the active constraints.
+    fn kkt(&self, active: &[Active]) -> Option<(DVector<Real>, Vec<Real>)> {
         let n = self.g.len();
         let m_eq = self.eq.as_ref().map_or(0, |(e, _)| e.nrows());
-        let m = m_eq + fixed.len();
+        let m = m_eq + active.len();
         let mut k = DMatrix::zeros(n + m, n + m);
         k.view_mut((0, 0), (n, n)).copy_from(&self.h);
         let mut rhs = DVector::zeros(n + m);
@@ -224,77 +318,117 @@ impl Qp<'_> {
             k.view_mut((0, n), (n, m_eq)).copy_from(&e.transpose());
             rhs.rows_mut(n, m_eq).copy_from(f);
         }
-        for (r, &(var, value)) in fixed.iter().enumerate() {
-            k[(n + m_eq + r, var)] = 1.0;
-            k[(var, n + m_eq + r)] = 1.0;
-            rhs[n + m_eq + r] = value;
+        for (r, c) in active.iter().enumerate() {
+            let (a, len, b) = c.row();
+            for &(var, coef) in &a[..len] {
+                k[(n + m_eq + r, var)] = coef;
+                k[(var, n + m_eq + r)] = coef;
+            }
+            rhs[n + m_eq + r] = b;
         }
         let sol = k.lu().solve(&rhs)?;
         if sol.iter().any(|v| !v.is_finite()) {
             return None;
         }
-        let nu = (0..fixed.len()).map(|r| sol[n + m_eq + r]).collect();
+        let nu = (0..active.len()).map(|r| sol[n + m_eq + r]).collect();
         Some((sol.rows(0, n).into_owned(), nu))
     }
 
     /// Solves the QP; `None` when it is infeasible or clarabel fails.
     ///
-    /// First an active-set guess on the box bounds with dense KKT solves: a solution that
-    /// satisfies every constraint and whose held bounds have multipliers of the right sign
-    /// satisfies the KKT conditions of this convex QP, so it is its solution. Otherwise (a bend
-    /// cone would be crossed, or the guess does not settle) clarabel solves the conic QP.
+    /// First an active-set method with dense KKT solves: the most violated constraint joins
+    /// the active set (held as an equality), a held constraint whose multiplier has the wrong
+    /// sign leaves it, and a solution that satisfies every constraint with every multiplier of
+    /// the right sign satisfies the KKT conditions of this convex QP, so it is its solution.
+    /// The constraints are the box bounds and, with `linear_cones`, the linearised bend cones;
+    /// with exact cones, a step that would cross a cone (or an active set that does not
+    /// settle) goes to clarabel, which solves the conic QP.
     fn solve(&self) -> Option<DVector<Real>> {
         const SLACK: Real = 1e-12;
         let n = self.g.len();
-        let mut fixed: Vec<(usize, Real)> = Vec::new();
-        for _ in 0..12 {
-            let Some((d, nu)) = self.kkt(&fixed) else {
+        let mut active: Vec<Active> = Vec::new();
+        for _ in 0..16 {
+            let Some((d, nu)) = self.kkt(&active) else {
+                if self.linear_cones {
+                    return None;
+                }
                 break;
             };
-            if !self.cones_hold(&d) {
+            if !self.linear_cones && !self.cones_hold(&d) {
                 break;
             }
-            // The most violated free bound, if any, joins the active set.
-            let mut worst: Option<(usize, Real, Real)> = None;
+            // The most violated free constraint, if any, joins the active set.
+            let mut worst: Option<(Active, Real)> = None;
+            let mut consider = |c: Active, excess: Real| {
+                if worst.is_none_or(|w| excess > w.1) {
+                    worst = Some((c, excess));
+                }
+            };
             for k in 0..n {
-                if fixed.iter().any(|f| f.0 == k) {
+                if active
+                    .iter()
+                    .any(|c| matches!(c, Active::Bound { var, .. } if *var == k))
+                {
                     continue;
                 }
                 let (lo, hi) = self.box_bounds(k);
-                let (excess, value) = if d[k] > hi + SLACK {
-                    (d[k] - hi, hi)
+                if d[k] > hi + SLACK {
+                    consider(
+                        Active::Bound {
+                            var: k,
+                            value: hi,
+                            upper: true,
+                        },
+                        d[k] - hi,
+                    );
                 } else if d[k] < lo - SLACK {
-                    (lo - d[k], lo)
-                } else {
-                    continue;
-                };
-                if worst.is_none_or(|w| excess > w.2) {
-                    worst = Some((k, value, excess));
+                    consider(
+                        Active::Bound {
+                            var: k,
+                            value: lo,
+                            upper: false,
+                        },
+                        lo - d[k],
+                    );
                 }
             }
-            if let Some((k, value, _)) = worst {
-                fixed.push((k, value));
+            if self.linear_cones {
+                for i in 0..self.q.len() {
+                    for (c, excess) in self.violated_cones(i, &d, SLACK) {
+                        let held = active.iter().any(|a| {
+                            matches!((a, &c),
+                                (Active::Cone { section, curvature, .. },
+                                 Active::Cone { section: s2, curvature: c2, .. })
+                                if section == s2 && curvature == c2)
+                        });
+                        if !held {
+                            consider(c, excess);
+                        }
+                    }
+                }
+            }
+            if let Some((c, _)) = worst {
+                active.push(c);
                 continue;
             }
-            // Stationarity H d + g + Σ ν_k e_k = 0 matches the inequality form
-            // H d + g + z e_k = 0 (upper bound, z ≥ 0) or H d + g − z e_k = 0 (lower
-            // bound): ν ≥ 0 on held upper bounds, ν ≤ 0 on held lower bounds. A held bound
-            // with the wrong sign leaves the active set.
-            let wrong = fixed
+            // Stationarity H d + g + Σ ν_r a_r = 0 matches the inequality form
+            // H d + g + z a = 0 with z ≥ 0 for `a · d ≤ b`: ν ≥ 0 on held upper bounds and
+            // cones, ν ≤ 0 on held lower bounds (`−d_k ≤ −lo`). A held constraint with the
+            // wrong sign leaves the active set.
+            let wrong = active
                 .iter()
                 .zip(&nu)
                 .enumerate()
-                .map(|(r, (&(k, value), &v))| {
-                    let (lo, hi) = self.box_bounds(k);
-                    let upper = value == hi && value != lo;
-                    (r, if upper { -v } else { v })
+                .map(|(r, (c, &v))| {
+                    let lower = matches!(c, Active::Bound { upper: false, .. });
+                    (r, if lower { v } else { -v })
                 })
                 .filter(|(_, bad)| *bad > 0.0)
                 .max_by(|a, b| a.1.total_cmp(&b.1));
             match wrong {
                 None => return Some(d),
                 Some((r, _)) => {
-                    fixed.remove(r);
+                    active.remove(r);
                 }
             }
         }
@@ -485,6 +619,7 @@ fn pose_error_sqp(
                 robot,
                 q: &q,
                 trust: Some((settings.trust_length, settings.trust_angle)),
+                linear_cones: false,
             };
             if let Some(d) = qp.solve() {
                 predicted.get_or_insert_with(|| cost - (&e - &j * &d).norm_squared());
@@ -625,6 +760,7 @@ fn manifold_sqp(
             robot,
             q: &q,
             trust: None,
+            linear_cones: true,
         };
         let Some(mut d) = qp.solve() else { break };
         // Trust region by uniform scaling, which keeps the direction (and J d = e for e ≈ 0).
@@ -657,6 +793,14 @@ fn manifold_sqp(
 /// that did not converge); for Cost 1, or a pose that cannot be reached, that is the answer;
 /// for Costs 2 and 3, minimise the cost on the pose manifold (`manifold_sqp`) and keep the
 /// result only if it still reaches the pose (`keep_on_pose`).
+///
+/// The reach phase starts as [`ReachSettings::seeding`] says; with the default
+/// [`crate::Seeding::Nearest`] a cold start uses the robot's shared seed table
+/// ([`SeedTable::shared`]).
+///
+/// # Errors
+/// [`IkError`] for invalid settings, a non-finite target or configurations that do not fit
+/// the robot.
 pub fn solve_constrained(
     robot: &Robot,
     target: &IkTarget,
@@ -664,8 +808,43 @@ pub fn solve_constrained(
     previous: Option<&[ExpCoords]>,
     settings: &SqpSettings,
 ) -> Result<IkSolution, IkError> {
+    solve_constrained_from(robot, target, initial, previous, settings, Table::Shared)
+}
+
+/// [`solve_constrained`] with a given seed table for its reach phase instead of the shared
+/// one.
+///
+/// # Errors
+/// As [`solve_constrained`], and [`IkError::SeedTableRobot`] when `table` was built for
+/// another robot.
+pub fn solve_constrained_seeded(
+    robot: &Robot,
+    target: &IkTarget,
+    initial: &[ExpCoords],
+    previous: Option<&[ExpCoords]>,
+    settings: &SqpSettings,
+    table: &SeedTable,
+) -> Result<IkSolution, IkError> {
+    solve_constrained_from(
+        robot,
+        target,
+        initial,
+        previous,
+        settings,
+        Table::Given(table),
+    )
+}
+
+pub(crate) fn solve_constrained_from(
+    robot: &Robot,
+    target: &IkTarget,
+    initial: &[ExpCoords],
+    previous: Option<&[ExpCoords]>,
+    settings: &SqpSettings,
+    table: Table<'_>,
+) -> Result<IkSolution, IkError> {
     check_input(robot, target, initial, previous, settings)?;
-    let reach = reach_pose(robot, target, initial, settings)?;
+    let reach = reach_pose(robot, target, initial, settings, table)?;
     if settings.cost == Cost::PoseError || reach.status != IkStatus::Converged {
         return solution(
             robot,
@@ -720,8 +899,9 @@ fn reach_pose(
     target: &IkTarget,
     initial: &[ExpCoords],
     settings: &SqpSettings,
+    table: Table<'_>,
 ) -> Result<Reach, IkError> {
-    let dls = solve_dls(robot, target, initial, &settings.reach_dls())?;
+    let dls = solve_dls_from(robot, target, initial, &settings.reach_dls(), table)?;
     let start: Vec<ExpCoords> = dls.config.iter().map(|a| a.to_exp()).collect();
     if dls.converged() {
         return Ok(Reach {

@@ -1,10 +1,11 @@
 //! Trajectories: a sequence of targets solved with warm starts, and the dissertation's
 //! jerkiness metric.
 
-use crate::dls::{DlsSettings, solve_dls};
+use crate::dls::{DlsSettings, solve_dls, solve_dls_seeded};
 use crate::error::IkError;
 use crate::problem::{IkSolution, IkTarget};
-use crate::sqp::{SqpSettings, solve_constrained};
+use crate::seeds::SeedTable;
+use crate::sqp::{SqpSettings, solve_constrained, solve_constrained_seeded};
 use cc_kinematics::{ExpCoords, Real, Robot};
 use std::time::Instant;
 
@@ -29,6 +30,27 @@ impl Method {
         match self {
             Self::Dls(s) => solve_dls(robot, target, initial, s),
             Self::Constrained(s) => solve_constrained(robot, target, initial, previous, s),
+        }
+    }
+
+    /// [`Method::solve`] with a given seed table ([`solve_dls_seeded`],
+    /// [`solve_constrained_seeded`]).
+    ///
+    /// # Errors
+    /// As the method's solver.
+    pub fn solve_seeded(
+        &self,
+        robot: &Robot,
+        target: &IkTarget,
+        initial: &[ExpCoords],
+        previous: Option<&[ExpCoords]>,
+        table: &SeedTable,
+    ) -> Result<IkSolution, IkError> {
+        match self {
+            Self::Dls(s) => solve_dls_seeded(robot, target, initial, s, table),
+            Self::Constrained(s) => {
+                solve_constrained_seeded(robot, target, initial, previous, s, table)
+            }
         }
     }
 }

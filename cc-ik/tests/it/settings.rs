@@ -2,8 +2,8 @@
 //! any field.
 
 use cc_ik::{
-    Cost, DlsSettings, IkError, IkTarget, ReachSettings, Space, SqpSettings, Tolerances, Weights,
-    solve_constrained, solve_dls,
+    Cost, DlsSettings, IkError, IkTarget, ReachSettings, Seeding, Space, SqpSettings, Tolerances,
+    Weights, solve_constrained, solve_dls,
 };
 use cc_kinematics::Robot;
 
@@ -237,6 +237,13 @@ fn every_dls_field_is_checked_before_solving() {
             },
         ),
         (
+            "seed_iterations",
+            DlsSettings {
+                seed_iterations: 0,
+                ..d
+            },
+        ),
+        (
             "tolerances.position",
             DlsSettings {
                 tolerances: Tolerances {
@@ -278,6 +285,8 @@ fn the_reach_phase_has_the_dls_defaults_and_no_tolerances_of_its_own() {
         damping_max: 0.07,
         max_iterations: 30,
         restarts: 3,
+        seeding: Seeding::Initial,
+        seed_iterations: 7,
         tolerances: Tolerances {
             position: 1e-6,
             orientation: 1e-5,

@@ -2,7 +2,7 @@
 //! unreachable targets are never reported as converged, invalid input is refused.
 
 use cc_ik::{
-    Cost, DlsSettings, IkError, IkStatus, IkTarget, ReachSettings, Space, SqpSettings,
+    Cost, DlsSettings, IkError, IkStatus, IkTarget, ReachSettings, Seeding, Space, SqpSettings,
     solve_constrained, solve_dls,
 };
 use cc_kinematics::proptest::configuration;
@@ -188,11 +188,13 @@ fn unreachable_targets_are_never_converged() {
 fn an_sqp_out_of_iterations_says_so() {
     // A reachable target, a reach phase of one DLS iteration without restarts, and SQPs of
     // 2 and of 5 iterations: the short one runs out (it used to say Infeasible), the longer
-    // one converges, so the cap was the reason.
+    // one converges, so the cap was the reason. The reach starts from `initial`
+    // (`Seeding::Initial`): from a seed-table entry one iteration could already be enough.
     let (robot, _, target) = bent_arm_target();
     let weak = ReachSettings {
         max_iterations: 1,
         restarts: 0,
+        seeding: Seeding::Initial,
         ..ReachSettings::default()
     };
     for cost in [Cost::PoseError, Cost::MinCurvature, Cost::MinStep] {
@@ -220,6 +222,7 @@ fn an_sqp_that_stalls_says_so() {
     // damping, while its model still predicts a decrease of |e| of about 4e-7 (weighted
     // tolerance 1e-7): no evidence of a stationary point, so Stalled (it used to say
     // Infeasible). A regression fixture: if an improved SQP gets further here, pick another.
+    // The reach phase starts from straight (`Seeding::Initial`), where the fixture was found.
     let robot = Robot::origami_arm();
     let target = IkTarget::pose(Pose::translation(
         -0.24400969220659202,
@@ -236,6 +239,7 @@ fn an_sqp_that_stalls_says_so() {
                 cost,
                 reach: ReachSettings {
                     space,
+                    seeding: Seeding::Initial,
                     ..ReachSettings::default()
                 },
                 ..SqpSettings::default()
