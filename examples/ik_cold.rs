@@ -1,15 +1,21 @@
 //! Cold-solve study: random reachable full-pose targets for the default arm (targets are the
-//! forward kinematics of random in-limit configurations), solved from the straight,
+//! forward kinematics of random in-limit configurations), solved cold from the straight,
 //! mid-length configuration. Prints `cc_toolkit::reproduce::ik::cold_start`'s table (success
-//! rates at 1e-6 m / 1e-5 rad, how the misses end, solve-time percentiles for each method and
-//! space) and adds the `k` crate's Jacobian IK on our 33-joint URDF, which takes about 40 s
-//! for 1000 targets and so stays out of `RESULTS.md`.
+//! rates at 1e-6 m / 1e-5 rad, how the misses end, median, mean, p99 and maximum solve time
+//! and their ratios to the median, for each method and space), then checks the goals on this
+//! machine and exits with an error if one fails: 100 % success, and for every method the mean
+//! within 1.5×, the p99 within 4× and the maximum within 10× of the median
+//! (`COLD_TAIL_GOALS`). Last it adds the `k` crate's Jacobian IK on our 33-joint URDF, which
+//! takes about 40 s for 1000 targets and so stays out of `RESULTS.md` (skip it with `--no-k`).
 //!
-//! Run with `cargo run --release --example ik_cold [-- COUNT SEED]` (default 1000 targets,
-//! seed 1: the configuration of `RESULTS.md`).
+//! Run with `cargo run --release --example ik_cold [-- COUNT SEED REPEATS] [--no-k]` (default
+//! 1000 targets, seed 1, 3 solves per target timed by the fastest: the configuration of
+//! `RESULTS.md`). Pin it to one core (`taskset -c 1`) on a shared machine.
 
 use cc_toolkit::reproduce::Options;
-use cc_toolkit::reproduce::ik::{ColdStartSettings, cold_start_section, run_cold_start};
+use cc_toolkit::reproduce::ik::{
+    COLD_TAIL_GOALS, ColdStartSettings, cold_start_section, run_cold_start,
+};
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use std::time::{Duration, Instant};
@@ -19,7 +25,9 @@ mod kcompare;
 use k::InverseKinematicsSolver;
 
 fn main() -> anyhow::Result<()> {
-    let args: Vec<String> = std::env::args().collect();
+    let all: Vec<String> = std::env::args().collect();
+    let skip_k = all.iter().any(|a| a == "--no-k");
+    let args: Vec<String> = all.into_iter().filter(|a| a != "--no-k").collect();
     let defaults = ColdStartSettings::default();
     let settings = ColdStartSettings {
         targets: args
@@ -32,6 +40,11 @@ fn main() -> anyhow::Result<()> {
             .map(|s| s.parse())
             .transpose()?
             .unwrap_or(defaults.seed),
+        repeats: args
+            .get(3)
+            .map(|s| s.parse())
+            .transpose()?
+            .unwrap_or(defaults.repeats),
     };
     let study = run_cold_start(&settings).map_err(|e| anyhow::anyhow!(e))?;
     let section =
@@ -49,6 +62,39 @@ fn main() -> anyhow::Result<()> {
                 m.orientation_error
             );
         }
+    }
+
+    // The goals, on this machine.
+    let (g_mean, g_p99, g_max) = COLD_TAIL_GOALS;
+    let mut failed = Vec::new();
+    for run in &study.runs {
+        let (mean, p99, max) = run.tail_ratios();
+        let name = format!("{} {:?}", run.method, run.space);
+        if run.successes != study.targets.len() {
+            failed.push(format!("{name}: {} misses", run.misses.len()));
+        }
+        for (what, ratio, goal) in [
+            ("mean", mean, g_mean),
+            ("p99", p99, g_p99),
+            ("max", max, g_max),
+        ] {
+            if ratio > goal {
+                failed.push(format!(
+                    "{name}: {what} {ratio:.2}× the median (goal {goal}×)"
+                ));
+            }
+        }
+    }
+    if failed.is_empty() {
+        println!(
+            "Goals hold: 100 % success; mean ≤ {g_mean}×, p99 ≤ {g_p99}×, max ≤ {g_max}× the \
+             median for every method and space."
+        );
+    } else {
+        println!("Goals missed:\n  {}", failed.join("\n  "));
+    }
+    if skip_k {
+        return finish(&failed);
     }
 
     // The generic peer: k's Jacobian IK on the 33-joint rigid model, same accuracy, with up to
@@ -98,5 +144,13 @@ fn main() -> anyhow::Result<()> {
         ms(q(0.9)),
         ms(q(1.0))
     );
-    Ok(())
+    finish(&failed)
+}
+
+fn finish(failed: &[String]) -> anyhow::Result<()> {
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        anyhow::bail!("{} cold-solve goals missed", failed.len())
+    }
 }

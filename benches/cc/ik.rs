@@ -1,12 +1,15 @@
-//! cc-ik: warm trajectory steps, cold solves, and the `k` crate's Jacobian IK on our URDF.
+//! cc-ik: warm trajectory steps, cold solves and their tail, batch throughput, and the `k`
+//! crate's Jacobian IK on our URDF.
 
 use crate::fixtures::{line_targets, random_targets};
 use crate::kcompare::{k_chain, straight_posture, to_k};
 use cc_ik::{Cost, DlsSettings, IkTarget, Method, SqpSettings};
 use cc_toolkit::prelude::*;
-use criterion::{Criterion, criterion_group};
+use cc_toolkit::reproduce::ik::{COLD_TAIL_GOALS, cold_start_methods};
+use criterion::{Criterion, Throughput, criterion_group};
 use k::InverseKinematicsSolver;
 use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 /// Solutions along the line, so that step `i` can be re-solved warm from solution `i − 1`.
 fn warm_pairs(robot: &Robot, targets: &[IkTarget]) -> Vec<Vec<ExpCoords>> {
@@ -119,4 +122,94 @@ fn k_comparison(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, trajectory_steps, cold_solves, k_comparison);
+/// `ik/cold_tail/<method>_<space>`: one criterion iteration is a sweep over the 1000 cold
+/// targets of `RESULTS.md` (each solved once, from straight), so criterion's time is 1000 ×
+/// the mean solve. Every solve is timed as well, and each target keeps its fastest time over
+/// the sweeps (the solvers are deterministic: the same work each time); after the group the
+/// median, mean, p99 and maximum of those per-target times are printed with their ratios to
+/// the median and the goals of `COLD_TAIL_GOALS`.
+fn cold_tail(c: &mut Criterion) {
+    let robot = Robot::origami_arm();
+    let targets = random_targets(&robot, 1000, 1);
+    let start = robot.mid_straight();
+    cc_ik::SeedTable::shared(&robot);
+    let mut g = c.benchmark_group("ik/cold_tail");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(3));
+    let mut lines = Vec::new();
+    for (name, space, method) in cold_start_methods() {
+        let space = format!("{space:?}").to_lowercase();
+        let mut fastest = vec![Duration::MAX; targets.len()];
+        g.bench_function(format!("{name}_{space}"), |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    for (t, best) in targets.iter().zip(fastest.iter_mut()) {
+                        let t0 = Instant::now();
+                        let sol = method.solve(&robot, black_box(t), &start, None);
+                        let dt = t0.elapsed();
+                        black_box(sol.ok());
+                        total += dt;
+                        *best = (*best).min(dt);
+                    }
+                }
+                total
+            })
+        });
+        let mut sorted = fastest.clone();
+        sorted.sort();
+        let q = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
+        let us = |d: Duration| d.as_secs_f64() * 1e6;
+        let median = us(q(0.5));
+        let mean = fastest.iter().map(|d| us(*d)).sum::<f64>() / fastest.len() as f64;
+        let (p99, max) = (us(q(0.99)), us(q(1.0)));
+        lines.push(format!(
+            "{name:>13} {space:>6}: median {median:7.1} µs, mean {mean:7.1} µs ({:.2}×), \
+             p99 {p99:7.1} µs ({:.2}×), max {max:7.1} µs ({:.2}×)",
+            mean / median,
+            p99 / median,
+            max / median
+        ));
+    }
+    g.finish();
+    let (a, b, c) = COLD_TAIL_GOALS;
+    eprintln!(
+        "ik/cold_tail per target (fastest of the sweeps), goals mean ≤ {a}×, p99 ≤ {b}×, max ≤ {c}×:"
+    );
+    for l in lines {
+        eprintln!("  {l}");
+    }
+}
+
+/// `ik/solve_many/<threads>_threads`: the 1000 cold targets as one batch on a pool of 1 and
+/// 2 threads (throughput in targets per second).
+fn batch(c: &mut Criterion) {
+    let robot = Robot::origami_arm();
+    let targets = random_targets(&robot, 1000, 1);
+    let start = robot.mid_straight();
+    let method = Method::Dls(DlsSettings::default());
+    cc_ik::SeedTable::shared(&robot);
+    let mut g = c.benchmark_group("ik/solve_many");
+    g.sample_size(10)
+        .throughput(Throughput::Elements(targets.len() as u64));
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        g.bench_function(format!("dls_{threads}_threads"), |b| {
+            b.iter(|| pool.install(|| cc_ik::solve_many(&robot, &targets, &start, None, &method)))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    trajectory_steps,
+    cold_solves,
+    cold_tail,
+    batch,
+    k_comparison
+);

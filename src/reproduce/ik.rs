@@ -22,8 +22,9 @@ mod feedback;
 mod pick_and_place;
 
 pub use cold_start::{
-    COLD_REQUIRED_SUCCESS, COLD_SUCCESS, ColdMiss, ColdRun, ColdStart, ColdStartSettings,
-    cold_start, cold_start_methods, cold_start_section, cold_start_targets, run_cold_start,
+    COLD_REQUIRED_SUCCESS, COLD_SUCCESS, COLD_TAIL_GOALS, ColdMiss, ColdRun, ColdStart,
+    ColdStartSettings, cold_start, cold_start_methods, cold_start_section, cold_start_targets,
+    run_cold_start,
 };
 pub use feedback::{
     DISSERTATION_REDUCTION, FeedbackSettings, FeedbackStudy, LoopRun, feedback, feedback_section,

@@ -129,6 +129,12 @@ pub fn timing(d: Duration) -> String {
     }
 }
 
+/// A ratio of wall-clock times for a table cell (`1.23×†`), marked like [`timing`] (not
+/// asserted).
+pub fn timing_ratio(r: f64) -> String {
+    format!("{r:.2}×†")
+}
+
 /// The text with every [`timing`] replaced by `†`, so that two runs on different machines
 /// compare equal when their figures do.
 pub fn mask_timings(text: &str) -> String {
@@ -138,9 +144,12 @@ pub fn mask_timings(text: &str) -> String {
         while let Some(i) = rest.find('†') {
             let head = &rest[..i];
             // Walk back over the unit, one space and the number.
-            let unit_start = head.rfind(|c: char| !(c.is_alphabetic())).map_or(0, |j| {
-                j + head[j..].chars().next().map_or(1, char::len_utf8)
-            });
+            // `×` is the unit of a [`timing_ratio`].
+            let unit_start = head
+                .rfind(|c: char| !(c.is_alphabetic() || c == '×'))
+                .map_or(0, |j| {
+                    j + head[j..].chars().next().map_or(1, char::len_utf8)
+                });
             let before_unit = head[..unit_start]
                 .strip_suffix(' ')
                 .unwrap_or(&head[..unit_start]);
@@ -188,6 +197,12 @@ mod tests {
         assert_eq!(timing(Duration::from_micros(133)), "133.00 µs†");
         assert_eq!(timing(Duration::from_millis(12)), "12.00 ms†");
         assert_eq!(timing(Duration::from_millis(1500)), "1.5 s†");
+    }
+
+    #[test]
+    fn timing_ratios_are_masked_and_plain_ratios_are_not() {
+        assert_eq!(timing_ratio(1.234), "1.23×†");
+        assert_eq!(mask_timings("| 1.23×† | 10.5×† | 4× |"), "| † | † | 4× |");
     }
 
     #[test]

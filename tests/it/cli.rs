@@ -219,6 +219,22 @@ fn ik_contract_and_refusals() {
     }
     let traj = ok_json(&["ik", "--trajectory", "--space", "arc"], &request);
     assert_eq!(traj.as_array().unwrap().len(), 2);
+    // Independent targets on 1 and on 3 threads: the same answers, in input order (every
+    // field but the wall-clock time).
+    let many = json!({"targets": [pose.clone(), far.clone(), pose.clone(), far.clone(), pose]})
+        .to_string();
+    let strip = |mut v: serde_json::Value| {
+        for r in v.as_array_mut().unwrap() {
+            r.as_object_mut().unwrap().remove("solve_time_us");
+        }
+        v
+    };
+    let one = strip(ok_json(&["ik", "--threads", "1"], &many));
+    let three = strip(ok_json(&["ik", "--threads", "3"], &many));
+    assert_eq!(one, three);
+    assert_eq!(one[0], one[2]);
+    assert_eq!(one[0]["status"], "converged");
+    assert_ne!(one[1]["status"], "converged");
     let e = refused(&["ik"], r#"{"targets":[{"translation":[0,0]}]}"#);
     assert!(
         e.contains("targets[0].translation") || e.contains("targets"),

@@ -1,13 +1,12 @@
 //! The reproduction of chapters 2.3 and 3.3–3.4 (`cc_toolkit::reproduce::{kinematics, ik}`):
 //! the printed formulas it keeps, and the figures its studies print in `RESULTS.md`.
 
-use cc_toolkit::ik::{IkStatus, Space};
 use cc_toolkit::kinematics::{ArcParams, DEFAULT_TENDON_ANGLES, TendonMap};
 use cc_toolkit::reproduce::Options;
 use cc_toolkit::reproduce::ik::{
-    COLD_REQUIRED_SUCCESS, COLD_SUCCESS, ColdStartSettings, DISSERTATION_REDUCTION,
-    FeedbackSettings, SAME_PATH_JERKINESS, cold_start_section, cold_start_targets,
-    feedback_section, pick_and_place_section, pick_and_place_targets, run_cold_start, run_feedback,
+    COLD_REQUIRED_SUCCESS, ColdStartSettings, DISSERTATION_REDUCTION, FeedbackSettings,
+    SAME_PATH_JERKINESS, cold_start_section, cold_start_targets, feedback_section,
+    pick_and_place_section, pick_and_place_targets, run_cold_start, run_feedback,
     run_pick_and_place,
 };
 use cc_toolkit::reproduce::kinematics::{
@@ -212,41 +211,48 @@ fn feedback_figures() {
 
 #[test]
 fn cold_start_figures() {
-    // The RESULTS.md configuration: 1000 targets, seed 1, eight methods. The heaviest test
-    // here (8000 solves).
+    // The RESULTS.md configuration: 1000 targets, seed 1, eight methods, 3 solves per target.
+    // The heaviest test here (24000 solves).
     let study = run_cold_start(&ColdStartSettings::default()).unwrap();
     assert_eq!(study.targets.len(), 1000);
     assert_eq!(study.runs.len(), 8);
-    // The success rates RESULTS.md prints, at least: 99.9 % in tendon space, 99.8 % in arc
-    // space, for every method.
+    assert_eq!(COLD_REQUIRED_SUCCESS, 1.0);
     for run in &study.runs {
-        let claimed = match run.space {
-            Space::Tendon => 0.999,
-            Space::Arc => 0.998,
-        };
+        // The success rate RESULTS.md prints: every target, every method and space.
+        assert_eq!(
+            run.successes, 1000,
+            "{} {:?}: {:?}",
+            run.method, run.space, run.misses
+        );
+        assert!(run.misses.is_empty());
+        // The deterministic side of the tail (timings are not asserted): at most 1 % of the
+        // targets need a restart (the DLS used 109–135 restarts over these targets),
+        // and no solve takes more iterations than three attempts from table entries
+        // (`seed_iterations` = 12 each) and a full SQP phase (`max_iterations` = 40).
         assert!(
-            run.success_rate() >= claimed,
+            run.restarts <= 10,
             "{} {:?}: {}",
             run.method,
             run.space,
-            run.success_rate()
+            run.restarts
         );
-        assert_eq!(run.successes + run.misses.len(), 1000);
-        assert!(run.success_rate() >= COLD_REQUIRED_SUCCESS);
-        // Misses are honest: never converged, and measured beyond the success tolerances.
-        for m in &run.misses {
-            assert_ne!(m.status, IkStatus::Converged);
-            assert!(m.position_error >= COLD_SUCCESS.0 || m.orientation_error >= COLD_SUCCESS.1);
-        }
+        assert!(
+            run.max_iterations() <= 3 * 12 + 40,
+            "{} {:?}: {}",
+            run.method,
+            run.space,
+            run.max_iterations()
+        );
+        assert_eq!(run.target_iterations.iter().sum::<usize>(), run.iterations);
     }
-    // The section checks its claims (same misses per space, against a bend limit, after all
-    // restarts) on this run.
+    // The section checks its claims on this run.
     let section = cold_start_section(&study, &Options::default()).unwrap();
     assert!(
-        section.body.contains("| dls | tendon | 99.9 % |"),
+        section.body.contains("| dls | tendon | 100.0 % | – |"),
         "{}",
         section.body
     );
+    assert!(section.body.contains("fastest of 3 identical solves"));
     // The targets are the seeded forward kinematics of in-limit configurations.
     let again = cold_start_targets(&study.robot, 3, 1).unwrap();
     assert_eq!(again[..], study.targets[..3]);

@@ -65,6 +65,7 @@ pub(crate) fn run(
     method: IkMethod,
     space: IkSpace,
     trajectory: bool,
+    threads: usize,
     request: &str,
 ) -> Result<String> {
     let de = &mut serde_json::Deserializer::from_str(request);
@@ -130,28 +131,48 @@ pub(crate) fn run(
         IkMethod::MinCurvature => constrained(Cost::MinCurvature),
         IkMethod::MinStep => constrained(Cost::MinStep),
     };
-    let mut current = initial.clone();
-    let mut out = Vec::with_capacity(targets.len());
-    for t in &targets {
-        let start = if trajectory {
-            current.clone()
-        } else {
-            initial.clone()
-        };
+    let out = |sol: cc_ik::IkSolution, us: Real| Out {
+        status: sol.status.as_str(),
+        config: sol.config,
+        tendon_lengths: sol.tendon_lengths,
+        position_error: sol.position_error,
+        orientation_error: sol.orientation_error,
+        iterations: sol.iterations,
+        restarts: sol.restarts,
+        solve_time_us: us,
+    };
+    let timed = |t: &IkTarget, start: &[ExpCoords]| {
         let t0 = Instant::now();
-        let sol = method.solve(robot, t, &start, Some(&start))?;
-        let us = t0.elapsed().as_secs_f64() * 1e6;
-        current = sol.config.iter().map(ArcParams::to_exp).collect();
-        out.push(Out {
-            status: sol.status.as_str(),
-            config: sol.config,
-            tendon_lengths: sol.tendon_lengths,
-            position_error: sol.position_error,
-            orientation_error: sol.orientation_error,
-            iterations: sol.iterations,
-            restarts: sol.restarts,
-            solve_time_us: us,
+        let sol = method.solve(robot, t, start, Some(start));
+        (sol, t0.elapsed().as_secs_f64() * 1e6)
+    };
+    let mut results = Vec::with_capacity(targets.len());
+    if trajectory {
+        // Each target warm from the previous solution: sequential.
+        let mut current = initial.clone();
+        for t in &targets {
+            let (sol, us) = timed(t, &current);
+            let sol = sol?;
+            current = sol.config.iter().map(ArcParams::to_exp).collect();
+            results.push(out(sol, us));
+        }
+    } else {
+        // Independent targets: in parallel, results in input order (each solve is a function
+        // of its target alone, so the output does not depend on `threads`).
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .context("--threads: cannot start the thread pool")?;
+        let solved: Vec<_> = pool.install(|| {
+            use rayon::prelude::*;
+            // Every method here seeds from the robot's table: build it once, up front.
+            cc_ik::SeedTable::shared(robot);
+            targets.par_iter().map(|t| timed(t, &initial)).collect()
         });
+        for (i, (sol, us)) in solved.into_iter().enumerate() {
+            results.push(out(sol.with_context(|| format!("targets[{i}]"))?, us));
+        }
     }
+    let out = results;
     Ok(serde_json::to_string(&out)?)
 }

@@ -209,13 +209,14 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
             method,
             space,
             trajectory,
+            threads,
         } => {
             let mut text = String::new();
             std::io::stdin()
                 .read_to_string(&mut text)
                 .context("reading stdin")?;
             print_json(
-                &crate::ik::run(&robot, *method, *space, *trajectory, &text)?,
+                &crate::ik::run(&robot, *method, *space, *trajectory, *threads, &text)?,
                 pretty,
             )
         }

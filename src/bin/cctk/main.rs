@@ -32,7 +32,8 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                -> [{\"status\":\"converged\"|\"iteration_limit\"|\"infeasible\"|\"stalled\",\"config\":CONFIG,
                     \"tendon_lengths\":[TENDONS,..],\"position_error\":m,\"orientation_error\":rad,
                     \"iterations\":n,\"restarts\":n,\"solve_time_us\":t},..]
-               --method dls|pose-error|min-curvature|min-step, --space tendon|arc, --trajectory.
+               --method dls|pose-error|min-curvature|min-step, --space tendon|arc, --trajectory,
+               --threads N (independent targets in parallel, 0 = all cores; same results).
                Unreachable targets come back non-converged with the closest pose found;
                \"stalled\": an SQP method found no step that lowers the error (best iterate returned).
 
@@ -196,6 +197,10 @@ enum Command {
         /// (otherwise each from `initial`, by default every section straight at mid length).
         #[arg(long)]
         trajectory: bool,
+        /// Threads for independent targets (not with --trajectory); 0: one per core. The
+        /// results are the same for every thread count.
+        #[arg(long, default_value_t = 0)]
+        threads: usize,
     },
     /// Simulated module experiments, soak test and bus scan (cc-hw).
     Hw {

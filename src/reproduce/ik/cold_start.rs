@@ -15,6 +15,10 @@ pub struct ColdStartSettings {
     pub targets: usize,
     /// Seed of the targets (default: `1`).
     pub seed: u64,
+    /// Identical solves per target, at least 1; its time is the fastest (default: `3`). The
+    /// solvers are deterministic, so the repeats do the same work; the fastest keeps a
+    /// preemption by another process on a shared machine out of the solver's own tail.
+    pub repeats: usize,
 }
 
 impl Default for ColdStartSettings {
@@ -22,16 +26,22 @@ impl Default for ColdStartSettings {
         Self {
             targets: 1000,
             seed: 1,
+            repeats: 3,
         }
     }
 }
+
+/// The tail goals of the cold solves, as ratios to the median solve time: the mean within
+/// 1.5×, the 99th percentile within 4×, the maximum within 10×. Timings: checked by the
+/// `ik_cold` example and printed (†) by [`cold_start`], never asserted in tests.
+pub const COLD_TAIL_GOALS: (Real, Real, Real) = (1.5, 4.0, 10.0);
 
 /// Position (m) and orientation (rad) errors below which a cold solve counts as a success:
 /// 10× looser than the solvers' default tolerances.
 pub const COLD_SUCCESS: (Real, Real) = (1e-6, 1e-5);
 
-/// The success rate the study requires of every method and space: at least 99.5 %.
-pub const COLD_REQUIRED_SUCCESS: Real = 0.995;
+/// The success rate the study requires of every method and space: every target.
+pub const COLD_REQUIRED_SUCCESS: Real = 1.0;
 
 /// `count` full-pose targets for `robot`: the forward kinematics of random in-limit
 /// configurations (uniform in `s`, `θ`, `φ` per section, [`Robot::configuration_from_unit`]),
@@ -110,6 +120,8 @@ pub struct ColdRun {
     pub misses: Vec<ColdMiss>,
     /// Iterations over all targets.
     pub iterations: usize,
+    /// Iterations of every solve.
+    pub target_iterations: Vec<usize>,
     /// Restarts over all targets.
     pub restarts: usize,
     /// Wall-clock time of every solve.
@@ -122,11 +134,35 @@ impl ColdRun {
         self.successes as Real / self.times.len() as Real
     }
 
-    /// The `p`-quantile (0 to 1) of the solve times.
+    /// The `p`-quantile (0 to 1) of the solve times (nearest rank).
     pub fn time_quantile(&self, p: Real) -> Duration {
         let mut t = self.times.clone();
         t.sort();
         t[((t.len() - 1) as Real * p.clamp(0.0, 1.0)).round() as usize]
+    }
+
+    /// The mean solve time.
+    pub fn mean_time(&self) -> Duration {
+        self.times.iter().sum::<Duration>() / self.times.len().max(1) as u32
+    }
+
+    /// Mean, 99th percentile and maximum of the solve times over their median (the tail
+    /// ratios of [`COLD_TAIL_GOALS`]).
+    pub fn tail_ratios(&self) -> (Real, Real, Real) {
+        let median = self
+            .time_quantile(0.5)
+            .as_secs_f64()
+            .max(Real::MIN_POSITIVE);
+        (
+            self.mean_time().as_secs_f64() / median,
+            self.time_quantile(0.99).as_secs_f64() / median,
+            self.time_quantile(1.0).as_secs_f64() / median,
+        )
+    }
+
+    /// The largest number of iterations of one solve.
+    pub fn max_iterations(&self) -> usize {
+        self.target_iterations.iter().copied().max().unwrap_or(0)
     }
 }
 
@@ -139,16 +175,24 @@ pub struct ColdStart {
     pub targets: Vec<IkTarget>,
     /// One run per method and space, in [`cold_start_methods`] order.
     pub runs: Vec<ColdRun>,
+    /// Solves per target ([`ColdStartSettings::repeats`]).
+    pub repeats: usize,
 }
 
-/// Solves every target from the straight, mid-length configuration with every method.
+/// Solves every target from the straight, mid-length configuration with every method (the
+/// default [`cc_ik::Seeding::Nearest`]: the robot's shared seed table, built before the
+/// timed solves).
 ///
 /// # Errors
-/// A solver refuses its input, or a configuration leaves the limits.
+/// A solver refuses its input, a configuration leaves the limits, or `repeats` is 0.
 pub fn run_cold_start(settings: &ColdStartSettings) -> Result<ColdStart> {
     let robot = Robot::origami_arm();
     let targets = cold_start_targets(&robot, settings.targets, settings.seed)?;
     report::ensure(!targets.is_empty(), || "no targets".into())?;
+    report::ensure(settings.repeats >= 1, || {
+        "repeats must be at least 1".into()
+    })?;
+    cc_ik::SeedTable::shared(&robot);
     let start = robot.mid_straight();
     let (tol_p, tol_o) = COLD_SUCCESS;
     let mut runs = Vec::new();
@@ -159,14 +203,23 @@ pub fn run_cold_start(settings: &ColdStartSettings) -> Result<ColdStart> {
             successes: 0,
             misses: Vec::new(),
             iterations: 0,
+            target_iterations: Vec::with_capacity(targets.len()),
             restarts: 0,
             times: Vec::with_capacity(targets.len()),
         };
         for (i, t) in targets.iter().enumerate() {
-            let t0 = Instant::now();
-            let sol = m.solve(&robot, t, &start, None)?;
-            run.times.push(t0.elapsed());
+            let mut fastest = Duration::MAX;
+            let mut sol = None;
+            for _ in 0..settings.repeats {
+                let t0 = Instant::now();
+                let s = m.solve(&robot, t, &start, None)?;
+                fastest = fastest.min(t0.elapsed());
+                sol = Some(s);
+            }
+            let sol = sol.ok_or("no solve")?;
+            run.times.push(fastest);
             run.iterations += sol.iterations;
+            run.target_iterations.push(sol.iterations);
             run.restarts += sol.restarts;
             robot.check_limits(&sol.config)?;
             if sol.position_error < tol_p && sol.orientation_error < tol_o {
@@ -193,6 +246,7 @@ pub fn run_cold_start(settings: &ColdStartSettings) -> Result<ColdStart> {
         robot,
         targets,
         runs,
+        repeats: settings.repeats,
     })
 }
 
@@ -272,10 +326,18 @@ pub fn cold_start_section(study: &ColdStart, _opts: &Options) -> Result<Section>
     let mut section = Section::new("Cold solves from straight (section 3.3)", COMMAND);
     section.line(format!(
         "Default arm, {count} random reachable full poses (the forward kinematics of uniform \
-         random in-limit configurations), each solved from the straight, mid-length \
-         configuration. Success: within {:.0e} m and {:.0e} rad (10× the solvers' default \
-         tolerances). The dissertation gives no cold-start figures.",
-        COLD_SUCCESS.0, COLD_SUCCESS.1
+         random in-limit configurations), each solved cold: the caller's start is the \
+         straight, mid-length configuration, and the solvers begin at the nearest entry of \
+         the robot's seed table (`cc_ik::SeedTable`, {} poses), with restarts from the next \
+         entries and then fixed bent seeds as the counted fallback. Success: within {:.0e} m \
+         and {:.0e} rad (10× the solvers' default tolerances). Each target's time is the \
+         fastest of {} identical solves (the solvers are deterministic; the fastest keeps \
+         other processes' preemptions out of the tail). The dissertation gives no cold-start \
+         figures.",
+        cc_ik::SeedTableSettings::default().entries,
+        COLD_SUCCESS.0,
+        COLD_SUCCESS.1,
+        study.repeats
     ));
     let rows: Vec<Vec<String>> = study
         .runs
@@ -284,6 +346,7 @@ pub fn cold_start_section(study: &ColdStart, _opts: &Options) -> Result<Section>
             let mut statuses: Vec<&str> = run.misses.iter().map(|m| m.status.as_str()).collect();
             statuses.sort_unstable();
             statuses.dedup();
+            let (mean, p99, max) = run.tail_ratios();
             vec![
                 run.method.to_string(),
                 space_name(run.space).to_string(),
@@ -294,10 +357,15 @@ pub fn cold_start_section(study: &ColdStart, _opts: &Options) -> Result<Section>
                     statuses.join(", ")
                 },
                 format!("{:.1}", run.iterations as Real / count as Real),
+                run.max_iterations().to_string(),
                 run.restarts.to_string(),
                 report::timing(run.time_quantile(0.5)),
-                report::timing(run.time_quantile(0.9)),
+                report::timing(run.mean_time()),
+                report::timing(run.time_quantile(0.99)),
                 report::timing(run.time_quantile(1.0)),
+                report::timing_ratio(mean),
+                report::timing_ratio(p99),
+                report::timing_ratio(max),
             ]
         })
         .collect();
@@ -308,13 +376,25 @@ pub fn cold_start_section(study: &ColdStart, _opts: &Options) -> Result<Section>
             "success",
             "misses end as",
             "iterations/target",
+            "max iterations",
             "restarts used",
             "median time",
-            "p90 time",
+            "mean time",
+            "p99 time",
             "max time",
+            "mean/median",
+            "p99/median",
+            "max/median",
         ],
         &rows,
     );
+    let (g_mean, g_p99, g_max) = COLD_TAIL_GOALS;
+    section.line(format!(
+        "Tail goals: mean within {g_mean}×, p99 within {g_p99}× and maximum within {g_max}× of \
+         the median. The ratios are timings (†) like the times they come from: \
+         `cargo run --release --example ik_cold` checks them on the machine it runs on, \
+         `cargo bench --bench cc -- ik/cold_tail/` prints them from criterion's runs."
+    ));
     if distances.is_empty() {
         section.line("No method misses a target.");
     } else {
