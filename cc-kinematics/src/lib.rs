@@ -21,6 +21,7 @@
 //! | [`RobotDescription`] | the serde (JSON/TOML) form, with field-naming validation |
 //! | [`KinematicsError`], [`DescriptionError`], [`UrdfError`] | what can go wrong |
 //! | [`param`] | the parameter checks every crate of the family shares ([`param::InvalidParameter`]) |
+//! | [`workspace::Workspace`] | the sampled reachable set: point cloud, bounds, voxel counts and dexterity, cross-sections |
 //!
 //! Presets for the dissertation's robots are named constructors: [`Robot::origami_gen1`],
 //! [`Robot::origami_gen2`], [`Robot::origami_arm`] (the default), [`Robot::wrap_arm`] and
@@ -90,6 +91,7 @@ mod section;
 pub mod taylor;
 pub mod tendon;
 pub mod urdf;
+pub mod workspace;
 
 pub use arc::{ArcParams, ExpCoords, SectionShape};
 pub use description::{RobotDescription, pose_serde};

@@ -7,3 +7,4 @@ mod jacobian;
 mod taylor;
 mod tendon;
 mod urdf;
+mod workspace;
