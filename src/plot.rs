@@ -6,6 +6,7 @@
 //! and section ends as dots.
 
 pub mod hw;
+pub mod workspace;
 
 use cc_kinematics::{ArcParams, KinematicsError, Real, Robot};
 use plotters::prelude::*;

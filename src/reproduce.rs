@@ -31,6 +31,7 @@ pub mod kinematics;
 pub mod module;
 pub mod report;
 pub mod sensing;
+pub mod workspace;
 pub mod wrap;
 
 pub use report::{Options, Result, Section};
@@ -41,7 +42,7 @@ use std::path::Path;
 pub type Area = (&'static str, fn(&Options) -> Result<Vec<Section>>);
 
 /// Every area of the reproduction, in the order of `RESULTS.md`.
-pub const AREAS: [Area; 7] = [
+pub const AREAS: [Area; 8] = [
     ("kinematics", kinematics::sections),
     ("module", module::sections),
     ("arm", arm::sections),
@@ -49,6 +50,7 @@ pub const AREAS: [Area; 7] = [
     ("grow", grow::sections),
     ("sensing", sensing::sections),
     ("wrap", wrap::sections),
+    ("workspace", workspace::sections),
 ];
 
 /// Runs the named areas (all when `names` is empty), two at a time on separate threads, and

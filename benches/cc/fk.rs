@@ -73,4 +73,36 @@ fn tendon_maps(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, tip_pose, jacobian, tendon_maps);
+/// `fk/workspace/<scheme>_1e6`: 10⁶ samples of the default arm's workspace at 1 cm voxels on
+/// the default rayon pool (every core), and on one thread for the arc scheme.
+fn workspace(c: &mut Criterion) {
+    use cc_toolkit::kinematics::workspace::{Sampling, Workspace, WorkspaceSettings};
+    let robot = Robot::origami_arm();
+    let mut g = c.benchmark_group("fk/workspace");
+    g.sample_size(10)
+        .throughput(criterion::Throughput::Elements(1_000_000));
+    for (name, sampling) in [("arc", Sampling::Arc), ("tendon", Sampling::Tendon)] {
+        let s = WorkspaceSettings {
+            samples: 1_000_000,
+            sampling,
+            ..WorkspaceSettings::default()
+        };
+        g.bench_function(format!("{name}_1e6"), |b| {
+            b.iter(|| Workspace::sample(&robot, black_box(&s)).map(|w| w.voxels.len()))
+        });
+    }
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a thread pool");
+    let s = WorkspaceSettings {
+        samples: 1_000_000,
+        ..WorkspaceSettings::default()
+    };
+    g.bench_function("arc_1e6_one_thread", |b| {
+        b.iter(|| one.install(|| Workspace::sample(&robot, black_box(&s)).map(|w| w.voxels.len())))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, tip_pose, jacobian, tendon_maps, workspace);

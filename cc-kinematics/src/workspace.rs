@@ -35,8 +35,9 @@
 //!   so `k^{3n}` samples; no random numbers.
 //!
 //! The voxel map and the dexterity are written here rather than taken from a point-cloud
-//! crate: they are a hash map from integer cube indices to a count and a 128-bit direction
-//! mask, a few lines that no crate of the tree provides in f64 with this output.
+//! crate: they are a parallel sort of integer cube indices and a count and a 128-bit
+//! direction mask per run, a few lines that no crate of the tree provides in f64 with this
+//! output.
 
 use crate::error::KinematicsError;
 use crate::math::{Real, Vec3};
@@ -46,7 +47,6 @@ use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
 
 /// Samples per block (the unit of parallel work and of the random streams).
 pub const BLOCK: usize = 4096;
@@ -340,11 +340,22 @@ impl Workspace {
                 );
                 let mut pts = Vec::with_capacity(range.len());
                 let mut dirs = Vec::with_capacity(range.len());
+                let mut q = vec![crate::ArcParams::new(0.0, 0.0, 0.0); n];
                 for index in range {
                     let tip = match settings.sampling {
                         Sampling::Arc => {
-                            let unit: Vec<[Real; 3]> = (0..n).map(|_| rng.random()).collect();
-                            robot.tip_pose(&robot.configuration_from_unit(&unit)?)?
+                            // As `Robot::configuration_from_unit` of uniform numbers, without
+                            // its allocations.
+                            for (a, sec) in q.iter_mut().zip(robot.sections()) {
+                                let f: [Real; 3] = rng.random();
+                                let s = sec.length_min + f[0] * (sec.length_max - sec.length_min);
+                                *a = crate::ArcParams::from_bend_angle(
+                                    s,
+                                    f[1] * sec.bend_limit_at(s),
+                                    std::f64::consts::TAU * f[2],
+                                );
+                            }
+                            robot.tip_pose(&q)?
                         }
                         Sampling::Grid => robot.tip_pose(
                             &robot.configuration_from_unit(&grid_unit(index, grid_k, n))?,
@@ -478,23 +489,39 @@ fn voxel_index(p: &[Real; 3], edge: Real) -> [i64; 3] {
     p.map(|x| (x / edge).floor() as i64)
 }
 
-/// Counts and direction masks per voxel, sorted by index.
+/// Counts and direction masks per voxel, sorted by index: the samples' `(index, direction)`
+/// pairs sorted in parallel, then counted run by run.
 fn voxelise(points: &[[Real; 3]], directions: &[u8], edge: Real) -> Vec<Voxel> {
-    let mut map: HashMap<[i64; 3], (usize, u128)> = HashMap::new();
-    for (p, &d) in points.iter().zip(directions) {
-        let e = map.entry(voxel_index(p, edge)).or_insert((0, 0));
-        e.0 += 1;
-        e.1 |= 1u128 << d;
-    }
-    let mut voxels: Vec<Voxel> = map
-        .into_iter()
-        .map(|(index, (count, mask))| Voxel {
-            index,
-            center: index.map(|i| (i as Real + 0.5) * edge),
-            count,
-            dexterity: mask.count_ones() as Real / DIRECTION_BINS as Real,
-        })
+    let mut keys: Vec<([i64; 3], u8)> = points
+        .par_iter()
+        .zip(directions.par_iter())
+        .map(|(p, &d)| (voxel_index(p, edge), d))
         .collect();
-    voxels.sort_unstable_by_key(|v| v.index);
+    keys.par_sort_unstable();
+    let mut voxels: Vec<Voxel> = Vec::new();
+    let mut mask = 0u128;
+    for (k, (index, d)) in keys.iter().enumerate() {
+        match voxels.last_mut() {
+            Some(v) if v.index == *index => v.count += 1,
+            _ => {
+                if let Some(v) = voxels.last_mut() {
+                    v.dexterity = mask.count_ones() as Real / DIRECTION_BINS as Real;
+                }
+                mask = 0;
+                voxels.push(Voxel {
+                    index: *index,
+                    center: index.map(|i| (i as Real + 0.5) * edge),
+                    count: 1,
+                    dexterity: 0.0,
+                });
+            }
+        }
+        mask |= 1u128 << d;
+        if k + 1 == keys.len()
+            && let Some(v) = voxels.last_mut()
+        {
+            v.dexterity = mask.count_ones() as Real / DIRECTION_BINS as Real;
+        }
+    }
     voxels
 }

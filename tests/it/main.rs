@@ -7,6 +7,8 @@ mod reproduce_hw;
 mod reproduce_ik;
 mod reproduce_planning;
 mod reproduce_sensing;
+mod reproduce_workspace;
 mod results;
 mod sensing;
+mod workspace;
 mod wrap;

@@ -129,8 +129,9 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
         Command::Wrap { .. }
         | Command::Classify { .. }
         | Command::Hw { .. }
+        | Command::Workspace(_)
         | Command::Scalability { .. } => {
-            unreachable!("wrap, classify, hw and scalability are dispatched in main")
+            unreachable!("wrap, classify, hw, scalability and workspace are dispatched in main")
         }
         Command::Robot => write(robot.description(), pretty),
         Command::Fk => {

@@ -6,6 +6,7 @@ mod kinematics;
 mod planning;
 mod progress;
 mod sensing;
+mod workspace;
 mod wrap;
 
 use clap::{Parser, Subcommand};
@@ -47,6 +48,15 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                A colliding plan is refused with the step and obstacle named.
   gait         --kind serpentine|sidewinding --modules N --duration T --rate HZ
                -> [{\"t\":s,\"config\":CONFIG,\"tendon_lengths\":[..]},..]
+
+  workspace    --samples N [--voxel M] [--sampling arc|tendon|grid] [--seed S] [--threads N]
+               [--plot FILE.svg]  (no stdin; --robot as everywhere)
+               -> {\"samples\":n,\"bounds\":{\"min\":[x,y,z],\"max\":[x,y,z]},\"volume_m3\":v,
+                   \"voxels\":[{\"center\":[x,y,z],\"count\":n,\"dexterity\":d},..],\"voxel_m\":m,
+                   \"sampling\":\"arc\"|\"tendon\"|\"grid\",\"seed\":s,\"direction_bins\":128}
+               volume_m3 = occupied voxels x voxel_m^3; dexterity = fraction of the 128 equal-area
+               cells of tip approach directions (tip z axis) seen in the voxel. --plot draws the
+               x-z (y = 0) and x-y (middle height) cross-sections. Same output for every --threads.
 
   wrap         {\"object\":OBJECT,\"mode\":\"planar\"|\"spatial\",\"wraps\":N}   (--robot default wrap-arm)
                OBJECT = {\"kind\":\"bottle\",\"diameter\":m,\"height\":m,\"neck\":{\"diameter\":m,\"length\":m}(optional)}
@@ -224,6 +234,8 @@ enum Command {
         #[arg(long)]
         hardware: Option<String>,
     },
+    /// The sampled workspace: bounds, volume, voxel counts and dexterity (no stdin).
+    Workspace(workspace::WorkspaceArgs),
     /// Touch-based wraps of an object read from stdin (section 5.2).
     Wrap {
         #[command(flatten)]
@@ -277,6 +289,16 @@ fn dispatch(cli: &Cli) -> anyhow::Result<()> {
                 None => None,
             };
             wrap::predict(robot.as_ref(), model, options, cli.pretty)
+        }
+        Command::Workspace(args) => {
+            use std::io::Write as _;
+            let out = workspace::run(&robot_or("origami-arm")?, args, cli.robot.as_deref())?;
+            let text = if cli.pretty {
+                serde_json::to_string_pretty(&out)?
+            } else {
+                serde_json::to_string(&out)?
+            };
+            writeln!(std::io::stdout().lock(), "{text}").context("writing stdout")
         }
         // The module hardware defaults from the --robot preset, so these read --robot here.
         Command::Hw { .. } | Command::Scalability { .. } => hw::dispatch(cli),

@@ -1,0 +1,163 @@
+//! `cctk workspace`: the sampled workspace of a robot (cc_kinematics::workspace).
+
+use anyhow::{Context, Result, bail};
+use cc_kinematics::workspace::{Plane, Sampling, Workspace, WorkspaceSettings};
+use cc_kinematics::{Real, Robot};
+use cc_toolkit::plot::workspace::{SectionPanel, cross_sections_svg};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// Sampling scheme on the command line.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub(crate) enum SamplingArg {
+    /// Uniform in each section's arc parameters s, theta, phi.
+    Arc,
+    /// Uniform in each section's tendon lengths (limits by rejection).
+    Tendon,
+    /// A regular grid over the arc parameters (k points per axis, k^(3n) <= samples).
+    Grid,
+}
+
+#[derive(Debug, clap::Args)]
+pub(crate) struct WorkspaceArgs {
+    /// Number of configurations to sample (1 to 100000000).
+    #[arg(long, default_value_t = 100_000)]
+    samples: usize,
+    /// Voxel edge, m.
+    #[arg(long, default_value_t = 0.01)]
+    voxel: Real,
+    /// Sampling scheme.
+    #[arg(long, value_enum, default_value = "arc")]
+    sampling: SamplingArg,
+    /// Seed of the random samples (the output is the same for every thread count).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Threads; 0: one per core.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
+    /// Also write an SVG of the x–z cross-section (y = 0) and the x–y cross-section at the
+    /// middle height of the bounds, voxels shaded by dexterity.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+pub(crate) struct BoundsOut {
+    min: [Real; 3],
+    max: [Real; 3],
+}
+
+#[derive(Serialize)]
+pub(crate) struct VoxelOut {
+    center: [Real; 3],
+    count: usize,
+    dexterity: Real,
+}
+
+#[derive(Serialize)]
+pub(crate) struct WorkspaceOut {
+    samples: usize,
+    bounds: BoundsOut,
+    volume_m3: Real,
+    voxels: Vec<VoxelOut>,
+    voxel_m: Real,
+    sampling: Sampling,
+    seed: u64,
+    direction_bins: usize,
+}
+
+/// Samples the workspace; writes the picture (whole or not at all) if asked.
+pub(crate) fn run(
+    robot: &Robot,
+    args: &WorkspaceArgs,
+    robot_file: Option<&str>,
+) -> Result<WorkspaceOut> {
+    let settings = WorkspaceSettings {
+        samples: args.samples,
+        voxel: args.voxel,
+        seed: args.seed,
+        sampling: match args.sampling {
+            SamplingArg::Arc => Sampling::Arc,
+            SamplingArg::Tendon => Sampling::Tendon,
+            SamplingArg::Grid => Sampling::Grid,
+        },
+    };
+    settings.validate().map_err(|e| anyhow::anyhow!("--{e}"))?;
+    if let (Some(plot), Some(input)) = (&args.plot, robot_file)
+        && same_file(plot, Path::new(input))
+    {
+        bail!(
+            "--plot {} is the --robot input file: refusing to overwrite it",
+            plot.display()
+        );
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads)
+        .build()
+        .context("--threads: cannot start the thread pool")?;
+    let ws = pool.install(|| Workspace::sample(robot, &settings))?;
+    if let Some(path) = &args.plot {
+        let mid = 0.5 * (ws.bounds.min[2] + ws.bounds.max[2]);
+        let panels = [
+            SectionPanel {
+                title: "x–z cross-section (y = 0)".into(),
+                axes: ["x [m]".into(), "z [m]".into()],
+                section: ws.cross_section(&Plane::XZ)?,
+                voxel: settings.voxel,
+            },
+            SectionPanel {
+                title: format!("x–y cross-section (z = {mid:.3} m)"),
+                axes: ["x [m]".into(), "y [m]".into()],
+                section: ws.cross_section(&Plane::xy(mid))?,
+                voxel: settings.voxel,
+            },
+        ];
+        write_whole(path, |tmp| {
+            cross_sections_svg(tmp, (1000, 500), &panels).map_err(|e| anyhow::anyhow!("{e}"))
+        })
+        .with_context(|| format!("--plot {}", path.display()))?;
+    }
+    Ok(WorkspaceOut {
+        samples: ws.points.len(),
+        bounds: BoundsOut {
+            min: ws.bounds.min,
+            max: ws.bounds.max,
+        },
+        volume_m3: ws.volume(),
+        voxels: ws
+            .voxels
+            .iter()
+            .map(|v| VoxelOut {
+                center: v.center,
+                count: v.count,
+                dexterity: v.dexterity,
+            })
+            .collect(),
+        voxel_m: settings.voxel,
+        sampling: settings.sampling,
+        seed: settings.seed,
+        direction_bins: cc_kinematics::workspace::DIRECTION_BINS,
+    })
+}
+
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// Writes through a temporary file beside `path`, renamed over it only when complete.
+fn write_whole(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let name = path
+        .file_name()
+        .context("not a file name")?
+        .to_string_lossy()
+        .into_owned();
+    let tmp = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let result = write(&tmp).and_then(|()| std::fs::rename(&tmp, path).map_err(Into::into));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
