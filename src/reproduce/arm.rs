@@ -322,16 +322,19 @@ pub fn task_space_tracking(
             robot.tip_pose(&q).map(IkTarget::pose)
         })
         .collect::<Result<_, _>>()?;
-    // Feed-forward: the model's IK along the path, warm-started.
+    // Feed-forward: the model's IK along the path, warm-started from the straight arm as in
+    // the dissertation (`Seeding::Initial`: no jump to the nearest seed-table pose).
     let mut q = robot.mid_straight();
     let mut ff = Vec::with_capacity(targets.len());
+    let ik = DlsSettings {
+        seeding: cc_ik::Seeding::Initial,
+        ..DlsSettings::default()
+    };
     for t in &targets {
-        let sol = solve_dls(robot, t, &q, &DlsSettings::default()).map_err(|_| {
-            HwError::InvalidParameter {
-                name: "path",
-                value: 0.0,
-                reason: "the model's IK failed on a target",
-            }
+        let sol = solve_dls(robot, t, &q, &ik).map_err(|_| HwError::InvalidParameter {
+            name: "path",
+            value: 0.0,
+            reason: "the model's IK failed on a target",
         })?;
         if !sol.converged() {
             return Err(HwError::InvalidParameter {

@@ -149,11 +149,17 @@ pub fn run_feedback(settings: &FeedbackSettings) -> Result<FeedbackStudy> {
             ))
         })
         .collect();
-    // Feed-forward: the model's IK along the line, warm-started.
+    // Feed-forward: the model's IK along the line, warm-started from the straight arm as in
+    // the dissertation (`Seeding::Initial`: the first waypoint is solved from straight, not
+    // from the nearest seed-table pose, so the arm moves off straight to the nearest branch).
     let mut q = model.mid_straight();
     let mut ff = Vec::with_capacity(targets.len());
+    let ik = DlsSettings {
+        seeding: cc_ik::Seeding::Initial,
+        ..DlsSettings::default()
+    };
     for t in &targets {
-        let sol = solve_dls(&model, t, &q, &DlsSettings::default())?;
+        let sol = solve_dls(&model, t, &q, &ik)?;
         report::ensure(sol.converged(), || "feed-forward IK failed".into())?;
         q = sol.config.iter().map(|a| a.to_exp()).collect();
         ff.push((q.clone(), sol.tendon_lengths));
