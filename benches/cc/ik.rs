@@ -157,6 +157,10 @@ fn cold_tail(c: &mut Criterion) {
                 total
             })
         });
+        if fastest.contains(&Duration::MAX) {
+            // Filtered out on the command line: not run.
+            continue;
+        }
         let mut sorted = fastest.clone();
         sorted.sort();
         let q = |p: f64| sorted[((sorted.len() - 1) as f64 * p).round() as usize];
@@ -173,6 +177,9 @@ fn cold_tail(c: &mut Criterion) {
         ));
     }
     g.finish();
+    if lines.is_empty() {
+        return;
+    }
     let (a, b, c) = COLD_TAIL_GOALS;
     eprintln!(
         "ik/cold_tail per target (fastest of the sweeps), goals mean ≤ {a}×, p99 ≤ {b}×, max ≤ {c}×:"

@@ -47,8 +47,11 @@
 //!
 //! Criterion (`cargo bench --bench cc -- ik/`, default arm, full pose, on the 2-core
 //! development machine): a warm trajectory step takes 4.2 µs with damped least squares and
-//! 7.5 µs with Cost 3 (`ik/trajectory_step_warm`); a cold solve from straight with damped
-//! least squares 74 µs on average over a cycle of 200 targets (`ik/cold_from_straight`).
+//! 7.5 µs with Cost 3 (`ik/trajectory_step_warm`). Cold solves start from the seed table
+//! ([`SeedTable`]); `ik/cold_tail/` prints median, mean, p99 and maximum per target over the
+//! 1000 targets of `RESULTS.md`: damped least squares in tendon space 10.1 µs median, mean
+//! 1.12×, p99 3.1× and maximum 10.3× the median (in arc space 9.7 µs, 1.11×, 3.0×, 7.5×), on
+//! a machine shared with other builds. `ik/solve_many/` measures batch throughput.
 
 pub mod batch;
 pub mod dls;

@@ -34,6 +34,15 @@
 //!   [`Robot::configuration_from_unit`] (cell centres), `k = ⌊samples^{1/3n}⌋` (at least 2),
 //!   so `k^{3n}` samples; no random numbers.
 //!
+//! # Performance
+//! `cargo bench --bench cc -- fk/workspace/` (10⁶ samples of the default arm, 1 cm voxels):
+//! arc sampling 0.67 s on the development machine's 2 cores and 0.67 s on one thread — measured
+//! while other builds kept both cores busy (load average 8), so the second core gave nothing
+//! there; the example's single-thread CPU time for the same run is 0.29 s. Tendon sampling is
+//! about 20× slower (13.5 s): most draws from the tendon box fall outside the arc limits and
+//! are redrawn. Figures of the default arm's workspace are in `RESULTS.md`, section
+//! «Reachable workspace of the default arm».
+//!
 //! The voxel map and the dexterity are written here rather than taken from a point-cloud
 //! crate: they are a parallel sort of integer cube indices and a count and a 128-bit
 //! direction mask per run, a few lines that no crate of the tree provides in f64 with this
