@@ -7,6 +7,7 @@
 
 pub mod hw;
 pub mod locomotion;
+pub mod workspace;
 
 use cc_kinematics::{ArcParams, KinematicsError, Real, Robot};
 use plotters::prelude::*;

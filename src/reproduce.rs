@@ -33,6 +33,7 @@ pub mod locomotion;
 pub mod module;
 pub mod report;
 pub mod sensing;
+pub mod workspace;
 pub mod wrap;
 
 pub use report::{Options, Result, Section};
@@ -43,7 +44,7 @@ use std::path::Path;
 pub type Area = (&'static str, fn(&Options) -> Result<Vec<Section>>);
 
 /// Every area of the reproduction, in the order of `RESULTS.md`.
-pub const AREAS: [Area; 8] = [
+pub const AREAS: [Area; 9] = [
     ("kinematics", kinematics::sections),
     ("module", module::sections),
     ("arm", arm::sections),
@@ -52,6 +53,7 @@ pub const AREAS: [Area; 8] = [
     ("sensing", sensing::sections),
     ("wrap", wrap::sections),
     ("locomotion", locomotion::sections),
+    ("workspace", workspace::sections),
 ];
 
 /// Runs the named areas (all when `names` is empty), two at a time on separate threads, and

@@ -10,6 +10,8 @@ mod reproduce_ik;
 mod reproduce_locomotion;
 mod reproduce_planning;
 mod reproduce_sensing;
+mod reproduce_workspace;
 mod results;
 mod sensing;
+mod workspace;
 mod wrap;

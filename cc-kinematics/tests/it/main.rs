@@ -8,3 +8,4 @@ mod jacobian;
 mod taylor;
 mod tendon;
 mod urdf;
+mod workspace;

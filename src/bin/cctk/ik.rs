@@ -37,6 +37,10 @@ pub(crate) struct IkArgs {
     /// (otherwise each from `initial`, by default every section straight at mid length).
     #[arg(long)]
     trajectory: bool,
+    /// Threads for independent targets (not with --trajectory), at most 1024; 0: one per
+    /// core. The results are the same for every thread count.
+    #[arg(long, default_value_t = 0)]
+    threads: usize,
 }
 
 #[derive(Deserialize)]
@@ -66,10 +70,14 @@ pub(crate) struct IkOut {
     solve_time_us: Real,
 }
 
+/// Most `--threads` (more only costs memory: the solves are CPU-bound).
+const MAX_THREADS: usize = 1024;
+
 const REQUEST: &str =
     "an ik request {\"targets\":[POSE,..],\"initial\":CONFIG?,\"position_only\":bool?}";
 
-/// Reads the request, checks every target, and solves them in turn.
+/// Reads the request, checks every target, and solves them: in turn along a trajectory,
+/// otherwise in parallel.
 pub(crate) fn run(g: &Globals, a: &IkArgs) -> Result<Vec<IkOut>> {
     let robot = g.robot(DEFAULT_ROBOT)?;
     let req: Request = io::stdin_json(REQUEST)?;
@@ -127,20 +135,47 @@ pub(crate) fn run(g: &Globals, a: &IkArgs) -> Result<Vec<IkOut>> {
         IkMethod::MinCurvature => constrained(Cost::MinCurvature),
         IkMethod::MinStep => constrained(Cost::MinStep),
     };
-    let mut current = initial.clone();
-    let mut out = Vec::with_capacity(targets.len());
-    for (i, t) in targets.iter().enumerate() {
-        let start = if a.trajectory {
-            current.clone()
-        } else {
-            initial.clone()
-        };
+    let timed = |t: &IkTarget, start: &[ExpCoords]| {
         let t0 = Instant::now();
-        let sol = method
-            .solve(&robot, t, &start, Some(&start))
-            .with_context(|| format!("targets[{i}]"))?;
-        let us = t0.elapsed().as_secs_f64() * 1e6;
-        current = sol.config.iter().map(ArcParams::to_exp).collect();
+        let sol = method.solve(&robot, t, start, Some(start));
+        (sol, t0.elapsed().as_secs_f64() * 1e6)
+    };
+    let solved: Vec<(Result<IkSolution, cc_ik::IkError>, Real)> = if a.trajectory {
+        // Each target warm from the previous solution: sequential.
+        let mut current = initial.clone();
+        let mut solved = Vec::with_capacity(targets.len());
+        for t in &targets {
+            let (sol, us) = timed(t, &current);
+            if let Ok(s) = &sol {
+                current = s.config.iter().map(ArcParams::to_exp).collect();
+            }
+            let failed = sol.is_err();
+            solved.push((sol, us));
+            if failed {
+                break;
+            }
+        }
+        solved
+    } else {
+        // Independent targets: in parallel, results in input order (each solve is a function
+        // of its target alone, so the output does not depend on `threads`).
+        if a.threads > MAX_THREADS {
+            bail!("--threads {}: at most {MAX_THREADS}", a.threads);
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(a.threads)
+            .build()
+            .context("--threads: cannot start the thread pool")?;
+        pool.install(|| {
+            use rayon::prelude::*;
+            // Every method here seeds from the robot's table: build it once, up front.
+            cc_ik::SeedTable::shared(&robot);
+            targets.par_iter().map(|t| timed(t, &initial)).collect()
+        })
+    };
+    let mut out = Vec::with_capacity(solved.len());
+    for (i, (sol, us)) in solved.into_iter().enumerate() {
+        let sol = sol.with_context(|| format!("targets[{i}]"))?;
         io::check_finite(&sol, &format!("the solution of targets[{i}]"))?;
         out.push(IkOut {
             solution: sol,

@@ -53,6 +53,7 @@ mod robot;
 mod scalability;
 mod sense;
 mod urdf_joints;
+mod workspace;
 mod wrap;
 
 use anyhow::Result;
@@ -81,7 +82,8 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                -> [{\"status\":\"converged\"|\"iteration_limit\"|\"infeasible\"|\"stalled\",\"config\":CONFIG,
                     \"tendon_lengths\":[TENDONS,..],\"position_error\":m,\"orientation_error\":rad,
                     \"iterations\":n,\"restarts\":n,\"solve_time_us\":t},..]
-               --method dls|pose-error|min-curvature|min-step, --space tendon|arc, --trajectory.
+               --method dls|pose-error|min-curvature|min-step, --space tendon|arc, --trajectory,
+               --threads N (independent targets in parallel, 0 = all cores; same results).
                Unreachable targets come back non-converged with the closest pose found;
                \"stalled\": an SQP method found no step that lowers the error (best iterate returned).
 
@@ -106,6 +108,15 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                beta in {30,45,60} deg x omega in {92,184,276,368} deg/s -> {\"rows\":[{\"beta\":..,
                \"alpha\":..,\"omega\":..,\"speed_m_s\":..,\"body_lengths_per_s\":..,\"limited_by_motors\":bool,
                \"rotation_per_period_rad\":..},..],\"best\":{same}}
+
+  workspace    --samples N [--voxel M] [--sampling arc|tendon|grid] [--seed S] [--threads N]
+               [--plot FILE.svg]  (no stdin; --robot as everywhere)
+               -> {\"samples\":n,\"bounds\":{\"min\":[x,y,z],\"max\":[x,y,z]},\"volume_m3\":v,
+                   \"voxels\":[{\"center\":[x,y,z],\"count\":n,\"dexterity\":d},..],\"voxel_m\":m,
+                   \"sampling\":\"arc\"|\"tendon\"|\"grid\",\"seed\":s,\"direction_bins\":128}
+               volume_m3 = occupied voxels x voxel_m^3; dexterity = fraction of the 128 equal-area
+               cells of tip approach directions (tip z axis) seen in the voxel. --plot draws the
+               x-z (y = 0) and x-y (middle height) cross-sections. Same output for every --threads.
 
   wrap         {\"object\":OBJECT,\"mode\":\"planar\"|\"spatial\",\"wraps\":N}   (--robot default wrap-arm)
                OBJECT = {\"kind\":\"bottle\",\"diameter\":m,\"height\":m,\"neck\":{\"diameter\":m,\"length\":m}(optional)}
@@ -273,6 +284,8 @@ enum Command {
     Hw(hw::HwArgs),
     /// Scalability limits of Table 2.3 and the battery life, from the module parameters.
     Scalability(scalability::ScalabilityArgs),
+    /// The sampled workspace: bounds, volume, voxel counts and dexterity (no stdin).
+    Workspace(workspace::WorkspaceArgs),
     /// Touch-based wraps of an object read from stdin (section 5.2).
     Wrap(wrap::WrapArgs),
     /// Shape-based classification from wraps: train a model, or wrap and classify an object.
@@ -298,6 +311,7 @@ fn dispatch(g: &Globals, command: &Command) -> Result<()> {
         Command::Wrap(a) => io::print_json(&wrap::run(g, a)?, g.pretty),
         Command::Classify(a) => io::print_json(&classify::run(g, a)?, g.pretty),
         Command::Locomote(a) => io::print_json(&locomote::run(a)?, g.pretty),
+        Command::Workspace(a) => io::print_json(&workspace::run(g, a)?, g.pretty),
     }
 }
 
