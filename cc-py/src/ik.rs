@@ -328,9 +328,10 @@ fn solve(
 /// or "min-step" (Cost 3, from `previous`). `settings`: a dict of `DlsSettings` fields for
 /// "dls", of `SqpSettings` fields otherwise (missing fields take their defaults). `space`:
 /// "tendon" or "arc" iteration variables. `initial`: the start, `(n, 3)` arcs (default: every
-/// section straight at mid-length).
+/// section straight at mid-length). `threads`: worker threads for a batch (0: one per core;
+/// default 1, the calling thread); the results are the same for every thread count.
 #[pyfunction]
-#[pyo3(signature = (robot, target, *, method = "dls", initial = None, previous = None, settings = None, space = None))]
+#[pyo3(signature = (robot, target, *, method = "dls", initial = None, previous = None, settings = None, space = None, threads = 1))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn ik<'py>(
     py: Python<'py>,
@@ -341,7 +342,14 @@ pub(crate) fn ik<'py>(
     previous: Option<&Bound<'py, PyAny>>,
     settings: Option<&Bound<'py, PyAny>>,
     space: Option<&str>,
+    threads: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
+    const MAX_THREADS: usize = 1024;
+    if threads > MAX_THREADS {
+        return Err(invalid(format!(
+            "`threads` must be at most {MAX_THREADS}, got {threads}"
+        )));
+    }
     let solver = self::method(method, settings, space)?;
     let (targets, batch) = targets(target)?;
     let start = start(robot, initial)?;
@@ -351,12 +359,37 @@ pub(crate) fn ik<'py>(
     };
     let r = &robot.inner;
     let results = py.detach(|| {
-        targets
-            .iter()
-            .map(|t| solve(r, &solver, t, &start, previous.as_deref()))
-            .collect::<Result<Vec<_>, _>>()
+        let run = || {
+            use rayon::prelude::*;
+            targets
+                .par_iter()
+                .map(|t| solve(r, &solver, t, &start, previous.as_deref()))
+                .collect::<Vec<_>>()
+        };
+        if threads == 1 {
+            // On the calling thread: no pool to start for a single solve.
+            return Ok(targets
+                .iter()
+                .map(|t| solve(r, &solver, t, &start, previous.as_deref()))
+                .collect());
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map(|pool| pool.install(run))
+            .map_err(|e| e.to_string())
     });
-    let results = results.map_err(error)?;
+    let results: Vec<Result<IkResult, cc_ik::IkError>> = results.map_err(invalid)?;
+    let results = results
+        .into_iter()
+        .enumerate()
+        .map(|(k, r)| {
+            r.map_err(|e| match batch {
+                Batch::One => error(e),
+                Batch::Many(_) => crate::error::at(format!("target[{k}]"), e),
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
     match batch {
         Batch::One => Ok(Bound::new(py, results[0].clone())?.into_any()),
         Batch::Many(_) => Ok(Bound::new(

@@ -46,6 +46,17 @@ def test_batch_equals_single_solves(arm):
         assert one.iterations == batch.iterations[i]
 
 
+def test_threads_give_the_same_results(arm):
+    targets = arm.forward(configs(arm, 30, seed=6))
+    one = cc.ik(arm, targets, threads=1)
+    for n in (0, 2, 3):
+        other = cc.ik(arm, targets, threads=n)
+        assert np.array_equal(other.config, one.config)
+        assert other.iterations == one.iterations
+    with pytest.raises(cc.Error, match="threads"):
+        cc.ik(arm, targets, threads=10**6)
+
+
 def test_position_only_and_arc_space(arm):
     target = arm.forward(configs(arm, 1, seed=8)[0])[:3, 3]
     r = cc.ik(arm, target, space="arc")

@@ -145,6 +145,7 @@ def ik(
     previous: Optional[ArrayLike] = None,
     settings: Settings = None,
     space: Optional[Space] = None,
+    threads: int = 1,
 ) -> Union[IkResult, IkBatchResult]:
     """IK of a (4, 4) pose or (3,) position (an IkResult), or of a batch (N, 4, 4) / (N, 3)
     of independent targets (an IkBatchResult)."""
