@@ -156,6 +156,9 @@ pub(crate) struct ArcDerivs {
 impl ArcDerivs {
     /// Value and first derivatives only when `second` is false (second derivatives zero).
     pub(crate) fn with_order(s: Real, u: Real, v: Real, second: bool) -> Self {
+        if !second {
+            return Self::first(s, u, v);
+        }
         let x = u * u + v * v;
         let c = Coeffs::new(x);
         let a = through_x(c.f[0], c.d1[0], c.d2[0], u, v);
@@ -224,6 +227,52 @@ impl ArcDerivs {
             centroid,
             dcentroid,
             ddcentroid,
+        }
+    }
+}
+
+impl ArcDerivs {
+    /// Value and first derivatives in closed form (the residual without its Jacobian): the
+    /// product rule on `p = s (b u, b v, a)`, the centroid `s (c u, c v, b)` and
+    /// `R = I + a K + b K²`, with `∂f/∂u = 2u f'`, `∂f/∂v = 2v f'`.
+    fn first(s: Real, u: Real, v: Real) -> Self {
+        let co = Coeffs::new(u * u + v * v);
+        let [a, b, c] = co.f;
+        let (au, av) = (2.0 * u * co.d1[0], 2.0 * v * co.d1[0]);
+        let (bu, bv) = (2.0 * u * co.d1[1], 2.0 * v * co.d1[1]);
+        let (cu, cv) = (2.0 * u * co.d1[2], 2.0 * v * co.d1[2]);
+        let p = Vec3::new(s * b * u, s * b * v, s * a);
+        let dp = [
+            Vec3::new(b * u, b * v, a),
+            Vec3::new(s * (bu * u + b), s * bu * v, s * au),
+            Vec3::new(s * bv * u, s * (bv * v + b), s * av),
+        ];
+        let centroid = Vec3::new(s * c * u, s * c * v, s * b);
+        let dcentroid = [
+            Vec3::new(c * u, c * v, b),
+            Vec3::new(s * (cu * u + c), s * cu * v, s * bu),
+            Vec3::new(s * cv * u, s * (cv * v + c), s * bv),
+        ];
+        let k = skew(&Vec3::new(-v, u, 0.0));
+        let k2 = k * k;
+        let ku = skew(&Vec3::y());
+        let kv = -skew(&Vec3::x());
+        let r = Matrix3::identity() + k * a + k2 * b;
+        let dr = [
+            Matrix3::zeros(),
+            k * au + ku * a + k2 * bu + (ku * k + k * ku) * b,
+            k * av + kv * a + k2 * bv + (kv * k + k * kv) * b,
+        ];
+        Self {
+            r,
+            p,
+            dr,
+            dp,
+            ddr: [[Matrix3::zeros(); 3]; 3],
+            ddp: [[Vec3::zeros(); 3]; 3],
+            centroid,
+            dcentroid,
+            ddcentroid: [[Vec3::zeros(); 3]; 3],
         }
     }
 }
@@ -343,6 +392,31 @@ mod tests {
                 "{mean} vs {}",
                 d.centroid
             );
+        }
+    }
+
+    /// The closed-form first order (no Hessians) is the same arithmetic regrouped: it agrees
+    /// with the product-rule version to rounding (1e-13 of entries of order 1).
+    #[test]
+    fn first_order_matches_the_full_derivatives() {
+        for &(s, u, v) in &[
+            (0.2, 0.0, 0.0),
+            (0.15, 0.3, -0.2),
+            (0.3, 1.4, 0.9),
+            (0.1, -2.5, 1.0),
+        ] {
+            let full = ArcDerivs::with_order(s, u, v, true);
+            let first = ArcDerivs::with_order(s, u, v, false);
+            assert!((full.r - first.r).amax() < 1e-13 && (full.p - first.p).amax() < 1e-13);
+            assert!((full.centroid - first.centroid).amax() < 1e-13);
+            for a in 0..3 {
+                assert!((full.dr[a] - first.dr[a]).amax() < 1e-13, "dr {a}");
+                assert!((full.dp[a] - first.dp[a]).amax() < 1e-13, "dp {a}");
+                assert!(
+                    (full.dcentroid[a] - first.dcentroid[a]).amax() < 1e-13,
+                    "dc {a}"
+                );
+            }
         }
     }
 }

@@ -36,7 +36,7 @@ pub(crate) struct TendonAt {
 }
 
 /// How `∂F/∂z` was factorised at the solution, for the variational equations.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[allow(clippy::large_enum_variant)] // Copy, on the stack, one per evaluation: no boxing wanted
 pub(crate) enum Factor {
     /// No tensioned tendon: `∂F/∂z = K`.
@@ -58,18 +58,30 @@ impl Factor {
 
 /// `L D Lᵀ` factors (unit lower triangle, row-major) of a symmetric positive definite 6 × 6
 /// matrix, written out on arrays: this solve runs at every integration stage.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Chol6 {
-    l: [[Real; 6]; 6],
+    /// The strict lower triangle of `L`, packed by rows: `(i, j)` at `i (i − 1) / 2 + j`
+    /// (kept small: factors are remembered for every integration stage).
+    l: [Real; 15],
     inv_d: [Real; 6],
+    /// The strains at which the matrix was evaluated.
+    at: Vector6<Real>,
+    /// The bound `M` of [`solve_strains`] there.
+    m3: Real,
+}
+
+/// Index of `(i, j)`, `j < i`, in [`Chol6::l`].
+#[inline(always)]
+const fn tri(i: usize, j: usize) -> usize {
+    i * (i - 1) / 2 + j
 }
 
 impl Chol6 {
-    /// Factorises the lower triangle of `a`; `None` unless it is positive definite.
+    /// Factorises the lower triangle of `a`, evaluated at `at`; `None` unless it is
+    /// positive definite.
     #[inline]
-    fn new(a: &[[Real; 6]; 6]) -> Option<Self> {
-        let mut l = [[0.0; 6]; 6];
-        let mut d = [0.0; 6];
+    fn new(a: &[[Real; 6]; 6], at: &Vector6<Real>, m3: Real) -> Option<Self> {
+        let mut l = [0.0; 15];
         let mut inv_d = [0.0; 6];
         for i in 0..6 {
             // l[i][j] d[j] for j < i, kept in `ld` to avoid recomputing.
@@ -77,23 +89,26 @@ impl Chol6 {
             for j in 0..i {
                 let mut sum = a[i][j];
                 for k in 0..j {
-                    sum -= ld[k] * l[j][k];
+                    sum -= ld[k] * l[tri(j, k)];
                 }
                 ld[j] = sum;
-                l[i][j] = sum * inv_d[j];
+                l[tri(i, j)] = sum * inv_d[j];
             }
             let mut di = a[i][i];
             for k in 0..i {
-                di -= ld[k] * l[i][k];
+                di -= ld[k] * l[tri(i, k)];
             }
             if di.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                 return None;
             }
-            d[i] = di;
             inv_d[i] = 1.0 / di;
-            l[i][i] = 1.0;
         }
-        Some(Self { l, inv_d })
+        Some(Self {
+            l,
+            inv_d,
+            at: *at,
+            m3,
+        })
     }
 
     /// `A⁻¹ b`.
@@ -104,7 +119,7 @@ impl Chol6 {
         for i in 0..6 {
             let mut sum = b[i];
             for k in 0..i {
-                sum -= self.l[i][k] * y[k];
+                sum -= self.l[tri(i, k)] * y[k];
             }
             y[i] = sum;
         }
@@ -112,7 +127,7 @@ impl Chol6 {
         for i in (0..6).rev() {
             let mut sum = y[i] * self.inv_d[i];
             for k in i + 1..6 {
-                sum -= self.l[k][i] * x[k];
+                sum -= self.l[tri(k, i)] * x[k];
             }
             x[i] = sum;
         }
@@ -128,38 +143,74 @@ pub(crate) struct StrainFailure;
 /// point's strains needs 2–3; the cap only matters for garbage input).
 const MAX_NEWTON: usize = 40;
 
-/// Newton stops after a step below this, relative to `max(1, |z|∞)`, when the variational
-/// equations need the Jacobian: the error left after the step is of order its square (1e-18),
-/// and the Jacobian, taken before that step, is within 1e-9 × (tendon coupling, ≤ 0.1 here)
-/// of the one at the solution.
-const STEP_TOLERANCE: Real = 1e-9;
+/// Newton stops when the step just taken leaves the Jacobian (factorised before that step)
+/// within this relative distance of the one at the solution, when the variational equations
+/// need it exactly ...
+const JACOBIAN_TOLERANCE: Real = 1e-9;
 
-/// ... and when only the strains matter (shots without variational columns): the error left
-/// after a step of 1e-6 is below (coupling ≤ 0.1) × 1e-12 relative.
-const STEP_TOLERANCE_VALUE_ONLY: Real = 1e-6;
+/// ... or within this, when they only feed Newton's method (whose convergence factor is the
+/// Jacobian's relative error: 1e-6 costs nothing in outer iterations).
+const JACOBIAN_TOLERANCE_NEWTON: Real = 1e-6;
+
+/// ... and when the strains themselves are left within this of the solution, relative to
+/// `max(1, |z|∞)` (`v_z ≈ 1`): a rotation error of 1e-10 rad per metre of backbone, a tenth of
+/// the Cosserat solver's default tolerance on a 1 m robot.
+const VALUE_TOLERANCE: Real = 1e-10;
+
+/// Largest contraction factor `M d` (see [`solve_strains`]) for which a chord step with an
+/// old factor is tried.
+const CHORD_CONTRACTION: Real = 1e-5;
+
+/// How exactly [`solve_strains`] must return the factor of `∂F/∂z` besides the strains.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Need {
+    /// Only the strains (no variational columns).
+    Value,
+    /// The factor for Newton's Jacobian (`JACOBIAN_TOLERANCE_NEWTON`).
+    Newton,
+    /// The factor for exact derivatives (`JACOBIAN_TOLERANCE`).
+    Exact,
+}
 
 /// Solves `F(z) = y` for `z = (v, u)`, starting from `z` (the previous point's strains) and
 /// overwriting it. Writes `|w_i|` (the tendon length per unit reference length) into
-/// `speeds`. Returns the factorisation of `∂F/∂z` at the solution.
+/// `speeds`. Leaves the factorisation of `∂F/∂z` near the solution (see below) in `factor`.
+///
+/// With `prior`, `factor` holds one from the last shot at the same integration stage: when it
+/// is close enough, one *chord* step with it (no new Jacobian, no new factorisation) replaces
+/// Newton's method; not for [`Need::Exact`].
+///
+/// # When to stop
+/// In the energy metric `x = K^{1/2} (z − z*)` the Hessian `H` of the potential is at least
+/// `I`, and its third derivative is bounded by `M = 3 Σ τ_i β_i³ / |w_i|²` with
+/// `β_i² = 1/min k_v + |r_i|²/min k_u` (a unit step in `x` moves `w_i` by at most `β_i`, and
+/// `|D³|w|| ≤ 3/|w|²`). A step `s = −H(z_f)⁻¹ F(z)` with `H` factorised at `z_f` at distance
+/// `d` from `z` (`d = 0` for Newton's method) leaves an error of at most about
+/// `M (d + |s|_x/2) |s|_x` in `x` (so the strains are within that over `√min k` in `z`), and
+/// the factor is within `M (d + |s|_x)` of the Hessian at the solution, relatively. Both bounds
+/// are evaluated after every step, so a good starting point (the strains of the last shot)
+/// costs a single step instead of a second one that only confirms the first.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_strains(
-    exact_jacobian: bool,
+    need: Need,
     k: &[Real; 6],
     zstar: &[Real; 6],
     tendons: &[TendonAt],
     y: &Vector6<Real>,
     z: &mut Vector6<Real>,
     speeds: &mut [Real],
-) -> Result<Factor, StrainFailure> {
+    factor: &mut Factor,
+    prior: bool,
+) -> Result<(), StrainFailure> {
     let tensioned = tendons.iter().any(|t| t.tension > 0.0);
     if !tensioned {
         for i in 0..6 {
             z[i] = zstar[i] + y[i] / k[i];
         }
-        for (t, sp) in tendons.iter().zip(speeds.iter_mut()) {
-            *sp = tendon_tangent(z, t).norm();
-        }
+        write_speeds(z, tendons, speeds);
+        *factor = Factor::Diagonal;
         return if z.iter().all(|x| x.is_finite()) {
-            Ok(Factor::Diagonal)
+            Ok(())
         } else {
             Err(StrainFailure)
         };
@@ -167,11 +218,41 @@ pub(crate) fn solve_strains(
     if !z.iter().all(|x| x.is_finite()) {
         *z = Vector6::from_fn(|i, _| zstar[i] + y[i] / k[i]);
     }
+    let sqrt_kmin = k.iter().copied().fold(Real::INFINITY, Real::min).sqrt();
+    let jacobian_tolerance = match need {
+        Need::Value => Real::INFINITY,
+        Need::Newton => JACOBIAN_TOLERANCE_NEWTON,
+        Need::Exact => JACOBIAN_TOLERANCE,
+    };
+    // Accept a step of energy-norm `sx` taken with a factor at distance `d`.
+    let accept = |m3: Real, d: Real, sx: Real, scale: Real| {
+        m3 * (d + 0.5 * sx) * sx / sqrt_kmin <= VALUE_TOLERANCE * scale
+            && m3 * (d + sx) <= jacobian_tolerance
+    };
+    // A chord step only when the old factor is close: its contraction factor `M d` must be
+    // small enough for a single step from a good start (else Newton's first step is needed
+    // anyway, and the chord's evaluation would be wasted).
+    if need != Need::Exact
+        && prior
+        && let Factor::Dense(old) = &*factor
+        && let d = energy_norm(k, &(*z - old.at))
+        && old.m3 * d <= CHORD_CONTRACTION
+    {
+        let scale = z.amax().max(1.0);
+        let e = evaluate::<false>(k, zstar, tendons, y, z);
+        let step = -old.solve(&e.f);
+        let sx = energy_norm(k, &step);
+        if step.iter().all(|x| x.is_finite()) && accept(e.m3, d, sx, scale) {
+            *z += step;
+            write_speeds(z, tendons, speeds);
+            return Ok(());
+        }
+    }
     for _ in 0..MAX_NEWTON {
         let scale = z.amax().max(1.0);
-        let (f, jac, phi) = evaluate(k, zstar, tendons, y, z, true);
-        let chol = Chol6::new(&jac.ok_or(StrainFailure)?).ok_or(StrainFailure)?;
-        let step = -chol.solve(&f);
+        let e = evaluate::<true>(k, zstar, tendons, y, z);
+        let chol = Chol6::new(&e.jacobian.ok_or(StrainFailure)?, z, e.m3).ok_or(StrainFailure)?;
+        let step = -chol.solve(&e.f);
         if !step.iter().all(|x| x.is_finite()) {
             return Err(StrainFailure);
         }
@@ -181,10 +262,11 @@ pub(crate) fn solve_strains(
         // solution the potential is flat to rounding anyway.
         let mut alpha = 1.0;
         if size > 1e-2 * scale {
-            let slope = f.dot(&step);
+            let slope = e.f.dot(&step);
+            let phi = potential(k, zstar, tendons, y, z);
             for _ in 0..30 {
                 let trial = *z + step * alpha;
-                let (_, _, phi_t) = evaluate(k, zstar, tendons, y, &trial, false);
+                let phi_t = potential(k, zstar, tendons, y, &trial);
                 if phi_t <= phi + 1e-4 * alpha * slope {
                     break;
                 }
@@ -192,19 +274,26 @@ pub(crate) fn solve_strains(
             }
         }
         *z += step * alpha;
-        let stop = if exact_jacobian {
-            STEP_TOLERANCE
-        } else {
-            STEP_TOLERANCE_VALUE_ONLY
-        };
-        if size <= stop * scale {
-            for (t, sp) in tendons.iter().zip(speeds.iter_mut()) {
-                *sp = tendon_tangent(z, t).norm();
-            }
-            return Ok(Factor::Dense(chol));
+        if alpha == 1.0 && accept(e.m3, 0.0, energy_norm(k, &step), scale) {
+            write_speeds(z, tendons, speeds);
+            *factor = Factor::Dense(chol);
+            return Ok(());
         }
     }
     Err(StrainFailure)
+}
+
+/// `|K^{1/2} s|`.
+#[inline]
+fn energy_norm(k: &[Real; 6], s: &Vector6<Real>) -> Real {
+    (0..6).map(|i| k[i] * s[i] * s[i]).sum::<Real>().sqrt()
+}
+
+#[inline]
+fn write_speeds(z: &Vector6<Real>, tendons: &[TendonAt], speeds: &mut [Real]) {
+    for (t, sp) in tendons.iter().zip(speeds.iter_mut()) {
+        *sp = tendon_tangent(z, t).norm();
+    }
 }
 
 /// `w = v + u × r + r'`.
@@ -215,38 +304,81 @@ fn tendon_tangent(z: &Vector6<Real>, t: &TendonAt) -> Vec3 {
     v + u.cross(&t.r) + t.dr
 }
 
-/// `F(z)`, optionally `∂F/∂z` (lower triangle), and the potential whose gradient `F` is.
-#[inline]
-#[allow(clippy::needless_range_loop)] // the index loops mirror the block formulas
-fn evaluate(
+/// `max |D³|w|[d, d, d]| |w|²` over unit `d`: `D³|w|[d,d,d] = −3 c (1 − c²) / |w|²` with
+/// `c = t · d`, largest at `c = 1/√3`: `2/√3`.
+const THIRD_DERIVATIVE: Real = 1.154_700_538_379_251_5;
+
+/// What [`evaluate`] returns.
+struct Evaluated {
+    f: Vector6<Real>,
+    /// `∂F/∂z` (lower triangle) when asked for and defined.
+    jacobian: Option<[[Real; 6]; 6]>,
+    /// The third-derivative bound `M` of [`solve_strains`].
+    m3: Real,
+}
+
+/// The potential `½ (z − z*)ᵀ K (z − z*) + Σ τ_i |w_i| − yᵀz` whose gradient `F` is (NaN
+/// where a tendon tangent vanishes).
+fn potential(
     k: &[Real; 6],
     zstar: &[Real; 6],
     tendons: &[TendonAt],
     y: &Vector6<Real>,
     z: &Vector6<Real>,
-    with_jacobian: bool,
-) -> (Vector6<Real>, Option<[[Real; 6]; 6]>, Real) {
-    let mut f = Vector6::zeros();
+) -> Real {
     let mut phi = 0.0;
     for i in 0..6 {
         let d = z[i] - zstar[i];
-        f[i] = k[i] * d - y[i];
         phi += 0.5 * k[i] * d * d - y[i] * z[i];
+    }
+    for t in tendons.iter().filter(|t| t.tension > 0.0) {
+        let len = tendon_tangent(z, t).norm();
+        if len.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+            return Real::NAN;
+        }
+        phi += t.tension * len;
+    }
+    phi
+}
+
+/// `F(z)`, optionally `∂F/∂z` (lower triangle), and the bound `M`.
+#[inline]
+#[allow(clippy::needless_range_loop)] // the index loops mirror the block formulas
+fn evaluate<const WITH_JACOBIAN: bool>(
+    k: &[Real; 6],
+    zstar: &[Real; 6],
+    tendons: &[TendonAt],
+    y: &Vector6<Real>,
+    z: &Vector6<Real>,
+) -> Evaluated {
+    let with_jacobian = WITH_JACOBIAN;
+    let mut f = Vector6::zeros();
+    for i in 0..6 {
+        let d = z[i] - zstar[i];
+        f[i] = k[i] * d - y[i];
     }
     // Tendon part of ∂F/∂z: Σ c_i (BᵢᵀBᵢ − q_i q_iᵀ) with c = τ/|w|, q = Bᵀt = (t, r × t) and
     // BᵀB = [I, −[r]×; [r]×, |r|² I − r rᵀ] (B = [I, −[r]×]): sums of c, c r, c r rᵀ, c |r|².
     let mut qq = [[0.0; 6]; 6];
     let (mut sc, mut scr, mut scr2) = (0.0, Vec3::zeros(), 0.0);
+    let inv_kv = 1.0 / k[0].min(k[1]).min(k[2]);
+    let inv_ku = 1.0 / k[3].min(k[4]).min(k[5]);
+    let mut m3 = 0.0;
     let mut scrr = [[0.0; 3]; 3];
     for t in tendons.iter().filter(|t| t.tension > 0.0) {
         let w = tendon_tangent(z, t);
         let len = w.norm();
         if len.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
-            return (f, None, Real::NAN);
+            return Evaluated {
+                f,
+                jacobian: None,
+                m3: Real::INFINITY,
+            };
         }
+        let beta2 = inv_kv + t.r.norm_squared() * inv_ku;
+        m3 += THIRD_DERIVATIVE * t.tension * beta2 * beta2.sqrt() / (len * len);
         let tan = w / len;
         let m = t.r.cross(&tan);
-        phi += t.tension * len;
         let q = [tan.x, tan.y, tan.z, m.x, m.y, m.z];
         for i in 0..6 {
             f[i] += t.tension * q[i];
@@ -297,12 +429,20 @@ fn evaluate(
         }
     }
     if !with_jacobian {
-        return (f, None, phi);
+        return Evaluated {
+            f,
+            jacobian: None,
+            m3,
+        };
     }
     for i in 0..6 {
         j[i][i] += k[i];
     }
-    (f, Some(j), phi)
+    Evaluated {
+        f,
+        jacobian: Some(j),
+        m3,
+    }
 }
 
 #[cfg(test)]
@@ -334,8 +474,9 @@ mod tests {
         ];
         let y = Vector6::new(0.1, -0.2, -6.0, 0.02, 0.01, 0.003);
         let z = Vector6::new(1e-5, -2e-5, 0.9999, 3.0, -1.5, 0.2);
-        let (_, jac, _) = evaluate(&k, &zs, &tendons, &y, &z, true);
-        let low = jac.unwrap();
+        let low = evaluate::<true>(&k, &zs, &tendons, &y, &z)
+            .jacobian
+            .unwrap();
         let jac =
             cc_kinematics::nalgebra::Matrix6::from_fn(
                 |r, c| if r >= c { low[r][c] } else { low[c][r] },
@@ -349,8 +490,8 @@ mod tests {
             let mut zm = z;
             zp[c] += h;
             zm[c] -= h;
-            let (fp, _, _) = evaluate(&k, &zs, &tendons, &y, &zp, false);
-            let (fm, _, _) = evaluate(&k, &zs, &tendons, &y, &zm, false);
+            let fp = evaluate::<false>(&k, &zs, &tendons, &y, &zp).f;
+            let fm = evaluate::<false>(&k, &zs, &tendons, &y, &zm).f;
             let fd = (fp - fm) / (2.0 * h);
             let col = jac.column(c);
             let scale = col.amax().max(1.0);
@@ -373,8 +514,30 @@ mod tests {
         let mut speeds = [0.0];
         let mut a = Vector6::new(0.0, 0.0, 1.0, 0.0, 0.0, 0.0);
         let mut b = Vector6::new(0.1, 0.2, 0.5, 30.0, -40.0, 10.0);
-        solve_strains(true, &k, &zs, &tendons, &y, &mut a, &mut speeds).unwrap();
-        solve_strains(true, &k, &zs, &tendons, &y, &mut b, &mut speeds).unwrap();
+        solve_strains(
+            Need::Exact,
+            &k,
+            &zs,
+            &tendons,
+            &y,
+            &mut a,
+            &mut speeds,
+            &mut Factor::Diagonal,
+            false,
+        )
+        .unwrap();
+        solve_strains(
+            Need::Exact,
+            &k,
+            &zs,
+            &tendons,
+            &y,
+            &mut b,
+            &mut speeds,
+            &mut Factor::Diagonal,
+            false,
+        )
+        .unwrap();
         assert!((a - b).amax() < 1e-12, "{a} {b}");
         // Pure tendon moment: u_y = τ r / EI bends toward the tendon (+x), v_z = 1 − τ/EA.
         assert!((a[4] - 5.0 * 0.01 / k[4]).abs() < 1e-9);

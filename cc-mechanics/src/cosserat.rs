@@ -10,7 +10,9 @@
 //! the forces distal to `s`): the base force is `Σ F`, and the shooting unknowns reduce to the
 //! base moment `m(0)`, with the tip moment `m(L⁺)` as residual. Its Jacobian
 //! `∂m(L⁺)/∂m(0)` comes from the variational equations of the same RK4 stages: the exact
-//! derivative of the discrete map (to the strain solve's 1e-9 relative convergence).
+//! derivative of the discrete map, to 1e-9 relative ([`shooting_residual`], the compliance,
+//! the tension sensitivities) or, inside Newton's iterations, to 1e-6 (the convergence
+//! factor that costs; see `src/constitutive.rs`).
 //!
 //! # Newton, warm starts, continuation
 //! Newton's method in a dogleg trust region, in rotation-scaled variables (`y L / EI_min`,
@@ -18,9 +20,16 @@
 //! lever arms of the tendon-only shape; when the load parameter (`Σ |F| s² / EI + …`) says
 //! several equilibria may exist (compressive part above 2, near Euler's π²/4, or total above
 //! 6), they follow the load path from the unloaded rod by continuation instead, so the
-//! equilibrium returned is the one the rod reaches as its loads grow. Warm solves start from
-//! the previous solution, extrapolated along a trajectory, and fall back to continuation.
-//! Every outcome is a [`SolveStatus`] with the best iterate.
+//! equilibrium returned is the one the rod reaches as its loads grow.
+//!
+//! Warm solves start from the previous solution's base moments extrapolated along the
+//! trajectory (polynomial, of the order that predicted the last step best) and iterate by
+//! Broyden's method from the previous solution's Jacobian on shots *without* variational
+//! columns, each strain solve starting from the strains (and the factorisation) of the same
+//! integration stage in the previous solve: on a slowly changing trajectory one corrected
+//! shot verifies the equilibrium. A Broyden step that fails to halve the residual hands over
+//! to Newton's method with exact Jacobians, and that to continuation. Every outcome is a
+//! [`SolveStatus`] with the best iterate.
 //!
 //! # Integrator
 //! Fixed-step classical RK4 (smooth in the unknowns, so Newton sees an exactly differentiable
@@ -36,12 +45,13 @@
 //! forces up to 0.3 N per axis, default settings), the true error was 0.29 of the tolerance in
 //! the median, 0.77 at the 90th percentile and 2.1 times it at worst.
 
-use cc_kinematics::nalgebra::{DMatrix, Matrix3, Matrix6, Rotation3};
+use cc_kinematics::nalgebra::{DMatrix, Matrix3, Matrix6, Rotation3, Vector6};
 use cc_kinematics::{Pose, Real, Vec3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::MechanicsError;
 use crate::load::LoadCase;
+use crate::predict::{HISTORY, predict};
 use crate::problem::Problem;
 use crate::robot::ElasticRobot;
 use crate::shoot::{Shooter, Shot, StationRequest, StationState};
@@ -94,8 +104,9 @@ pub struct CosseratSettings {
     pub continuation: bool,
     /// Largest number of continuation steps (default: `64`).
     pub max_continuation_steps: usize,
-    /// Along a trajectory (a warm start that was itself warm-started), start from the linear
-    /// extrapolation of the last two base moments instead of the last one (default: `true`).
+    /// Along a trajectory (a warm start that was itself warm-started), start from the
+    /// polynomial extrapolation of the last base moments (of the order, up to cubic, that
+    /// predicted the warm start's own best) instead of the last one (default: `true`).
     pub extrapolate_warm_start: bool,
     /// Check the integration error by step doubling (one extra shot with twice the steps)
     /// and refine the grid until the estimate of the tool position's error is below
@@ -212,6 +223,27 @@ pub struct CosseratSolution {
     pub shots: usize,
     /// RK4 steps over all shots.
     pub rk_steps: usize,
+    /// What the next warm start reuses (private: the Jacobian and the strain hints).
+    warm_data: WarmData,
+}
+
+/// What a solution hands to the next warm start besides its public fields.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct WarmData {
+    /// `∂m(L⁺)/∂m(0)` near the solution (exact from the last Newton shot, or Broyden-updated).
+    jacobian: Option<Matrix3<Real>>,
+    /// Strains at every RK4 stage of the last shot, and the step counts they belong to: the
+    /// next solve starts its strain solves from them.
+    memory: Vec<Vector6<Real>>,
+    memory_grid: Vec<usize>,
+    /// The strain factors at the same stages.
+    factors: Vec<crate::constitutive::Factor>,
+    /// The warm start's own `memory` when it was on the same grid (else empty): with both,
+    /// the next solve extrapolates the strains linearly along the trajectory.
+    previous_memory: Vec<Vector6<Real>>,
+    /// Base moments of this solution and the warm starts before it, latest first (at most
+    /// `HISTORY`): the next warm start extrapolates them (`crate::predict`).
+    history: Vec<Vec3>,
 }
 
 impl CosseratSolution {
@@ -588,19 +620,42 @@ pub fn solve_cosserat(
     shooter.refinement = warm.map_or(1.0, |w| w.refinement.max(1.0));
     shooter.record_lengths = true;
     shooter.record_plates = true;
+    shooter.exact_columns = false;
     let (compressive, alpha) = load_parameters(robot, &problem);
     let direct = warm.is_some() || (compressive <= DIRECT_COMPRESSIVE && alpha <= DIRECT_TOTAL);
     let mut outcome = match warm {
         Some(w) => {
-            let y0 = match w.previous_base_moment {
-                Some(prev) if settings.extrapolate_warm_start => w.base_moment * 2.0 - prev,
-                _ => w.base_moment,
-            };
-            let o = newton(&mut shooter, y0, settings);
-            if o.status.is_converged() || y0 == w.base_moment {
-                o
+            let y0 = if settings.extrapolate_warm_start && !w.warm_data.history.is_empty() {
+                predict(&w.warm_data.history, |a, b| (a - b).norm()).unwrap_or(w.base_moment)
             } else {
-                newton(&mut shooter, w.base_moment, settings)
+                w.base_moment
+            };
+            let wd = &w.warm_data;
+            shooter.memory = if wd.previous_memory.len() == wd.memory.len() {
+                wd.memory
+                    .iter()
+                    .zip(&wd.previous_memory)
+                    .map(|(a, b)| a * 2.0 - b)
+                    .collect()
+            } else {
+                wd.memory.clone()
+            };
+            shooter.memory_grid.clone_from(&wd.memory_grid);
+            shooter.factors.clone_from(&wd.factors);
+            let quasi = w
+                .warm_data
+                .jacobian
+                .and_then(|j| broyden(&mut shooter, y0, j, settings));
+            match quasi {
+                Some(o) => o,
+                None => {
+                    let o = newton(&mut shooter, y0, settings);
+                    if o.status.is_converged() || y0 == w.base_moment {
+                        o
+                    } else {
+                        newton(&mut shooter, w.base_moment, settings)
+                    }
+                }
             }
         }
         None if direct => {
@@ -619,6 +674,7 @@ pub fn solve_cosserat(
             iterations: 0,
             shot: None,
             last_is_best: false,
+            jacobian: None,
         },
     };
     let mut iterations = outcome.iterations;
@@ -720,6 +776,29 @@ pub fn solve_cosserat(
         checked_curvature,
         shots: shooter.shots + extra.0,
         rk_steps: shooter.rk_steps + extra.1,
+        warm_data: WarmData {
+            jacobian: outcome.jacobian,
+            previous_memory: match warm {
+                Some(w)
+                    if w.warm_data.memory_grid == shooter.memory_grid
+                        && w.warm_data.memory.len() == shooter.memory.len() =>
+                {
+                    w.warm_data.memory.clone()
+                }
+                _ => Vec::new(),
+            },
+            memory: shooter.memory,
+            memory_grid: shooter.memory_grid,
+            factors: shooter.factors,
+            history: std::iter::once(outcome.y)
+                .chain(
+                    warm.map_or(&[][..], |w| &w.warm_data.history[..])
+                        .iter()
+                        .copied(),
+                )
+                .take(HISTORY)
+                .collect(),
+        },
     })
 }
 
@@ -851,6 +930,8 @@ struct Outcome {
     shot: Option<Shot<0>>,
     /// True when the shooter's recordings belong to `y`.
     last_is_best: bool,
+    /// `∂m(L⁺)/∂m(0)` at or near `y` (the last one computed), for the next warm start.
+    jacobian: Option<Matrix3<Real>>,
 }
 
 /// Scaled residual `|r| L / EI_min` and the rounding floor it is compared with.
@@ -950,6 +1031,7 @@ fn newton(shooter: &mut Shooter<'_>, y0: Vec3, settings: &CosseratSettings) -> O
         iterations,
         shot: None,
         last_is_best: false,
+        jacobian: None,
     };
     let Some(mut cur) = shot3(shooter, &y) else {
         return fail(y, SolveStatus::NonFinite, iterations);
@@ -973,6 +1055,7 @@ fn newton(shooter: &mut Shooter<'_>, y0: Vec3, settings: &CosseratSettings) -> O
         iterations,
         shot: Some(strip(&cur.2)),
         last_is_best: true,
+        jacobian: Some(cur.1),
     };
     loop {
         let tol = settings.tolerance.max(floor(problem, &y));
@@ -1008,6 +1091,7 @@ fn newton(shooter: &mut Shooter<'_>, y0: Vec3, settings: &CosseratSettings) -> O
                 iterations,
                 shot: Some(s0),
                 last_is_best: true,
+                jacobian: Some(cur.1),
             };
         }
         let evaluated = shot3(shooter, &trial);
@@ -1052,6 +1136,7 @@ fn newton(shooter: &mut Shooter<'_>, y0: Vec3, settings: &CosseratSettings) -> O
                     iterations,
                     shot: Some(strip(&cur.2)),
                     last_is_best: true,
+                    jacobian: Some(cur.1),
                 };
                 continue;
             }
@@ -1069,6 +1154,70 @@ fn newton(shooter: &mut Shooter<'_>, y0: Vec3, settings: &CosseratSettings) -> O
         }
         // Re-shoot the accepted point only when needed: its Jacobian is still `cur`.
     }
+}
+
+/// Most quasi-Newton iterations of a warm step before it hands over to Newton's method.
+const BROYDEN_ITERATIONS: usize = 6;
+
+/// A warm step by Broyden's method: value-only shots (no variational columns) from the
+/// previous solution's Jacobian `j`, updated by Broyden's rank-one ("good") formula after
+/// every step. Along a slowly changing trajectory the Jacobian moves little, so each step
+/// cuts the residual by about the Jacobian's relative change; a shot without columns costs
+/// about a third of one with them. Returns `None` (and the caller runs Newton's method with
+/// exact Jacobians) when a step fails to halve the residual, a shot fails, the step counts
+/// no longer fit the shape, or [`BROYDEN_ITERATIONS`] do not converge.
+fn broyden(
+    shooter: &mut Shooter<'_>,
+    y0: Vec3,
+    j0: Matrix3<Real>,
+    settings: &CosseratSettings,
+) -> Option<Outcome> {
+    let problem = shooter.problem;
+    let shoot = |sh: &mut Shooter<'_>, y: &Vec3| {
+        sh.shoot::<0>(y, &[], &[], &[], &mut Vec::new())
+            .ok()
+            .filter(|s| s.end.m.iter().all(|v| v.is_finite()))
+    };
+    let (mut y, mut j) = (y0, j0);
+    let mut shot = shoot(shooter, &y)?;
+    let mut res = scaled(problem, &shot.end.m);
+    for iterations in 0..=BROYDEN_ITERATIONS {
+        let tol = settings.tolerance.max(floor(problem, &y));
+        if res <= tol {
+            if needs_more_steps(shooter, settings) {
+                return None;
+            }
+            return Some(Outcome {
+                status: SolveStatus::Converged,
+                y,
+                residual: res,
+                iterations,
+                shot: Some(shot),
+                last_is_best: true,
+                jacobian: Some(j),
+            });
+        }
+        if iterations == BROYDEN_ITERATIONS {
+            break;
+        }
+        let d = j.lu().solve(&(-shot.end.m))?;
+        if !d.iter().all(|v| v.is_finite()) || d.norm_squared() == 0.0 {
+            return None;
+        }
+        let trial = y + d;
+        let next = shoot(shooter, &trial)?;
+        let r = scaled(problem, &next.end.m);
+        if !(r < 0.5 * res || r <= settings.tolerance.max(floor(problem, &trial))) {
+            return None;
+        }
+        // Broyden's update: the secant condition J d = Δr, least change in the Frobenius norm.
+        let dr = next.end.m - shot.end.m;
+        j += (dr - j * d) * (d.transpose() / d.norm_squared());
+        y = trial;
+        shot = next;
+        res = r;
+    }
+    None
 }
 
 /// The dogleg step of the model `|r + J d|²` within `|d| ≤ radius` (scaled variables).
@@ -1152,6 +1301,7 @@ fn continuation(
             let scaled_loads = loads.scaled(target);
             let problem = Problem::new(robot, &scaled_loads);
             let mut sub = Shooter::new(&problem, steps.clone(), robot.tendon_count());
+            sub.exact_columns = false;
             let o = newton(&mut sub, guess, &loose);
             its += o.iterations;
             cost.0 += sub.shots;

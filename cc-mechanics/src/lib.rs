@@ -132,6 +132,7 @@ pub mod cosserat;
 mod error;
 pub mod load;
 pub mod material;
+mod predict;
 pub mod presets;
 mod problem;
 pub mod reduced;

@@ -25,13 +25,13 @@
 //!
 //! integrated by the same RK4 stages. Runge–Kutta methods commute with linearisation, so the
 //! columns are the exact derivatives of the *discrete* map (to rounding and to the strain
-//! solve's 1e-12 relative convergence), which is what Newton's method needs for quadratic
+//! solve's convergence, 1e-9 relative or 1e-6 inside Newton), which is what Newton's method needs for quadratic
 //! convergence: no finite differences anywhere.
 
 use cc_kinematics::nalgebra::{Matrix3, Vector6};
 use cc_kinematics::{Pose, Real, Vec3};
 
-use crate::constitutive::{Factor, StrainFailure, TendonAt, solve_strains};
+use crate::constitutive::{Factor, Need, StrainFailure, TendonAt, solve_strains};
 use crate::problem::{Jump, Problem, SectionProblem};
 
 /// One variational column.
@@ -153,19 +153,37 @@ pub(crate) struct Shooter<'a> {
     /// Strains at every RK4 stage of the last shot, and the grid they belong to: the next
     /// shot on the same grid starts each strain solve from them (Newton iterates and
     /// verification shots move the shape a little, so they are far better hints).
-    memory: Vec<Vector6<Real>>,
-    memory_grid: Vec<usize>,
+    pub(crate) memory: Vec<Vector6<Real>>,
+    pub(crate) memory_grid: Vec<usize>,
+    /// The strain factors at the same stages (chord steps start from them).
+    pub(crate) factors: Vec<Factor>,
     cursor: usize,
     reuse: bool,
     /// For each variational column, the tendon whose tension it differentiates, if any
     /// (empty: none). Such a column starts from zero seeds and picks up `∂F/∂τ_i`.
     pub(crate) tension_columns: Vec<Option<usize>>,
+    /// Factorise the strain Jacobian to within 1e-9 of the exact one when there are columns
+    /// (default: the columns are the discrete map's derivatives to that accuracy); off, to
+    /// within 1e-6, enough for Newton's method (its convergence factor is the Jacobian's
+    /// relative error) and often one strain iteration fewer.
+    pub(crate) exact_columns: bool,
 }
 
 /// RK4 derivative, strains, factor and tendon speeds at one point.
 struct Eval<const C: usize> {
     d: State<C>,
     z: Vector6<Real>,
+}
+
+/// The factor slot of a stage: the remembered one of a main step, else the scratch slot.
+#[inline]
+fn slot<'b>(
+    factors: &'b mut [Factor],
+    scratch: &'b mut Factor,
+    main: bool,
+    i: usize,
+) -> &'b mut Factor {
+    if main { &mut factors[i] } else { scratch }
 }
 
 impl<'a> Shooter<'a> {
@@ -193,9 +211,11 @@ impl<'a> Shooter<'a> {
             slope: Vector6::zeros(),
             memory: Vec::new(),
             memory_grid: Vec::new(),
+            factors: Vec::new(),
             cursor: 0,
             reuse: false,
             tension_columns: Vec::new(),
+            exact_columns: true,
         }
     }
 
@@ -230,6 +250,7 @@ impl<'a> Shooter<'a> {
         self.reuse = self.memory_grid == self.steps && !self.memory.is_empty();
         if !self.reuse {
             self.memory.clear();
+            self.factors.clear();
         }
         self.cursor = 0;
         let mut next_station = 0;
@@ -249,7 +270,17 @@ impl<'a> Shooter<'a> {
                     && stations[next_station].s <= a
                 {
                     let hint = self.hint;
-                    let z = self.eval::<0>(sec, a, &x.nominal(), &n, &hint).z;
+                    let z = self
+                        .eval::<0>(
+                            sec,
+                            a,
+                            &x.nominal(),
+                            &n,
+                            &hint,
+                            &mut Factor::Diagonal,
+                            false,
+                        )
+                        .z;
                     out.push(StationState {
                         p: x.p,
                         r: x.r,
@@ -289,7 +320,9 @@ impl<'a> Shooter<'a> {
                         let (y1, _) = self.rk4::<0>(sec, s0, dh, &y0, &n_a, a, false, false);
                         let n_s = n_a - sec.weight_density * (st.s - a);
                         let hint = self.hint;
-                        let z = self.eval::<0>(sec, st.s, &y1, &n_s, &hint).z;
+                        let z = self
+                            .eval::<0>(sec, st.s, &y1, &n_s, &hint, &mut Factor::Diagonal, false)
+                            .z;
                         out.push(StationState {
                             p: y1.p,
                             r: y1.r,
@@ -315,6 +348,7 @@ impl<'a> Shooter<'a> {
             }
         }
         self.memory.truncate(self.cursor);
+        self.factors.truncate(self.cursor);
         self.memory_grid.clone_from(&self.steps);
         let last = pb.sections.len() - 1;
         connector(&mut x, &n, &pb.sections[last].connector);
@@ -353,35 +387,73 @@ impl<'a> Shooter<'a> {
         // along the previous step's slope (halves the iterations; the answer does not depend
         // on them).
         let remembered = main && self.reuse && self.cursor + 4 <= self.memory.len();
+        let with_factors = remembered && self.factors.len() >= self.cursor + 4;
         let at = self.cursor;
+        // The stage factors live in `factors` (moved out of `self` for the step): a main step
+        // solves in place over the remembered ones, a partial step uses a scratch slot.
+        let mut factors = std::mem::take(&mut self.factors);
+        if main && !with_factors {
+            factors.truncate(at);
+            factors.resize(at + 4, Factor::Diagonal);
+        }
+        let mut scratch = Factor::Diagonal;
         let h1 = if remembered {
             self.memory[at]
         } else {
             self.hint
         };
-        let k1 = self.eval(sec, s0, x, &nf(s0), &h1);
+        let f = slot(&mut factors, &mut scratch, main, at);
+        let k1 = self.eval(sec, s0, x, &nf(s0), &h1, f, with_factors);
         self.add_lengths(sec, lengths, w);
         let h2 = if remembered {
             self.memory[at + 1]
         } else {
             k1.z + self.slope * (0.5 * h)
         };
-        let k2 = self.eval(sec, sh, &x.add(&k1.d, 0.5 * h), &nf(sh), &h2);
+        let f = slot(&mut factors, &mut scratch, main, at + 1);
+        let k2 = self.eval(
+            sec,
+            sh,
+            &x.add(&k1.d, 0.5 * h),
+            &nf(sh),
+            &h2,
+            f,
+            with_factors,
+        );
         self.add_lengths(sec, lengths, 2.0 * w);
         let h3 = if remembered {
             self.memory[at + 2]
         } else {
             k2.z
         };
-        let k3 = self.eval(sec, sh, &x.add(&k2.d, 0.5 * h), &nf(sh), &h3);
+        let f = slot(&mut factors, &mut scratch, main, at + 2);
+        let k3 = self.eval(
+            sec,
+            sh,
+            &x.add(&k2.d, 0.5 * h),
+            &nf(sh),
+            &h3,
+            f,
+            with_factors,
+        );
         self.add_lengths(sec, lengths, 2.0 * w);
         let h4 = if remembered {
             self.memory[at + 3]
         } else {
             k3.z * 2.0 - k1.z
         };
-        let k4 = self.eval(sec, s0 + h, &x.add(&k3.d, h), &nf(s0 + h), &h4);
+        let f = slot(&mut factors, &mut scratch, main, at + 3);
+        let k4 = self.eval(
+            sec,
+            s0 + h,
+            &x.add(&k3.d, h),
+            &nf(s0 + h),
+            &h4,
+            f,
+            with_factors,
+        );
         self.add_lengths(sec, lengths, w);
+        self.factors = factors;
         if h != 0.0 {
             self.slope = (k4.z - k1.z) / h;
         }
@@ -433,6 +505,8 @@ impl<'a> Shooter<'a> {
         x: &State<C>,
         n: &Vec3,
         hint: &Vector6<Real>,
+        factor: &mut Factor,
+        prior: bool,
     ) -> Eval<C> {
         let tendons: &[TendonAt] = match &sec.straight {
             Some(t) => t,
@@ -454,22 +528,29 @@ impl<'a> Shooter<'a> {
         let mb = rt * x.m;
         let y = Vector6::new(nb.x, nb.y, nb.z, mb.x, mb.y, mb.z);
         let mut z = *hint;
-        let factor = match solve_strains(
-            C > 0,
+        let need = match (C > 0, self.exact_columns) {
+            (false, _) => Need::Value,
+            (true, false) => Need::Newton,
+            (true, true) => Need::Exact,
+        };
+        if solve_strains(
+            need,
             &sec.k,
             &sec.zstar,
             tendons,
             &y,
             &mut z,
             &mut self.speeds,
-        ) {
-            Ok(f) => f,
-            Err(_) => {
-                // Non-finite strains propagate and are caught at the end of the shot.
-                z = Vector6::repeat(Real::NAN);
-                Factor::Diagonal
-            }
-        };
+            factor,
+            prior,
+        )
+        .is_err()
+        {
+            // Non-finite strains propagate and are caught at the end of the shot.
+            z = Vector6::repeat(Real::NAN);
+            *factor = Factor::Diagonal;
+        }
+        let factor = &*factor;
         let v = Vec3::new(z[0], z[1], z[2]);
         let u = Vec3::new(z[3], z[4], z[5]);
         let dp = x.r * v;

@@ -93,8 +93,69 @@ proptest! {
         prop_assert!(bp == 0.0 && br < 1e-15);
         prop_assert!((ends[1].force - Vec3::from(f)).amax() < 1e-14);
         prop_assert!((ends[1].moment - Vec3::from(m)).norm() <= settings.tolerance * 0.010_18 / robot.length() + 1e-16);
-        // Re-integrated on the same grid; strain solves stop at 1e-12 relative in shots without
-        // variational columns, so the two tips agree to about 1e-12 of the 0.4 m length.
-        prop_assert!((ends[1].pose.translation.vector - sol.tip.translation.vector).norm() < 1e-12);
+        // Re-integrated on the same grid; every strain solve stops once its predicted error is
+        // below 1e-10 max(1, |z|∞) (|u| ≲ 10/m here), so positions differ by at most about
+        // L (1 + L) · 1e-10 · 10 ≈ 6e-10 m on the 0.4 m robot.
+        prop_assert!((ends[1].pose.translation.vector - sol.tip.translation.vector).norm() < 1e-9);
     }
+}
+
+/// Step `k` of a smooth tension trajectory (1000 steps per period) with a constant tip force.
+fn trajectory(k: usize) -> LoadCase {
+    let t = std::f64::consts::TAU * (k % 1000) as Real / 1000.0;
+    LoadCase::tensions(&[
+        2.5 + 2.5 * t.sin(),
+        2.5 + 2.5 * (t + 2.0).sin(),
+        0.0,
+        1.0 + t.cos(),
+        0.0,
+        1.5,
+    ])
+    .with_wrench(PointWrench::at_tip(
+        Vec3::new(0.2, 0.0, -0.1),
+        Vec3::zeros(),
+    ))
+}
+
+/// Warm steps (quasi-Newton from the previous solution, see `solve_cosserat`) return
+/// equilibria of the forward model: every step converges, its base moment shot again on its
+/// grid meets the tolerance, and it agrees with a cold solve to the integration error. And
+/// they are cheap: the median step takes two shots (one guess, one corrected and verified).
+#[test]
+fn warm_steps_along_a_trajectory_are_equilibria_and_take_two_shots() {
+    let robot = ElasticRobot::tdcr_benchmark();
+    let settings = CosseratSettings::default();
+    let mut prev = solve_cosserat(&robot, &trajectory(0), &settings, None).expect("valid");
+    let mut shots = Vec::new();
+    for k in 1..300 {
+        let loads = trajectory(k);
+        let sol = solve_cosserat(&robot, &loads, &settings, Some(&prev)).expect("valid");
+        assert!(sol.converged(), "step {k}: {:?}", sol.status);
+        shots.push(sol.shots);
+        let shot = shooting_residual(&robot, &loads, &sol.steps, &sol.base_moment)
+            .expect("valid")
+            .expect("finite");
+        // EI_min = 0.01018 N m² (tdcr-benchmark); strain-solve errors (≤ 1e-10 relative) move
+        // the residual by far less than the tolerance.
+        let scaled = shot.residual.norm() * robot.length() / 0.010_18;
+        assert!(
+            scaled <= 1.01 * settings.tolerance,
+            "step {k}: residual {scaled}"
+        );
+        if k % 50 == 0 {
+            let cold = solve_cosserat(&robot, &loads, &settings, None).expect("valid");
+            // Both tips are within their integration error (estimated to within a factor of
+            // a few, see the cosserat module docs: ≤ 3 × integration_tolerance × L each).
+            let bound = 6.0 * settings.integration_tolerance * robot.length();
+            let d = (cold.tip.translation.vector - sol.tip.translation.vector).norm();
+            assert!(d < bound, "step {k}: warm and cold tips {d} m apart");
+        }
+        prev = sol;
+    }
+    shots.sort_unstable();
+    assert!(
+        shots[shots.len() / 2] <= 2,
+        "median shots {}",
+        shots[shots.len() / 2]
+    );
 }
