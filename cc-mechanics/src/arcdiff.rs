@@ -65,6 +65,26 @@ fn horner(c: &[Real], x: Real) -> Real {
 }
 
 impl Coeffs {
+    /// Values and first derivatives only (`d2` left zero).
+    fn first(x: Real) -> Self {
+        if x < SERIES_LIMIT {
+            let terms = if x < 1.0 { TERMS_SMALL } else { TERMS };
+            let mut f = [0.0; 3];
+            let mut d1 = [0.0; 3];
+            for i in 0..3 {
+                f[i] = horner(&SERIES[i][0][..terms], x);
+                d1[i] = horner(&SERIES[i][1][..terms], x);
+            }
+            Self {
+                f,
+                d1,
+                d2: [0.0; 3],
+            }
+        } else {
+            Self::new(x)
+        }
+    }
+
     pub(crate) fn new(x: Real) -> Self {
         if x < SERIES_LIMIT {
             let terms = if x < 1.0 { TERMS_SMALL } else { TERMS };
@@ -236,7 +256,7 @@ impl ArcDerivs {
     /// product rule on `p = s (b u, b v, a)`, the centroid `s (c u, c v, b)` and
     /// `R = I + a K + b K²`, with `∂f/∂u = 2u f'`, `∂f/∂v = 2v f'`.
     fn first(s: Real, u: Real, v: Real) -> Self {
-        let co = Coeffs::new(u * u + v * v);
+        let co = Coeffs::first(u * u + v * v);
         let [a, b, c] = co.f;
         let (au, av) = (2.0 * u * co.d1[0], 2.0 * v * co.d1[0]);
         let (bu, bv) = (2.0 * u * co.d1[1], 2.0 * v * co.d1[1]);

@@ -626,7 +626,8 @@ pub fn solve_cosserat(
     let mut outcome = match warm {
         Some(w) => {
             let y0 = if settings.extrapolate_warm_start && !w.warm_data.history.is_empty() {
-                predict(&w.warm_data.history, |a, b| (a - b).norm()).unwrap_or(w.base_moment)
+                let h: Vec<&[Real]> = w.warm_data.history.iter().map(|v| v.as_slice()).collect();
+                predict(&h).map_or(w.base_moment, |v| Vec3::from_column_slice(&v))
             } else {
                 w.base_moment
             };

@@ -2,47 +2,47 @@
 //! shared by both models.
 
 use cc_kinematics::Real;
-use std::ops::{Add, Mul};
 
 /// Solutions kept for extrapolation along trajectories.
 pub(crate) const HISTORY: usize = 5;
 
-/// Polynomial extrapolation of order `p` (0–3) of `h` (latest first, at least `p + 1` entries)
-/// one step ahead: the binomial formulas `Σ (−1)^k C(p+1, k+1) h_k`.
-pub(crate) fn extrapolate<T>(h: &[T], p: usize) -> T
-where
-    T: Clone + Add<Output = T> + Mul<Real, Output = T>,
-{
-    const C: [[Real; 4]; 4] = [
-        [1.0, 0.0, 0.0, 0.0],
-        [2.0, -1.0, 0.0, 0.0],
-        [3.0, -3.0, 1.0, 0.0],
-        [4.0, -6.0, 4.0, -1.0],
-    ];
-    let mut out = h[0].clone() * C[p][0];
-    for k in 1..=p {
-        out = out + h[k].clone() * C[p][k];
-    }
-    out
+/// Binomial coefficients of the order-`p` extrapolation `Σ (−1)^k C(p+1, k+1) h_k`.
+const C: [[Real; 4]; 4] = [
+    [1.0, 0.0, 0.0, 0.0],
+    [2.0, -1.0, 0.0, 0.0],
+    [3.0, -3.0, 1.0, 0.0],
+    [4.0, -6.0, 4.0, -1.0],
+];
+
+/// Component `i` of the order-`p` polynomial extrapolation of `h` (latest first, at least
+/// `p + 1` entries) one step ahead.
+#[inline]
+fn extrapolate(h: &[&[Real]], p: usize, i: usize) -> Real {
+    (0..=p).map(|k| C[p][k] * h[k][i]).sum()
 }
 
-/// The next solution's first guess: `h` (latest first) extrapolated one step, by the
-/// polynomial order (0 to 3) that would have predicted the latest entry best from the ones
-/// before it (`dist` measures the miss): quadratic or cubic on a smooth trajectory (on the
-/// benchmark's, a first residual of 1e-7 instead of 1e-5 for the linear guess), constant
-/// where the inputs jump. `None` for an empty history.
-pub(crate) fn predict<T>(h: &[T], dist: impl Fn(&T, &T) -> Real) -> Option<T>
-where
-    T: Clone + Add<Output = T> + Mul<Real, Output = T>,
-{
+/// The next solution's first guess: the coordinate vectors `h` (latest first, all of the
+/// same length) extrapolated one step, by the polynomial order (0 to 3) that would have
+/// predicted the latest entry best (largest component miss) from the ones before it:
+/// quadratic or cubic on a smooth trajectory (on the benchmark's, a first residual of 1e-7
+/// instead of 1e-5 for the linear guess), constant where the inputs jump. `None` for an
+/// empty history.
+pub(crate) fn predict(h: &[&[Real]]) -> Option<Vec<Real>> {
+    let first = h.first()?;
+    let n = first.len();
     if h.len() < 2 {
-        return h.first().cloned();
+        return Some(first.to_vec());
     }
+    let miss = |p: usize| {
+        (0..n)
+            .map(|i| (extrapolate(&h[1..], p, i) - h[0][i]).abs())
+            .fold(0.0, Real::max)
+    };
     let best = (0..=3.min(h.len() - 2))
-        .map(|p| (p, dist(&extrapolate(&h[1..], p), &h[0])))
+        .map(|p| (p, miss(p)))
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .map_or(0, |(p, _)| p);
-    Some(extrapolate(h, best))
+    Some((0..n).map(|i| extrapolate(h, best, i)).collect())
 }
 
 #[cfg(test)]
@@ -54,12 +54,17 @@ mod tests {
     #[test]
     fn extrapolation_is_exact_for_polynomials_and_picks_the_order() {
         let f = |t: Real| 1.0 - 2.0 * t + 0.5 * t * t - 0.25 * t * t * t;
-        let h: Vec<Real> = (0..5).map(|k| f(-(k as Real))).collect();
-        let next = predict(&h, |a, b| (a - b).abs()).unwrap();
-        assert!((next - f(1.0)).abs() < 1e-12, "{next}");
-        let flat = [3.0; 5];
-        assert_eq!(predict(&flat, |a, b| (a - b).abs()), Some(3.0));
-        assert_eq!(predict::<Real>(&[], |a, b| (a - b).abs()), None);
-        assert_eq!(predict(&[2.0], |a, b| (a - b).abs()), Some(2.0));
+        let h: Vec<[Real; 2]> = (0..5).map(|k| [f(-(k as Real)), 7.0]).collect();
+        let slices: Vec<&[Real]> = h.iter().map(|v| &v[..]).collect();
+        let next = predict(&slices).unwrap();
+        assert!(
+            (next[0] - f(1.0)).abs() < 1e-12 && (next[1] - 7.0).abs() < 1e-12,
+            "{next:?}"
+        );
+        let flat = [[3.0]; 5];
+        let slices: Vec<&[Real]> = flat.iter().map(|v| &v[..]).collect();
+        assert_eq!(predict(&slices), Some(vec![3.0]));
+        assert_eq!(predict(&[]), None);
+        assert_eq!(predict(&[&[2.0][..]]), Some(vec![2.0]));
     }
 }

@@ -39,6 +39,7 @@ use crate::arcdiff::{ArcDerivs, centroid, vee};
 use crate::cosserat::SolveStatus;
 use crate::error::MechanicsError;
 use crate::load::{LoadCase, Location};
+use crate::predict::{HISTORY, predict};
 use crate::robot::ElasticRobot;
 
 /// Settings of [`solve_arcs`]. Every field states its unit and default.
@@ -88,6 +89,16 @@ pub struct ArcSolution {
     pub twist: Vec<Real>,
     /// The largest torsional moment `|t · m|` along each section, N m.
     pub torsion_max: Vec<Real>,
+    /// What the next warm start reuses (private).
+    warm: ArcWarm,
+}
+
+/// The Jacobian at the solution (exact from Newton, or Broyden-updated) and the last
+/// configurations, latest first, for the next warm start.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct ArcWarm {
+    jacobian: Option<DMatrix<Real>>,
+    history: Vec<Vec<Real>>,
 }
 
 impl ArcSolution {
@@ -347,8 +358,18 @@ fn local_point(load: &Load, q: &[Real], arc: &ArcDerivs, second: bool) -> LocalP
         let rt = d.r.transpose();
         let y = d.p + d.r * off;
         let dy = [0, 1, 2].map(|a| (d.dp[a] + d.dr[a] * off) * f);
-        let ddy = [0, 1, 2].map(|a| [0, 1, 2].map(|b| (d.ddp[a][b] + d.ddr[a][b] * off) * (f * f)));
         let w = [0, 1, 2].map(|a| vee(&(d.dr[a] * rt)) * f);
+        if !second {
+            let zero = [[Vec3::zeros(); 3]; 3];
+            return LocalPoint {
+                y,
+                dy,
+                ddy: zero,
+                w,
+                dw: zero,
+            };
+        }
+        let ddy = [0, 1, 2].map(|a| [0, 1, 2].map(|b| (d.ddp[a][b] + d.ddr[a][b] * off) * (f * f)));
         let dw = [0, 1, 2].map(|a| {
             [0, 1, 2].map(|b| vee(&(d.ddr[a][b] * rt + d.dr[a] * d.dr[b].transpose())) * (f * f))
         });
@@ -474,6 +495,8 @@ struct Attempt {
     q: Vec<Real>,
     residual: Real,
     iterations: usize,
+    /// The Jacobian at `q` when converged (for the next warm start).
+    jacobian: Option<DMatrix<Real>>,
 }
 
 fn newton(model: &Model, q0: &[Real], settings: &ArcSettings) -> Attempt {
@@ -488,6 +511,7 @@ fn newton(model: &Model, q0: &[Real], settings: &ArcSettings) -> Attempt {
                 q,
                 residual: res,
                 iterations: it,
+                jacobian: None,
             };
         }
         if res <= settings.tolerance {
@@ -496,6 +520,7 @@ fn newton(model: &Model, q0: &[Real], settings: &ArcSettings) -> Attempt {
                 q,
                 residual: res,
                 iterations: it,
+                jacobian: j,
             };
         }
         let jac = j.take().unwrap_or_else(|| DMatrix::zeros(nv, nv));
@@ -536,6 +561,7 @@ fn newton(model: &Model, q0: &[Real], settings: &ArcSettings) -> Attempt {
                 q,
                 residual: res,
                 iterations: it,
+                jacobian: None,
             };
         };
         q = nq;
@@ -553,14 +579,73 @@ fn newton(model: &Model, q0: &[Real], settings: &ArcSettings) -> Attempt {
         q,
         residual: res,
         iterations: settings.max_iterations,
+        jacobian: j,
     }
+}
+
+/// Most quasi-Newton iterations of a warm solve before it hands over to Newton's method.
+const BROYDEN_ITERATIONS: usize = 6;
+
+/// A warm solve by Broyden's method from the previous solution's Jacobian `j`: residuals
+/// without their Jacobian (first derivatives of the arcs only), the Jacobian updated by the
+/// rank-one secant formula. `None` (Newton's method takes over) when a step fails to halve
+/// the residual or [`BROYDEN_ITERATIONS`] do not converge. Returns the attempt and the chain
+/// of its last evaluation.
+fn broyden(
+    model: &Model,
+    q0: DVector<Real>,
+    mut j: DMatrix<Real>,
+    settings: &ArcSettings,
+) -> Option<(Attempt, Chain)> {
+    let mut q = q0;
+    let (mut r, _, mut ch) = residual(model, q.as_slice(), false);
+    let mut res = scaled(model, &r).amax();
+    for iterations in 0..=BROYDEN_ITERATIONS {
+        if !res.is_finite() {
+            return None;
+        }
+        if res <= settings.tolerance {
+            let att = Attempt {
+                status: SolveStatus::Converged,
+                q: q.iter().copied().collect(),
+                residual: res,
+                iterations,
+                jacobian: Some(j),
+            };
+            return Some((att, ch));
+        }
+        if iterations == BROYDEN_ITERATIONS {
+            break;
+        }
+        let d = j.clone().lu().solve(&(-&r))?;
+        let dd = d.norm_squared();
+        if !d.iter().all(|v| v.is_finite()) || dd == 0.0 {
+            return None;
+        }
+        let trial = &q + &d;
+        let (rt, _, cht) = residual(model, trial.as_slice(), false);
+        let rest = scaled(model, &rt).amax();
+        if !(rest < 0.5 * res || rest <= settings.tolerance) {
+            return None;
+        }
+        let dr = &rt - &r;
+        let jd = &j * &d;
+        j += (dr - jd) * (d.transpose() / dd);
+        q = trial;
+        r = rt;
+        ch = cht;
+        res = rest;
+    }
+    None
 }
 
 /// Solves the constant-curvature model for a robot under a load case.
 ///
-/// `warm` is a previous solution of the same robot (its arcs start the iteration). Without it
-/// the start is the exact tendon-only equilibrium (the energy is quadratic without external
-/// loads).
+/// `warm` is a previous solution of the same robot: its arcs, extrapolated along the
+/// trajectory of the solutions before it, and its Jacobian start Broyden's method on
+/// residuals without Jacobians (Newton's method takes over if a step fails to halve the
+/// residual). Without it the start is the exact tendon-only equilibrium (the energy is
+/// quadratic without external loads).
 ///
 /// # Errors
 /// The load case ([`LoadCase::validate`]), [`MechanicsError::Unsupported`] for helical tendons,
@@ -607,7 +692,16 @@ pub fn solve_arcs(
         Some(w) => w.config.iter().flat_map(|e| [e.length, e.u, e.v]).collect(),
         None => tendon_only(&model),
     };
-    let mut att = newton(&model, &start, settings);
+    let quasi = warm.and_then(|w| {
+        let j = w.warm.jacobian.clone()?;
+        let h: Vec<&[Real]> = w.warm.history.iter().map(|v| v.as_slice()).collect();
+        let q0 = DVector::from_vec(predict(&h)?);
+        broyden(&model, q0, j, settings)
+    });
+    let (mut att, mut last_chain) = match quasi {
+        Some((a, ch)) => (a, Some(ch)),
+        None => (newton(&model, &start, settings), None),
+    };
     let mut iterations = att.iterations;
     if !att.status.is_converged() && settings.continuation {
         let mut q = tendon_only(&model);
@@ -630,10 +724,14 @@ pub fn solve_arcs(
             iterations += fin.iterations;
             if fin.status.is_converged() || fin.residual < att.residual {
                 att = fin;
+                last_chain = None;
             }
         }
     }
-    let (_, _, ch) = residual(&model, &att.q, false);
+    let ch = match last_chain {
+        Some(ch) => ch,
+        None => residual(&model, &att.q, false).2,
+    };
     let config: Vec<ExpCoords> = att
         .q
         .chunks(3)
@@ -653,7 +751,16 @@ pub fn solve_arcs(
         })
         .collect();
     let (twist, torsion_max) = torsion(&model, &att.q, &ch);
+    let mut history = Vec::with_capacity(HISTORY);
+    history.push(att.q.clone());
+    if let Some(w) = warm {
+        history.extend(w.warm.history.iter().take(HISTORY - 1).cloned());
+    }
     Ok(ArcSolution {
+        warm: ArcWarm {
+            jacobian: att.jacobian.take().filter(|_| att.status.is_converged()),
+            history,
+        },
         status: att.status,
         iterations,
         residual: att.residual,

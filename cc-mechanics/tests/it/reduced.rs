@@ -220,3 +220,35 @@ fn where_the_reduced_model_matches_the_cosserat_model() {
     );
     assert!(row[0] > 1.0 && row[3] > row[0] && row[3] < 5.0);
 }
+
+/// Warm solves along a smooth tension trajectory (Broyden from the previous solution's
+/// Jacobian, see `solve_arcs`) reach the equilibrium a cold solve finds: both stop at a
+/// stiffness-scaled residual of 1e-10, which moves each coordinate by about that fraction of
+/// its elastic range, so the tips agree to ~1e-10 of the 0.4 m length; 1e-9 m leaves room
+/// for the load's stiffening (a factor of a few). And they converge in one step.
+#[test]
+fn warm_arc_solves_along_a_trajectory_match_cold_solves() {
+    let robot = ElasticRobot::tdcr_benchmark();
+    let settings = ArcSettings::default();
+    let at = |k: usize| {
+        let t = std::f64::consts::TAU * k as Real / 1000.0;
+        LoadCase::tensions(&[2.5 + 2.5 * t.sin(), 1.0 + t.cos(), 0.0, 0.5, 0.0, 1.5]).with_wrench(
+            PointWrench::at_tip(Vec3::new(0.2, 0.0, -0.1), Vec3::zeros()),
+        )
+    };
+    let mut prev = solve_arcs(&robot, &at(0), &settings, None).expect("valid");
+    let mut iterations = Vec::new();
+    for k in 1..200 {
+        let warm = solve_arcs(&robot, &at(k), &settings, Some(&prev)).expect("valid");
+        assert!(warm.converged(), "step {k}: {:?}", warm.status);
+        iterations.push(warm.iterations);
+        if k % 20 == 0 {
+            let cold = solve_arcs(&robot, &at(k), &settings, None).expect("valid");
+            let d = (warm.tip.translation.vector - cold.tip.translation.vector).norm();
+            assert!(d < 1e-9, "step {k}: {d} m");
+        }
+        prev = warm;
+    }
+    iterations.sort_unstable();
+    assert!(iterations[iterations.len() / 2] <= 1, "{iterations:?}");
+}
