@@ -127,6 +127,7 @@
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
 mod arcdiff;
+pub mod closed_form;
 mod constitutive;
 pub mod cosserat;
 mod error;

@@ -129,8 +129,9 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
         Command::Wrap { .. }
         | Command::Classify { .. }
         | Command::Hw { .. }
-        | Command::Scalability { .. } => {
-            unreachable!("wrap, classify, hw and scalability are dispatched in main")
+        | Command::Scalability { .. }
+        | Command::Statics(_) => {
+            unreachable!("wrap, classify, hw, scalability and statics are dispatched in main")
         }
         Command::Robot => write(robot.description(), pretty),
         Command::Fk => {

@@ -6,6 +6,7 @@ mod kinematics;
 mod planning;
 mod progress;
 mod sensing;
+mod statics;
 mod wrap;
 
 use clap::{Parser, Subcommand};
@@ -98,6 +99,30 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
   magnet-field {\"magnet\":{\"diameter\":m,\"thickness\":m,\"remanence\":T},\"points\":[[x,y,z],..]}
                -> {\"field\":[[bx,by,bz],..]} in tesla; magnet centred at the origin, magnetized +z;
                exact (Derby & Olbert) unless --dipole. Points on the edge circle or side wall are refused.
+
+  statics      {\"tensions\":[[N,..],..],\"gravity\":[x,y,z],\"tip_wrench\":{\"force\":[..],\"moment\":[..]},
+                \"section_wrenches\":[{\"section\":i,\"force\":[..],\"moment\":[..]},..] (optional)}
+               -> {\"model\":..,\"status\":\"converged\"|\"iteration_limit\"|\"stalled\"|\"non_finite\",\"tip\":POSE,
+                   \"backbone\":[[x,y,z],..],\"config\":CONFIG,\"tendon_lengths\":[m,..],\"residual\":r,
+                   \"iterations\":n,\"solve_time_us\":t,\"compliance\":[[6],..6] (cosserat),\"twist\":[rad,..] (arc)}
+               --model cosserat|arc. --robot: a cc-mechanics preset (origami-gen1, origami-gen2,
+               origami-arm, spring-steel-rod, tdcr-benchmark) or an ElasticRobotDescription JSON file
+               [default origami-arm]. tensions: one group per section, the tendons ending there in
+               robot order (N); loads in the world frame (N, N m, m/s^2), dead; wrenches at section
+               ends act on the tip plates. config: the arc from each section's base through its tip
+               plate; backbone: 11 points per section; compliance: tip twist (m, rad) per unit tip
+               wrench (N, N m), world frame. The same command solves a passive rod (no --robot):
+               {\"rod\":{\"length\":m,\"radius\":m,\"youngs_modulus\":Pa,\"poisson_ratio\":..,\"density\":kg/m3},
+                \"gravity\":[x,y,z],\"point_wrenches\":[{\"s\":m,\"force\":[..],\"moment\":[..]},..],\"stations\":[s,..]}
+               -> {\"model\",\"status\",\"tip\":POSE,\"stations\":[{\"s\":m,\"position\":[..],\"rotation\":[[..],..]},..],
+                   \"backbone\",\"residual\",\"iterations\",\"solve_time_us\",\"compliance\"}
+               (clamped at the origin, straight along +z unloaded; forces and moments in that frame).
+  statics --inverse  {\"target\":{\"translation\":[..],\"rotation\":[[..]] (optional: position only)},
+                \"initial_tensions\":[[N,..],..] (optional),\"gravity\",\"tip_wrench\",\"section_wrenches\" (optional)}
+               -> {\"status\":\"converged\"|\"iteration_limit\"|\"infeasible\"|\"stalled\",\"tensions\":[[N,..],..],
+                   \"tip\":POSE,\"position_error\":m,\"orientation_error\":rad,\"tendon_lengths\":[m,..],
+                   \"config\":CONFIG,\"iterations\":n,\"solve_time_us\":t}   (Cosserat model; tensions >= 0;
+               \"infeasible\": the target needs a tendon to push under this load, closest tip returned)
 
   A NaN, a missing field or an out-of-limits value is refused with a message naming it,
   on stderr, with exit status 1 (2 for command-line usage errors).";
@@ -227,6 +252,8 @@ enum Command {
         #[arg(long)]
         plot: Option<std::path::PathBuf>,
     },
+    /// Equilibrium shapes under tendon tensions, gravity and wrenches (cc-mechanics).
+    Statics(statics::StaticsArgs),
     /// Shape-based classification from wraps: train a model, or wrap and classify an object.
     Classify {
         #[command(subcommand)]
@@ -272,6 +299,13 @@ fn dispatch(cli: &Cli) -> anyhow::Result<()> {
                 None => None,
             };
             wrap::predict(robot.as_ref(), model, options, cli.pretty)
+        }
+        Command::Statics(args) => {
+            let text = std::io::read_to_string(std::io::stdin()).context("reading stdin")?;
+            kinematics::write(
+                &statics::run(args, cli.robot.as_deref(), &text)?,
+                cli.pretty,
+            )
         }
         // The module hardware defaults from the --robot preset, so these read --robot here.
         Command::Hw { .. } | Command::Scalability { .. } => hw::dispatch(cli),

@@ -1,0 +1,674 @@
+//! `cctk statics`: equilibrium shapes under tendon tensions, gravity and wrenches
+//! (cc-mechanics), for a robot (`--robot`, default `origami-arm`) or for a passive rod given
+//! in the request; `--inverse` finds the tensions that put the tip at a target under a load.
+//!
+//! Robots come from `cc_mechanics::ElasticRobot::preset` names (origami-gen1, origami-gen2,
+//! origami-arm, spring-steel-rod, tdcr-benchmark) or a JSON file of an
+//! `ElasticRobotDescription`. Every number printed is finite: a solve that produced NaN is
+//! refused (exit 1) with the field named, never printed as `null`.
+
+use anyhow::{Context, Result, bail};
+use cc_kinematics::math::rotation_log;
+use cc_kinematics::pose_serde::PoseJson;
+use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Vec3};
+use cc_mechanics::{
+    ArcSettings, ArcSolution, CosseratSettings, CosseratSolution, ElasticRobot, LoadCase, Material,
+    PointWrench, Shear, SolveStatus, solve_arcs, solve_cosserat,
+};
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// The robot when neither `--robot` nor a `"rod"` is given.
+pub(crate) const DEFAULT_ROBOT: &str = "origami-arm";
+
+/// Backbone points per section in the output (`BACKBONE_PER_SECTION + 1` with both ends).
+const BACKBONE_PER_SECTION: usize = 10;
+
+/// Model choice on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum StaticsModel {
+    /// Cosserat rod with tendons (bending, torsion, shear, extension).
+    Cosserat,
+    /// One constant-curvature arc per section minimising the energy (fast; see the crate docs
+    /// for where it departs from the Cosserat model).
+    Arc,
+}
+
+/// `cctk statics` options.
+#[derive(Debug, clap::Args)]
+pub(crate) struct StaticsArgs {
+    /// Mechanical model.
+    #[arg(long, value_enum, default_value = "cosserat")]
+    pub(crate) model: StaticsModel,
+    /// Find tensions that put the tip at a target under the load instead (Cosserat model).
+    #[arg(long)]
+    pub(crate) inverse: bool,
+}
+
+/// A wrench in the base (world) frame, N and N m; missing parts are zero.
+#[derive(Clone, Copy, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+struct WrenchJson {
+    force: [Real; 3],
+    moment: [Real; 3],
+}
+
+/// A wrench at the end (tip plate) of a section.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SectionWrenchJson {
+    section: usize,
+    #[serde(default)]
+    force: [Real; 3],
+    #[serde(default)]
+    moment: [Real; 3],
+}
+
+/// The loads of a robot request (forward and inverse).
+#[derive(Debug, Default)]
+struct LoadsJson {
+    gravity: [Real; 3],
+    tip_wrench: WrenchJson,
+    section_wrenches: Vec<SectionWrenchJson>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RobotRequest {
+    tensions: Vec<Vec<Real>>,
+    #[serde(default)]
+    gravity: [Real; 3],
+    #[serde(default)]
+    tip_wrench: WrenchJson,
+    #[serde(default)]
+    section_wrenches: Vec<SectionWrenchJson>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RodJson {
+    length: Real,
+    radius: Real,
+    youngs_modulus: Real,
+    poisson_ratio: Real,
+    #[serde(default)]
+    density: Real,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointWrenchJson {
+    s: Real,
+    #[serde(default)]
+    force: [Real; 3],
+    #[serde(default)]
+    moment: [Real; 3],
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RodRequest {
+    rod: RodJson,
+    #[serde(default)]
+    gravity: [Real; 3],
+    #[serde(default)]
+    point_wrenches: Vec<PointWrenchJson>,
+    #[serde(default)]
+    stations: Vec<Real>,
+}
+
+/// A target: the position, and the orientation unless absent (position only).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TargetJson {
+    translation: [Real; 3],
+    #[serde(default)]
+    rotation: Option<[[Real; 3]; 3]>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InverseRequest {
+    target: TargetJson,
+    #[serde(default)]
+    initial_tensions: Option<Vec<Vec<Real>>>,
+    #[serde(default)]
+    gravity: [Real; 3],
+    #[serde(default)]
+    tip_wrench: WrenchJson,
+    #[serde(default)]
+    section_wrenches: Vec<SectionWrenchJson>,
+}
+
+/// The output of a robot solve.
+#[derive(Debug, Serialize)]
+pub(crate) struct StaticsOut {
+    model: &'static str,
+    status: SolveStatus,
+    tip: PoseJson,
+    /// Backbone positions, base first, `BACKBONE_PER_SECTION + 1` per section, m.
+    backbone: Vec<[Real; 3]>,
+    /// The best-fit arc of every section (actual lengths).
+    config: Vec<ArcParams>,
+    /// Tendon lengths along their spans at equilibrium, m (robot order).
+    tendon_lengths: Vec<Real>,
+    /// Scaled residual (rad-equivalent for cosserat, stiffness-scaled for arc).
+    residual: Real,
+    iterations: usize,
+    solve_time_us: Real,
+    /// 6 × 6 tip compliance (twist per unit wrench at the tool frame, world frame), cosserat only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    compliance: Option<Vec<[Real; 6]>>,
+    /// Twist the arcs cannot take, per section, rad (arc model only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    twist: Option<Vec<Real>>,
+}
+
+/// A station of the passive rod.
+#[derive(Debug, Serialize)]
+struct StationOut {
+    s: Real,
+    position: [Real; 3],
+    rotation: [[Real; 3]; 3],
+}
+
+/// The output of a passive-rod solve.
+#[derive(Debug, Serialize)]
+pub(crate) struct RodOut {
+    model: &'static str,
+    status: SolveStatus,
+    tip: PoseJson,
+    stations: Vec<StationOut>,
+    backbone: Vec<[Real; 3]>,
+    residual: Real,
+    iterations: usize,
+    solve_time_us: Real,
+    compliance: Vec<[Real; 6]>,
+}
+
+/// The output of `--inverse`.
+#[derive(Debug, Serialize)]
+pub(crate) struct InverseOut {
+    /// `converged`, `iteration_limit`, `infeasible` (the target needs a tendon to push, or
+    /// the nearest reachable pose was found with tensions at zero) or `stalled`.
+    status: &'static str,
+    tensions: Vec<Vec<Real>>,
+    tip: PoseJson,
+    position_error: Real,
+    orientation_error: Real,
+    tendon_lengths: Vec<Real>,
+    config: Vec<ArcParams>,
+    iterations: usize,
+    solve_time_us: Real,
+}
+
+/// What `run` prints.
+#[derive(Debug, Serialize)]
+#[serde(untagged)]
+pub(crate) enum Output {
+    Robot(Box<StaticsOut>),
+    Rod(Box<RodOut>),
+    Inverse(Box<InverseOut>),
+}
+
+/// Runs `cctk statics` on the request text; `robot` is `--robot`.
+pub(crate) fn run(args: &StaticsArgs, robot: Option<&str>, request: &str) -> Result<Output> {
+    let value: serde_json::Value =
+        serde_json::from_str(request).context("stdin is not a JSON document")?;
+    let is_rod = value.get("rod").is_some();
+    let out = if is_rod {
+        if robot.is_some() {
+            bail!("a request with \"rod\" describes its own robot: drop --robot");
+        }
+        if args.inverse {
+            bail!("--inverse needs a robot with tendons, not a passive \"rod\"");
+        }
+        if args.model == StaticsModel::Arc {
+            bail!(
+                "a passive \"rod\" is solved by --model cosserat (the arc model needs tendons to be exact anywhere)"
+            );
+        }
+        Output::Rod(Box::new(rod(parse(request, ROD_SHAPE)?)?))
+    } else {
+        let name = robot.unwrap_or(DEFAULT_ROBOT);
+        let robot = load_robot(name)?;
+        if args.inverse {
+            if args.model == StaticsModel::Arc {
+                bail!(
+                    "--inverse uses the Cosserat model's tension sensitivities: drop --model arc"
+                );
+            }
+            Output::Inverse(Box::new(inverse(&robot, parse(request, INVERSE_SHAPE)?)?))
+        } else {
+            Output::Robot(Box::new(forward(
+                &robot,
+                args.model,
+                parse(request, ROBOT_SHAPE)?,
+            )?))
+        }
+    };
+    if let Some(path) = first_null(&serde_json::to_value(&out)?, "") {
+        bail!(
+            "the solve produced a non-finite value at `{path}`; not printed (the load may be beyond what the model can take)"
+        );
+    }
+    Ok(out)
+}
+
+const ROBOT_SHAPE: &str = "a statics request {\"tensions\":[[N,..],..],\"gravity\":[x,y,z]?,\"tip_wrench\":{\"force\",\"moment\"}?,\"section_wrenches\":[{\"section\",\"force\",\"moment\"}]?}";
+const ROD_SHAPE: &str = "a passive-rod request {\"rod\":{\"length\",\"radius\",\"youngs_modulus\",\"poisson_ratio\",\"density\"},\"gravity\"?,\"point_wrenches\":[{\"s\",\"force\",\"moment\"}]?,\"stations\":[s,..]?}";
+const INVERSE_SHAPE: &str = "an inverse-statics request {\"target\":{\"translation\",\"rotation\"?},\"initial_tensions\"?,\"gravity\"?,\"tip_wrench\"?,\"section_wrenches\"?}";
+
+fn parse<T: DeserializeOwned>(text: &str, what: &str) -> Result<T> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let at = if path == "." {
+            String::new()
+        } else {
+            format!(" at `{path}`")
+        };
+        anyhow::anyhow!("stdin is not {what}{at}: {}", e.inner())
+    })
+}
+
+/// The path of the first `null` in a JSON value (serde_json writes NaN and infinities as
+/// `null`), or `None`.
+fn first_null(v: &serde_json::Value, at: &str) -> Option<String> {
+    match v {
+        serde_json::Value::Null => Some(at.to_string()),
+        serde_json::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| first_null(x, &format!("{at}[{i}]"))),
+        serde_json::Value::Object(m) => m.iter().find_map(|(k, x)| {
+            let p = if at.is_empty() {
+                k.clone()
+            } else {
+                format!("{at}.{k}")
+            };
+            first_null(x, &p)
+        }),
+        _ => None,
+    }
+}
+
+/// A preset name or a JSON file of an `ElasticRobotDescription`.
+fn load_robot(name: &str) -> Result<ElasticRobot> {
+    if let Some(r) = ElasticRobot::preset(name) {
+        return Ok(r);
+    }
+    let path = std::path::Path::new(name);
+    if !path.exists() {
+        bail!(
+            "--robot {name}: not a mechanics preset ({}) nor a file",
+            cc_mechanics::PRESET_NAMES.join(", ")
+        );
+    }
+    let text = std::fs::read_to_string(path).with_context(|| format!("--robot {name}"))?;
+    let de = &mut serde_json::Deserializer::from_str(&text);
+    let robot: ElasticRobot = serde_path_to_error::deserialize(de).map_err(|e| {
+        anyhow::anyhow!(
+            "--robot {name}: not an elastic robot description at `{}`: {}",
+            e.path(),
+            e.inner()
+        )
+    })?;
+    Ok(robot)
+}
+
+/// The tensions grouped by the section where each tendon ends, flattened in robot order.
+fn flatten_tensions(robot: &ElasticRobot, groups: &[Vec<Real>]) -> Result<Vec<Real>> {
+    let n = robot.section_count();
+    if groups.len() != n {
+        bail!(
+            "`tensions` has {} groups; the robot has {n} sections (one group per section: \
+             the tendons ending there, in robot order)",
+            groups.len()
+        );
+    }
+    let mut flat = vec![0.0; robot.tendon_count()];
+    for (i, g) in groups.iter().enumerate() {
+        let ending: Vec<usize> = (0..robot.tendon_count())
+            .filter(|&t| robot.tendons()[t].last_section == i)
+            .collect();
+        if g.len() != ending.len() {
+            bail!(
+                "`tensions[{i}]` has {} entries; {} tendons end in section {i}",
+                g.len(),
+                ending.len()
+            );
+        }
+        for (k, &t) in ending.iter().enumerate() {
+            flat[t] = g[k];
+        }
+    }
+    Ok(flat)
+}
+
+/// The inverse of [`flatten_tensions`].
+fn group_tensions(robot: &ElasticRobot, flat: &[Real]) -> Vec<Vec<Real>> {
+    (0..robot.section_count())
+        .map(|i| {
+            (0..robot.tendon_count())
+                .filter(|&t| robot.tendons()[t].last_section == i)
+                .map(|t| flat[t])
+                .collect()
+        })
+        .collect()
+}
+
+fn load_case(robot: &ElasticRobot, tensions: &[Real], loads: &LoadsJson) -> Result<LoadCase> {
+    let mut case = LoadCase::tensions(tensions)
+        .with_gravity(Vec3::from(loads.gravity))
+        .with_wrench(PointWrench::at_tip(
+            Vec3::from(loads.tip_wrench.force),
+            Vec3::from(loads.tip_wrench.moment),
+        ));
+    for (k, w) in loads.section_wrenches.iter().enumerate() {
+        if w.section >= robot.section_count() {
+            bail!(
+                "`section_wrenches[{k}].section` = {}: the robot has {} sections",
+                w.section,
+                robot.section_count()
+            );
+        }
+        case = case.with_wrench(PointWrench::at_section_end(
+            w.section,
+            Vec3::from(w.force),
+            Vec3::from(w.moment),
+        ));
+    }
+    case.validate(robot).context("the request")?;
+    Ok(case)
+}
+
+fn forward(robot: &ElasticRobot, model: StaticsModel, req: RobotRequest) -> Result<StaticsOut> {
+    let tensions = flatten_tensions(robot, &req.tensions)?;
+    let loads = LoadsJson {
+        gravity: req.gravity,
+        tip_wrench: req.tip_wrench,
+        section_wrenches: req.section_wrenches,
+    };
+    let case = load_case(robot, &tensions, &loads)?;
+    let start = Instant::now();
+    match model {
+        StaticsModel::Cosserat => {
+            let sol = solve_cosserat(robot, &case, &CosseratSettings::default(), None)?;
+            let solve_time_us = start.elapsed().as_secs_f64() * 1e6;
+            let backbone = sol
+                .sample(robot, &case, BACKBONE_PER_SECTION)?
+                .iter()
+                .map(|p| p.position().into())
+                .collect();
+            let compliance = sol.compliance(robot, &case)?;
+            Ok(StaticsOut {
+                model: "cosserat",
+                status: sol.status,
+                tip: PoseJson::from(&sol.tip),
+                backbone,
+                config: sol.fit_arcs(robot),
+                tendon_lengths: sol.tendon_lengths.clone(),
+                residual: sol.residual,
+                iterations: sol.iterations,
+                solve_time_us,
+                compliance: Some(rows6(&compliance)),
+                twist: None,
+            })
+        }
+        StaticsModel::Arc => {
+            let sol = solve_arcs(robot, &case, &ArcSettings::default(), None)?;
+            let solve_time_us = start.elapsed().as_secs_f64() * 1e6;
+            Ok(StaticsOut {
+                model: "arc",
+                status: sol.status,
+                tip: PoseJson::from(&sol.tip),
+                backbone: arc_backbone(robot, &sol),
+                config: sol.arcs(),
+                tendon_lengths: sol.tendon_lengths.clone(),
+                residual: sol.residual,
+                iterations: sol.iterations,
+                solve_time_us,
+                compliance: None,
+                twist: Some(sol.twist.clone()),
+            })
+        }
+    }
+}
+
+fn rows6(m: &cc_kinematics::nalgebra::Matrix6<Real>) -> Vec<[Real; 6]> {
+    (0..6).map(|r| std::array::from_fn(|c| m[(r, c)])).collect()
+}
+
+/// Points along the arcs of a reduced-model solution, as for the Cosserat backbone.
+fn arc_backbone(robot: &ElasticRobot, sol: &ArcSolution) -> Vec<[Real; 3]> {
+    let mut base = *robot.base();
+    let mut out = Vec::new();
+    for (q, sec) in sol.config.iter().zip(robot.sections()) {
+        for k in 0..=BACKBONE_PER_SECTION {
+            let f = k as Real / BACKBONE_PER_SECTION as Real;
+            let sub = ExpCoords::new(f * q.length, f * q.u, f * q.v).transform();
+            out.push((base * sub).translation.vector.into());
+        }
+        base = base * q.transform() * sec.connector;
+    }
+    out
+}
+
+fn rod(req: RodRequest) -> Result<RodOut> {
+    let material = Material {
+        youngs_modulus: req.rod.youngs_modulus,
+        shear: Shear::PoissonRatio(req.rod.poisson_ratio),
+        density: req.rod.density,
+    };
+    let robot = ElasticRobot::passive_rod(req.rod.length, req.rod.radius, &material)
+        .map_err(|e| anyhow::anyhow!("`rod`: {e}"))?;
+    let mut case = LoadCase::tensions(&[]).with_gravity(Vec3::from(req.gravity));
+    for (k, w) in req.point_wrenches.iter().enumerate() {
+        if !(w.s.is_finite() && (0.0..=req.rod.length).contains(&w.s)) {
+            bail!(
+                "`point_wrenches[{k}].s` = {}: must be within the rod, 0 ..= {} m",
+                w.s,
+                req.rod.length
+            );
+        }
+        case = case.with_wrench(PointWrench::along(
+            0,
+            w.s,
+            Vec3::from(w.force),
+            Vec3::from(w.moment),
+        ));
+    }
+    for (k, &s) in req.stations.iter().enumerate() {
+        if !(s.is_finite() && (0.0..=req.rod.length).contains(&s)) {
+            bail!(
+                "`stations[{k}]` = {s}: must be within the rod, 0 ..= {} m",
+                req.rod.length
+            );
+        }
+    }
+    case.validate(&robot).context("the request")?;
+    let start = Instant::now();
+    let sol = solve_cosserat(&robot, &case, &CosseratSettings::default(), None)?;
+    let solve_time_us = start.elapsed().as_secs_f64() * 1e6;
+    let at: Vec<(usize, Real)> = req.stations.iter().map(|&s| (0, s)).collect();
+    let points = sol.backbone(&robot, &case, &at)?;
+    let stations = req
+        .stations
+        .iter()
+        .zip(&points)
+        .map(|(&s, p)| {
+            let pj = PoseJson::from(&p.pose);
+            StationOut {
+                s,
+                position: pj.translation,
+                rotation: pj.rotation,
+            }
+        })
+        .collect();
+    let backbone = sol
+        .sample(&robot, &case, BACKBONE_PER_SECTION)?
+        .iter()
+        .map(|p| p.position().into())
+        .collect();
+    Ok(RodOut {
+        model: "cosserat",
+        status: sol.status,
+        tip: PoseJson::from(&sol.tip),
+        stations,
+        backbone,
+        residual: sol.residual,
+        iterations: sol.iterations,
+        solve_time_us,
+        compliance: rows6(&sol.compliance(&robot, &case)?),
+    })
+}
+
+/// Iterations of the inverse solve.
+const INVERSE_ITERATIONS: usize = 60;
+
+/// Converged when the tip is within this of the target (m), ...
+const INVERSE_POSITION_TOLERANCE: Real = 1e-6;
+/// ... and within this in orientation (rad), when one is given.
+const INVERSE_ORIENTATION_TOLERANCE: Real = 1e-5;
+
+/// The tip error `[p − p*; L·θ]` (θ the world rotation vector of `R R*ᵀ`; rows 3–5 dropped
+/// for position-only targets) with the robot length `L` as the metre-per-radian weight.
+fn tip_error(tip: &Pose, target: &Pose, with_rotation: bool, length: Real) -> Vec<Real> {
+    let dp = tip.translation.vector - target.translation.vector;
+    let mut e = vec![dp.x, dp.y, dp.z];
+    if with_rotation {
+        let th = rotation_log(&(tip.rotation * target.rotation.inverse()));
+        e.extend([th.x * length, th.y * length, th.z * length]);
+    }
+    e
+}
+
+/// Tensions for a target tip pose under the load: projected Levenberg–Marquardt on the
+/// tensions (kept ≥ 0) with the exact tension sensitivity of the Cosserat solution
+/// (`CosseratSolution::tension_sensitivity`), each solve warm-started from the last.
+fn inverse(robot: &ElasticRobot, req: InverseRequest) -> Result<InverseOut> {
+    use cc_kinematics::nalgebra::{DMatrix, DVector};
+    let with_rotation = req.target.rotation.is_some();
+    let target = PoseJson {
+        translation: req.target.translation,
+        rotation: req.target.rotation.unwrap_or([
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ]),
+    }
+    .to_pose()
+    .map_err(|e| anyhow::anyhow!("`target`: {e}"))?;
+    let nt = robot.tendon_count();
+    if nt == 0 {
+        bail!("the robot has no tendons to solve for");
+    }
+    let mut tau = match &req.initial_tensions {
+        Some(g) => flatten_tensions(robot, g).context("`initial_tensions`")?,
+        None => vec![0.0; nt],
+    };
+    if tau.iter().any(|t| !(t.is_finite() && *t >= 0.0)) {
+        bail!("`initial_tensions` must be finite and not negative (N)");
+    }
+    let length = robot.length();
+    let settings = CosseratSettings::default();
+    let loads = LoadsJson {
+        gravity: req.gravity,
+        tip_wrench: req.tip_wrench,
+        section_wrenches: req.section_wrenches,
+    };
+    let start = Instant::now();
+    let solve =
+        |tau: &[Real], warm: Option<&CosseratSolution>| -> Result<(LoadCase, CosseratSolution)> {
+            let case = load_case(robot, tau, &loads)?;
+            let sol = solve_cosserat(robot, &case, &settings, warm)?;
+            Ok((case, sol))
+        };
+    let (mut case, mut sol) = solve(&tau, None)?;
+    let mut err = tip_error(&sol.tip, &target, with_rotation, length);
+    let norm = |e: &[Real]| e.iter().map(|v| v * v).sum::<Real>().sqrt();
+    let mut lambda = 1e-6;
+    let mut status = "iteration_limit";
+    let mut iterations = 0;
+    let done = |e: &[Real]| {
+        norm(&e[..3]) <= INVERSE_POSITION_TOLERANCE
+            && (e.len() == 3 || norm(&e[3..]) / length <= INVERSE_ORIENTATION_TOLERANCE)
+    };
+    while iterations < INVERSE_ITERATIONS {
+        if !sol.converged() {
+            status = "stalled";
+            break;
+        }
+        if done(&err) {
+            status = "converged";
+            break;
+        }
+        iterations += 1;
+        let s = sol.tension_sensitivity(robot, &case)?;
+        let rows = err.len();
+        let j = DMatrix::from_fn(
+            rows,
+            nt,
+            |r, c| {
+                if r < 3 { s[(r, c)] } else { s[(r, c)] * length }
+            },
+        );
+        let e = DVector::from_column_slice(&err);
+        let jtj = j.transpose() * &j;
+        let g = j.transpose() * &e;
+        let scale = jtj.diagonal().amax().max(1e-300);
+        let mut accepted = false;
+        for _ in 0..12 {
+            let a = &jtj + DMatrix::identity(nt, nt) * (lambda * scale);
+            let Some(step) = a.cholesky().map(|c| c.solve(&(-&g))) else {
+                lambda *= 10.0;
+                continue;
+            };
+            let trial: Vec<Real> = tau
+                .iter()
+                .zip(step.iter())
+                .map(|(t, d)| (t + d).max(0.0))
+                .collect();
+            let (c2, s2) = solve(&trial, Some(&sol))?;
+            let e2 = tip_error(&s2.tip, &target, with_rotation, length);
+            if s2.converged() && norm(&e2) < norm(&err) {
+                tau = trial;
+                case = c2;
+                sol = s2;
+                err = e2;
+                lambda = (lambda * 0.3).max(1e-12);
+                accepted = true;
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !accepted {
+            // No step lowers the error: at a bound (a tendon would have to push) the target is
+            // out of reach under this load; elsewhere the solver stalled.
+            let projected = (0..nt).any(|i| tau[i] == 0.0 && g[i] > 0.0);
+            status = if projected { "infeasible" } else { "stalled" };
+            break;
+        }
+    }
+    if status == "iteration_limit" && done(&err) {
+        status = "converged";
+    }
+    let solve_time_us = start.elapsed().as_secs_f64() * 1e6;
+    Ok(InverseOut {
+        status,
+        tensions: group_tensions(robot, &tau),
+        tip: PoseJson::from(&sol.tip),
+        position_error: norm(&err[..3]),
+        orientation_error: if with_rotation {
+            norm(&err[3..]) / length
+        } else {
+            0.0
+        },
+        tendon_lengths: sol.tendon_lengths.clone(),
+        config: sol.fit_arcs(robot),
+        iterations,
+        solve_time_us,
+    })
+}
