@@ -25,8 +25,8 @@
 //!
 //! integrated by the same RK4 stages. Runge–Kutta methods commute with linearisation, so the
 //! columns are the exact derivatives of the *discrete* map (to rounding and to the strain
-//! solve's convergence, 1e-9 relative or 1e-6 inside Newton), which is what Newton's method needs for quadratic
-//! convergence: no finite differences anywhere.
+//! solve's convergence, 1e-9 relative, or 1e-6 inside Newton's iterations), which is what
+//! Newton's method needs for quadratic convergence: no finite differences anywhere.
 
 use cc_kinematics::nalgebra::{Matrix3, Vector6};
 use cc_kinematics::{Pose, Real, Vec3};
