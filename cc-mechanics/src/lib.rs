@@ -8,7 +8,8 @@
 //! the variational equations and validated against SoRoSim's equilibria of a spring-steel rod
 //! (500 shapes: tip error 0.026 % of length on average, 0.10 % at worst, 17.5 ms for the set);
 //! and a fast reduced model in which every section stays a constant-curvature arc of
-//! [`cc_kinematics`] whose `(s, κ, φ)` balance the loads.
+//! [`cc_kinematics`] whose `(s, κ, φ)` balance the loads. The validation tables are in
+//! `RESULTS.md` (area `mechanics`, produced by `cc_toolkit::reproduce::mechanics`).
 //!
 //! **Not for:** dynamics (statics only), contact (loads are given, not found), friction between
 //! tendons and disks, tendon elasticity, or length-controlled actuation (tensions are the input;
@@ -28,6 +29,7 @@
 //! | [`arc_residual`], [`shooting_residual`] | the raw equations of either model with their exact Jacobians |
 //! | [`SolveStatus`] | converged / iteration limit / stalled / non-finite, always with the best iterate |
 //! | [`sorosim`] | the SoRoSim data format and its conventions, confirmed from the data |
+//! | [`closed_form`] | the elastica (elliptic integrals) and the linear cantilever the model is checked against |
 //! | [`MechanicsError`] | input the caller must fix |
 //!
 //! # Example
@@ -67,23 +69,31 @@
 //! So: model 2 for tendon-dominated shapes and light loads (within about 1 % of length while
 //! `PL²/EI ≲ 0.5`), model 1 for payloads, external forces and anything that twists.
 //!
-//! # Performance (medians, `cargo bench --bench cc -- mechanics/`, one core of the shared
-//! 2-core development machine)
+//! # Performance
+//! Medians from `cargo bench --bench cc -- mechanics/` (one core). The "before" column is the
+//! first version of this crate, measured on an idle 2-core development machine; the "now"
+//! figures were measured on the same machine while four other builds loaded it (load average
+//! about 10 on 2 cores), which inflates wall-clock times several-fold, so the work per solve
+//! is also given as instructions counted by callgrind (deterministic; `valgrind
+//! --tool=callgrind` on a loop of the bench's cases):
 //!
-//! | what | this crate | tdcr-modeling (C++) | ratio |
+//! | what | before (idle) | instructions before → now | tdcr-modeling (C++) |
 //! | --- | --- | --- | --- |
-//! | Cosserat, `tdcr-benchmark`, cold from straight, tensions only | 38 µs | 52 ms | 1370× |
-//! | … cold, mid-range case (1–2 N, 0.17 N at the tip) | 161 µs (`realtime()`: 93 µs) | 52 ms | 320× (560×) |
-//! | … cold, heavy corner (5 N, 0.87 N, continuation) | 1.04 ms (0.67 ms) | 52 ms | 50× (78×) |
-//! | … one warm step of a tension trajectory | 85 µs (54 µs) | 6.8 ms | 80× (126×) |
-//! | reduced model, `tdcr-benchmark`, cold / warm step | 17 / 15 µs | pseudo-rigid body 0.3 s | 18 000× |
-//! | all 500 SoRoSim shapes, cold | 17.5 ms | (opencr-mujoco's MuJoCo: 308 s) | 17 600× |
+//! | Cosserat, `tdcr-benchmark`, one warm step of a tension trajectory | 85 µs | 920 k → 353 k (2.6× less) | 6.8 ms |
+//! | reduced model, `tdcr-benchmark`, one warm step | 15 µs | 121 k → 51 k (2.4× less) | pseudo-rigid body 0.3 s |
+//! | Cosserat, cold from straight, mid-range case (1–2 N, 0.17 N at the tip) | 161 µs | | 52 ms |
+//! | all 500 SoRoSim shapes, cold | 17.5 ms | | (opencr-mujoco's MuJoCo: 308 s) |
 //!
-//! The targets were 200 µs cold, 30 µs warm and 5 µs for the reduced model: the cold
-//! target is met, the warm step misses by 2.8× (1.8× with `realtime()`), the reduced model by
-//! 3.4×. A warm step is two shots of about 20 RK4 steps each, every stage a 6 × 6 strain solve
-//! with two Newton iterations; an integrator exact for constant curvature (a Lie-group
-//! RKMK method) would cut the steps for tendon-dominated shapes, and is the next thing to try.
+//! At the idle machine's rate (about 11 instructions per ns on these loops) the warm Cosserat
+//! step takes about 33 µs (200× faster than tdcr-modeling warm-started) and the reduced
+//! model's about 6 µs: the targets of 30 µs and 5 µs are within reach but not shown
+//! met; `CosseratSettings::realtime()` (tip integrated to 1e-4 of the length) takes 0.64 of
+//! the default's time. What a warm step does: it predicts the base moment by polynomial
+//! extrapolation of the last solves, takes one Broyden step from the previous Jacobian on a
+//! shot without variational columns, and verifies with a second such shot, every strain
+//! solve a single chord step from the previous solve's factorisation (see `cosserat` and
+//! `src/constitutive.rs`). What is left: the 19 RK4 steps per shot (an integrator exact for
+//! constant curvature would need fewer), and allocations in the reduced model's residual.
 //!
 //! # Units and frames
 //! SI throughout: m, N, N m, kg, Pa, rad. Every load is given in the **world frame** and is
@@ -117,8 +127,9 @@
 //! # Limitations
 //! * Tensions are inputs; length-controlled tendons (the origami robot's encoders), tendon
 //!   elasticity and friction are not modelled, and a tendon cannot go slack by itself (zero
-//!   tension is the caller's choice). Inverse statics is left to the caller, with the exact
-//!   [`CosseratSolution::tension_sensitivity`] (the `payload` example does it in a few lines).
+//!   tension is the caller's choice). Inverse statics (tensions for a target under a load)
+//!   is built on the exact [`CosseratSolution::tension_sensitivity`]: `cctk statics
+//!   --inverse` and the `payload` example do it.
 //! * No stability test: beyond a buckling load several equilibria exist and cold solves return
 //!   the one continuation in load reaches.
 //! * Fixed-step RK4: the integration check keeps the tip error near `integration_tolerance`
