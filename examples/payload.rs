@@ -128,6 +128,32 @@ fn main() -> anyhow::Result<()> {
             .join("payload");
     std::fs::create_dir_all(&out_dir)?;
 
+    let run = simulate(&kin, &arm, &settings)?;
+    summarise(&run)?;
+    plot(&kin, &arm, run.snapshot.context("snapshot")?, &out_dir)
+}
+
+/// The middle of the carry: target, kinematic arcs, CC-only and load-aware solutions, loads.
+type Snapshot = (
+    Vec3,
+    Vec<ArcParams>,
+    CosseratSolution,
+    CosseratSolution,
+    LoadCase,
+    LoadCase,
+);
+
+/// What the path simulation produced.
+struct Run {
+    rows: Vec<Row>,
+    snapshot: Option<Snapshot>,
+    /// Most negative tension the CC-only arcs asked for, N.
+    slack: Real,
+    elapsed: std::time::Duration,
+}
+
+/// Every target of the path: CC IK alone, then inverse statics that accounts for the load.
+fn simulate(kin: &Robot, arm: &ElasticRobot, settings: &CosseratSettings) -> anyhow::Result<Run> {
     let mut warm_ik: Vec<ExpCoords> = kin.mid_straight();
     let mut warm_cc: Option<CosseratSolution> = None;
     let mut rows = Vec::new();
@@ -137,9 +163,9 @@ fn main() -> anyhow::Result<()> {
     for (i, (p, payload)) in path().into_iter().enumerate() {
         let target = Pose::from_parts(Translation3::from(p), Rotation3::identity());
         // Constant-curvature IK alone.
-        let (t_cc, arcs) = cc_tensions(&kin, &arm, &target, &warm_ik, &mut slack, true)?;
+        let (t_cc, arcs) = cc_tensions(kin, arm, &target, &warm_ik, &mut slack, true)?;
         warm_ik = arcs.iter().map(ArcParams::to_exp).collect();
-        let cc = solve_cosserat(&arm, &loads(&t_cc, payload), &settings, warm_cc.as_ref())?;
+        let cc = solve_cosserat(arm, &loads(&t_cc, payload), settings, warm_cc.as_ref())?;
         ensure!(cc.converged(), "step {i}: {:?}", cc.status);
         let (droop, droop_rot) = tip_error(&target, &cc.tip);
         // Load-aware: inverse statics in tension space. Gauss–Newton on the loaded tip's twist
@@ -161,42 +187,12 @@ fn main() -> anyhow::Result<()> {
                 "step {i}: inverse statics did not settle ({e_p} m, {e_r} rad)"
             );
             passes += 1;
-            let j = aware.tension_sensitivity(&arm, &l(&t_aware))?;
+            let j = aware.tension_sensitivity(arm, &l(&t_aware))?;
             let w = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0, 1.0, 0.1, 0.1, 0.1]));
             let (wj, wf) = (&w * &j, &w * DVector::from_column_slice(f.as_slice()));
             let mu = 1e-10; // m²/N²: a tie-breaker far below the residual's scale
             let dev = DVector::from_iterator(9, t_aware.iter().zip(&t_cc).map(|(a, b)| a - b));
-            // Active set on τ ≥ 0: tendons at zero that the step would push negative stay fixed
-            // (slack); the others share the work, the redundancy leaving room to.
-            let mut free: Vec<bool> = t_aware.iter().map(|&t| t > 0.0).collect();
-            let mut step = DVector::zeros(9);
-            for _ in 0..10 {
-                let idx: Vec<usize> = (0..9).filter(|&k| free[k]).collect();
-                let jf = DMatrix::from_fn(6, idx.len(), |r, c| wj[(r, idx[c])]);
-                let devf = DVector::from_fn(idx.len(), |k, _| dev[idx[k]]);
-                let lhs = jf.transpose() * &jf + DMatrix::identity(idx.len(), idx.len()) * mu;
-                let rhs = -(jf.transpose() * &wf) - &devf * mu;
-                let sf = lhs.lu().solve(&rhs).context("Gauss–Newton step")?;
-                step.fill(0.0);
-                for (k, &i) in idx.iter().enumerate() {
-                    step[i] = sf[k];
-                }
-                // Release a fixed tendon when pulling it would lower the objective (KKT sign).
-                let grad = wj.transpose() * (&wf + &wj * &step) + (&dev + &step) * mu;
-                let released: Vec<usize> = (0..9).filter(|&k| !free[k] && grad[k] < 0.0).collect();
-                let blocked: Vec<usize> = (0..9)
-                    .filter(|&k| free[k] && t_aware[k] + step[k] < 0.0 && t_aware[k] <= 1e-12)
-                    .collect();
-                if released.is_empty() && blocked.is_empty() {
-                    break;
-                }
-                for k in released {
-                    free[k] = true;
-                }
-                for k in blocked {
-                    free[k] = false;
-                }
-            }
+            let step = active_set_step(&wj, &wf, &dev, &t_aware, mu)?;
             let mut alpha = 1.0;
             let before = wf.norm_squared() + mu * dev.norm_squared();
             loop {
@@ -205,7 +201,7 @@ fn main() -> anyhow::Result<()> {
                     .zip(step.iter())
                     .map(|(t, d)| (t + alpha * d).max(0.0))
                     .collect();
-                let sol = solve_cosserat(&arm, &l(&trial), &settings, Some(&aware))?;
+                let sol = solve_cosserat(arm, &l(&trial), settings, Some(&aware))?;
                 let ft = &w * DVector::from_column_slice(twist_error(&target, &sol.tip).as_slice());
                 let devt: Real = trial.iter().zip(&t_cc).map(|(a, b)| (a - b).powi(2)).sum();
                 if sol.converged() && (ft.norm_squared() + mu * devt < before || alpha < 1e-3) {
@@ -242,7 +238,58 @@ fn main() -> anyhow::Result<()> {
         warm_cc = Some(cc);
     }
     let elapsed = start.elapsed();
+    Ok(Run {
+        rows,
+        snapshot,
+        slack,
+        elapsed,
+    })
+}
 
+/// The regularised Gauss–Newton step in tension space with an active set on τ ≥ 0: tendons
+/// at zero that the step would push negative stay fixed (slack); the others share the work.
+fn active_set_step(
+    wj: &DMatrix<Real>,
+    wf: &DVector<Real>,
+    dev: &DVector<Real>,
+    t_aware: &[Real],
+    mu: Real,
+) -> anyhow::Result<DVector<Real>> {
+    let mut free: Vec<bool> = t_aware.iter().map(|&t| t > 0.0).collect();
+    let mut step = DVector::zeros(9);
+    for _ in 0..10 {
+        let idx: Vec<usize> = (0..9).filter(|&k| free[k]).collect();
+        let jf = DMatrix::from_fn(6, idx.len(), |r, c| wj[(r, idx[c])]);
+        let devf = DVector::from_fn(idx.len(), |k, _| dev[idx[k]]);
+        let lhs = jf.transpose() * &jf + DMatrix::identity(idx.len(), idx.len()) * mu;
+        let rhs = -(jf.transpose() * wf) - &devf * mu;
+        let sf = lhs.lu().solve(&rhs).context("Gauss–Newton step")?;
+        step.fill(0.0);
+        for (k, &i) in idx.iter().enumerate() {
+            step[i] = sf[k];
+        }
+        // Release a fixed tendon when pulling it would lower the objective (KKT sign).
+        let grad = wj.transpose() * (wf + wj * &step) + (dev + &step) * mu;
+        let released: Vec<usize> = (0..9).filter(|&k| !free[k] && grad[k] < 0.0).collect();
+        let blocked: Vec<usize> = (0..9)
+            .filter(|&k| free[k] && t_aware[k] + step[k] < 0.0 && t_aware[k] <= 1e-12)
+            .collect();
+        if released.is_empty() && blocked.is_empty() {
+            break;
+        }
+        for k in released {
+            free[k] = true;
+        }
+        for k in blocked {
+            free[k] = false;
+        }
+    }
+    Ok(step)
+}
+
+/// Prints the table and the summary, and checks the claims it prints.
+fn summarise(run: &Run) -> anyhow::Result<()> {
+    let (rows, slack, elapsed) = (&run.rows, run.slack, run.elapsed);
     println!(
         "origami-arm hanging, level tip, 0.5 kg from pick to place; {} targets",
         rows.len()
@@ -305,8 +352,17 @@ fn main() -> anyhow::Result<()> {
         "the load-aware IK should reach every target"
     );
 
-    // Side view (x–z, z down) at the middle of the carry: kinematic arcs, CC-only and load-aware.
-    let (p, arcs, cc, aware, l_cc, l_aware) = snapshot.context("snapshot")?;
+    Ok(())
+}
+
+/// Side view (x–z, z down) at the middle of the carry: kinematic arcs, CC-only and load-aware.
+fn plot(
+    kin: &Robot,
+    arm: &ElasticRobot,
+    snapshot: Snapshot,
+    out_dir: &std::path::Path,
+) -> anyhow::Result<()> {
+    let (p, arcs, cc, aware, l_cc, l_aware) = snapshot;
     let kin_pts: Vec<(Real, Real)> = kin
         .backbone(&arcs, 24)?
         .iter()
@@ -314,7 +370,7 @@ fn main() -> anyhow::Result<()> {
         .collect();
     let shape = |sol: &CosseratSolution, l: &LoadCase| -> anyhow::Result<Vec<(Real, Real)>> {
         Ok(sol
-            .sample(&arm, l, 24)?
+            .sample(arm, l, 24)?
             .iter()
             .map(|b| (b.position().x, b.position().z))
             .collect())
