@@ -77,12 +77,13 @@
 //! is also given as instructions counted by callgrind (deterministic; `valgrind
 //! --tool=callgrind` on a loop of the bench's cases):
 //!
-//! | what | before (idle) | instructions before → now | tdcr-modeling (C++) |
-//! | --- | --- | --- | --- |
-//! | Cosserat, `tdcr-benchmark`, one warm step of a tension trajectory | 85 µs | 920 k → 353 k (2.6× less) | 6.8 ms |
-//! | reduced model, `tdcr-benchmark`, one warm step | 15 µs | 121 k → 51 k (2.4× less) | pseudo-rigid body 0.3 s |
-//! | Cosserat, cold from straight, mid-range case (1–2 N, 0.17 N at the tip) | 161 µs | | 52 ms |
-//! | all 500 SoRoSim shapes, cold | 17.5 ms | | (opencr-mujoco's MuJoCo: 308 s) |
+//! | what | before (idle) | now (load ≈ 9) | instructions before → now | tdcr-modeling (C++) |
+//! | --- | --- | --- | --- | --- |
+//! | Cosserat, `tdcr-benchmark`, one warm step of a tension trajectory | 85 µs | 68 µs (`realtime()`: 43 µs) | 920 k → 353 k (2.6× less) | 6.8 ms |
+//! | reduced model, `tdcr-benchmark`, one warm step | 15 µs | 7.3 µs | 121 k → 51 k (2.4× less) | pseudo-rigid body 0.3 s |
+//! | Cosserat, cold from straight, tensions only | 38 µs | 100 µs | | 52 ms |
+//! | Cosserat, cold, mid-range case (1–2 N, 0.17 N at the tip) | 161 µs | 278 µs | | 52 ms |
+//! | all 500 SoRoSim shapes, cold | 17.5 ms | 38.9 ms | | (opencr-mujoco's MuJoCo: 308 s) |
 //!
 //! At the idle machine's rate (about 11 instructions per ns on these loops) the warm Cosserat
 //! step takes about 33 µs (200× faster than tdcr-modeling warm-started) and the reduced
