@@ -23,6 +23,7 @@
 //! | [`sensing`] | section 2.4.4, chapter 4 | motion capture as printed; Tables 4.1–4.2, Figs. 4.8–4.11 |
 //! | [`wrap`] | section 5.2 | Fig. 5.5's wraps; Tables 5.1–5.2's objects and classification |
 //! | [`locomotion`] | section 5.1 | Figs. 5.2–5.3: the serpentine and sidewinding parameter searches |
+//! | [`mechanics`] | (issue 14) | `cc-mechanics` against SoRoSim and closed forms; where the reduced model breaks down; solve times |
 //! | [`report`] | | the sections of `RESULTS.md` |
 
 pub mod arm;
@@ -30,6 +31,7 @@ pub mod grow;
 pub mod ik;
 pub mod kinematics;
 pub mod locomotion;
+pub mod mechanics;
 pub mod module;
 pub mod report;
 pub mod sensing;
@@ -44,7 +46,7 @@ use std::path::Path;
 pub type Area = (&'static str, fn(&Options) -> Result<Vec<Section>>);
 
 /// Every area of the reproduction, in the order of `RESULTS.md`.
-pub const AREAS: [Area; 9] = [
+pub const AREAS: [Area; 10] = [
     ("kinematics", kinematics::sections),
     ("module", module::sections),
     ("arm", arm::sections),
@@ -54,6 +56,7 @@ pub const AREAS: [Area; 9] = [
     ("wrap", wrap::sections),
     ("locomotion", locomotion::sections),
     ("workspace", workspace::sections),
+    ("mechanics", mechanics::sections),
 ];
 
 /// Runs the named areas (all when `names` is empty), two at a time on separate threads, and

@@ -10,7 +10,9 @@
 //! the forces distal to `s`): the base force is `Σ F`, and the shooting unknowns reduce to the
 //! base moment `m(0)`, with the tip moment `m(L⁺)` as residual. Its Jacobian
 //! `∂m(L⁺)/∂m(0)` comes from the variational equations of the same RK4 stages: the exact
-//! derivative of the discrete map (to the strain solve's 1e-9 relative convergence).
+//! derivative of the discrete map, to 1e-9 relative ([`shooting_residual`], the compliance,
+//! the tension sensitivities) or, inside Newton's iterations, to 1e-6 (the convergence
+//! factor that costs; see `src/constitutive.rs`).
 //!
 //! # Newton, warm starts, continuation
 //! Newton's method in a dogleg trust region, in rotation-scaled variables (`y L / EI_min`,
@@ -18,9 +20,16 @@
 //! lever arms of the tendon-only shape; when the load parameter (`Σ |F| s² / EI + …`) says
 //! several equilibria may exist (compressive part above 2, near Euler's π²/4, or total above
 //! 6), they follow the load path from the unloaded rod by continuation instead, so the
-//! equilibrium returned is the one the rod reaches as its loads grow. Warm solves start from
-//! the previous solution, extrapolated along a trajectory, and fall back to continuation.
-//! Every outcome is a [`SolveStatus`] with the best iterate.
+//! equilibrium returned is the one the rod reaches as its loads grow.
+//!
+//! Warm solves start from the previous solution's base moments extrapolated along the
+//! trajectory (polynomial, of the order that predicted the last step best) and iterate by
+//! Broyden's method from the previous solution's Jacobian on shots *without* variational
+//! columns, each strain solve starting from the strains (and the factorisation) of the same
+//! integration stage in the previous solve: on a slowly changing trajectory one corrected
+//! shot verifies the equilibrium. A Broyden step that fails to halve the residual hands over
+//! to Newton's method with exact Jacobians, and that to continuation. Every outcome is a
+//! [`SolveStatus`] with the best iterate.
 //!
 //! # Integrator
 //! Fixed-step classical RK4 (smooth in the unknowns, so Newton sees an exactly differentiable
@@ -36,15 +45,19 @@
 //! forces up to 0.3 N per axis, default settings), the true error was 0.29 of the tolerance in
 //! the median, 0.77 at the 90th percentile and 2.1 times it at worst.
 
-use cc_kinematics::nalgebra::{DMatrix, Matrix3, Matrix6, Rotation3};
+use cc_kinematics::nalgebra::{DMatrix, Matrix3, Matrix6, Rotation3, Vector6};
 use cc_kinematics::{Pose, Real, Vec3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::MechanicsError;
 use crate::load::LoadCase;
+use crate::predict::{HISTORY, predict};
 use crate::problem::Problem;
 use crate::robot::ElasticRobot;
 use crate::shoot::{Shooter, Shot, StationRequest, StationState};
+
+mod iterate;
+use iterate::{Outcome, broyden, continuation, estimate_error, newton, shot3};
 
 /// Why a solver stopped. Every variant comes with the best iterate in the solution.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -94,8 +107,9 @@ pub struct CosseratSettings {
     pub continuation: bool,
     /// Largest number of continuation steps (default: `64`).
     pub max_continuation_steps: usize,
-    /// Along a trajectory (a warm start that was itself warm-started), start from the linear
-    /// extrapolation of the last two base moments instead of the last one (default: `true`).
+    /// Along a trajectory (a warm start that was itself warm-started), start from the
+    /// polynomial extrapolation of the last base moments (of the order, up to cubic, that
+    /// predicted the warm start's own best) instead of the last one (default: `true`).
     pub extrapolate_warm_start: bool,
     /// Check the integration error by step doubling (one extra shot with twice the steps)
     /// and refine the grid until the estimate of the tool position's error is below
@@ -212,6 +226,27 @@ pub struct CosseratSolution {
     pub shots: usize,
     /// RK4 steps over all shots.
     pub rk_steps: usize,
+    /// What the next warm start reuses (private: the Jacobian and the strain hints).
+    warm_data: WarmData,
+}
+
+/// What a solution hands to the next warm start besides its public fields.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct WarmData {
+    /// `∂m(L⁺)/∂m(0)` near the solution (exact from the last Newton shot, or Broyden-updated).
+    jacobian: Option<Matrix3<Real>>,
+    /// Strains at every RK4 stage of the last shot, and the step counts they belong to: the
+    /// next solve starts its strain solves from them.
+    memory: Vec<Vector6<Real>>,
+    memory_grid: Vec<usize>,
+    /// The strain factors at the same stages.
+    factors: Vec<crate::constitutive::Factor>,
+    /// The warm start's own `memory` when it was on the same grid (else empty): with both,
+    /// the next solve extrapolates the strains linearly along the trajectory.
+    previous_memory: Vec<Vector6<Real>>,
+    /// Base moments of this solution and the warm starts before it, latest first (at most
+    /// `HISTORY`): the next warm start extrapolates them (`crate::predict`).
+    history: Vec<Vec3>,
 }
 
 impl CosseratSolution {
@@ -588,21 +623,11 @@ pub fn solve_cosserat(
     shooter.refinement = warm.map_or(1.0, |w| w.refinement.max(1.0));
     shooter.record_lengths = true;
     shooter.record_plates = true;
+    shooter.exact_columns = false;
     let (compressive, alpha) = load_parameters(robot, &problem);
     let direct = warm.is_some() || (compressive <= DIRECT_COMPRESSIVE && alpha <= DIRECT_TOTAL);
     let mut outcome = match warm {
-        Some(w) => {
-            let y0 = match w.previous_base_moment {
-                Some(prev) if settings.extrapolate_warm_start => w.base_moment * 2.0 - prev,
-                _ => w.base_moment,
-            };
-            let o = newton(&mut shooter, y0, settings);
-            if o.status.is_converged() || y0 == w.base_moment {
-                o
-            } else {
-                newton(&mut shooter, w.base_moment, settings)
-            }
-        }
+        Some(w) => warm_attempt(&mut shooter, w, settings),
         None if direct => {
             let (y0, curvature) = predictor(robot, loads, &problem, settings);
             shooter.shots += 1;
@@ -619,6 +644,7 @@ pub fn solve_cosserat(
             iterations: 0,
             shot: None,
             last_is_best: false,
+            jacobian: None,
         },
     };
     let mut iterations = outcome.iterations;
@@ -632,65 +658,15 @@ pub fn solve_cosserat(
             outcome = c;
         }
     }
-    // The integration check: refine the grid until step doubling agrees to the tolerance.
-    let tol_abs = settings.integration_tolerance * robot.length();
-    let moved = |w: &CosseratSolution| {
-        w.integration_error.is_none()
-            || w.checked_curvature.len() != n_sec
-            || shooter
-                .max_u
-                .iter()
-                .zip(&w.checked_curvature)
-                .zip(robot.sections())
-                .any(|((u, c), sec)| (u - c).abs() > 0.1 * c.max(1.0 / sec.length))
-    };
-    let mut integration_error = None;
-    let mut checked_curvature = Vec::new();
-    if settings.check_integration && outcome.status.is_converged() {
-        if warm.is_some_and(|w| !moved(w)) && settings.fixed_steps.is_none() {
-            let w = warm.unwrap_or_else(|| unreachable!("checked above"));
-            integration_error = w.integration_error;
-            checked_curvature.clone_from(&w.checked_curvature);
-        } else {
-            for _ in 0..6 {
-                let tip_now = outcome.shot.as_ref().map(|s| s.end.p);
-                let e = estimate_error(
-                    &problem,
-                    &shooter.steps,
-                    &outcome.y,
-                    robot.tendon_count(),
-                    tip_now,
-                    &mut extra,
-                );
-                integration_error = Some(e);
-                if e <= tol_abs || settings.fixed_steps.is_some() || !e.is_finite() {
-                    break;
-                }
-                // RK4: the error falls as N⁻⁴; aim 20 % below the tolerance.
-                let factor = ((e / tol_abs).powf(0.25) * 1.2).max(1.25);
-                shooter.refinement *= factor;
-                for n in shooter.steps.iter_mut() {
-                    *n = ((*n as Real * factor).ceil() as usize).min(settings.max_steps);
-                }
-                let o = newton(&mut shooter, outcome.y, settings);
-                iterations += o.iterations;
-                if !o.status.is_converged() {
-                    break;
-                }
-                outcome = o;
-            }
-            checked_curvature.clone_from(&shooter.max_u);
-            // Comfortably inside the tolerance: let later (warm) solves use a coarser grid,
-            // aiming at a third of it (RK4: error ∝ N⁻⁴).
-            if let Some(e) = integration_error
-                && e < 0.1 * tol_abs
-                && shooter.refinement > 1.0
-            {
-                let f = (e.max(1e-300) / (0.3 * tol_abs)).powf(0.25);
-                shooter.refinement = (shooter.refinement * f).max(1.0);
-            }
-        }
-    }
+    let (integration_error, checked_curvature) = integration_check(
+        robot,
+        settings,
+        warm,
+        &mut shooter,
+        &mut outcome,
+        &mut iterations,
+        &mut extra,
+    );
     // Recordings of the best iterate (the last shot is the best one when converged).
     let mut shot = outcome.shot;
     if !outcome.last_is_best
@@ -720,7 +696,152 @@ pub fn solve_cosserat(
         checked_curvature,
         shots: shooter.shots + extra.0,
         rk_steps: shooter.rk_steps + extra.1,
+        warm_data: warm_data(warm, shooter, outcome.y, outcome.jacobian),
     })
+}
+
+/// The warm path of [`solve_cosserat`]: the previous solution's strains, factors and
+/// Jacobian seed the shooter; Broyden's method from the predicted base moment, else Newton's
+/// from it, else Newton's from the previous base moment itself.
+fn warm_attempt(
+    shooter: &mut Shooter<'_>,
+    w: &CosseratSolution,
+    settings: &CosseratSettings,
+) -> Outcome {
+    let y0 = if settings.extrapolate_warm_start && !w.warm_data.history.is_empty() {
+        let h: Vec<&[Real]> = w.warm_data.history.iter().map(|v| v.as_slice()).collect();
+        predict(&h).map_or(w.base_moment, |v| Vec3::from_column_slice(&v))
+    } else {
+        w.base_moment
+    };
+    let wd = &w.warm_data;
+    shooter.memory = if wd.previous_memory.len() == wd.memory.len() {
+        wd.memory
+            .iter()
+            .zip(&wd.previous_memory)
+            .map(|(a, b)| a * 2.0 - b)
+            .collect()
+    } else {
+        wd.memory.clone()
+    };
+    shooter.memory_grid.clone_from(&wd.memory_grid);
+    shooter.factors.clone_from(&wd.factors);
+    if let Some(o) = wd.jacobian.and_then(|j| broyden(shooter, y0, j, settings)) {
+        return o;
+    }
+    let o = newton(shooter, y0, settings);
+    if o.status.is_converged() || y0 == w.base_moment {
+        o
+    } else {
+        newton(shooter, w.base_moment, settings)
+    }
+}
+
+/// The integration check of [`solve_cosserat`]: refine the grid until step doubling agrees
+/// to the tolerance (re-solving on every refined grid), or inherit the warm start's estimate
+/// when its curvature has moved by less than 10 %. Returns the estimate and the curvature it
+/// was made at; updates the outcome, the iteration count and the extra cost.
+#[allow(clippy::too_many_arguments)]
+fn integration_check(
+    robot: &ElasticRobot,
+    settings: &CosseratSettings,
+    warm: Option<&CosseratSolution>,
+    shooter: &mut Shooter<'_>,
+    outcome: &mut Outcome,
+    iterations: &mut usize,
+    extra: &mut (usize, usize),
+) -> (Option<Real>, Vec<Real>) {
+    let problem = shooter.problem;
+    let n_sec = robot.section_count();
+    let tol_abs = settings.integration_tolerance * robot.length();
+    if !(settings.check_integration && outcome.status.is_converged()) {
+        return (None, Vec::new());
+    }
+    let moved = |w: &CosseratSolution| {
+        w.integration_error.is_none()
+            || w.checked_curvature.len() != n_sec
+            || shooter
+                .max_u
+                .iter()
+                .zip(&w.checked_curvature)
+                .zip(robot.sections())
+                .any(|((u, c), sec)| (u - c).abs() > 0.1 * c.max(1.0 / sec.length))
+    };
+    if let Some(w) = warm
+        && !moved(w)
+        && settings.fixed_steps.is_none()
+    {
+        return (w.integration_error, w.checked_curvature.clone());
+    }
+    let mut integration_error = None;
+    for _ in 0..6 {
+        let tip_now = outcome.shot.as_ref().map(|s| s.end.p);
+        let e = estimate_error(
+            problem,
+            &shooter.steps,
+            &outcome.y,
+            robot.tendon_count(),
+            tip_now,
+            extra,
+        );
+        integration_error = Some(e);
+        if e <= tol_abs || settings.fixed_steps.is_some() || !e.is_finite() {
+            break;
+        }
+        // RK4: the error falls as N⁻⁴; aim 20 % below the tolerance.
+        let factor = ((e / tol_abs).powf(0.25) * 1.2).max(1.25);
+        shooter.refinement *= factor;
+        for n in shooter.steps.iter_mut() {
+            *n = ((*n as Real * factor).ceil() as usize).min(settings.max_steps);
+        }
+        let o = newton(shooter, outcome.y, settings);
+        *iterations += o.iterations;
+        if !o.status.is_converged() {
+            break;
+        }
+        *outcome = o;
+    }
+    // Comfortably inside the tolerance: let later (warm) solves use a coarser grid, aiming at
+    // a third of it (RK4: error ∝ N⁻⁴).
+    if let Some(e) = integration_error
+        && e < 0.1 * tol_abs
+        && shooter.refinement > 1.0
+    {
+        let f = (e.max(1e-300) / (0.3 * tol_abs)).powf(0.25);
+        shooter.refinement = (shooter.refinement * f).max(1.0);
+    }
+    (integration_error, shooter.max_u.clone())
+}
+
+/// What the solution hands to the next warm start (see [`WarmData`]).
+fn warm_data(
+    warm: Option<&CosseratSolution>,
+    shooter: Shooter<'_>,
+    y: Vec3,
+    jacobian: Option<Matrix3<Real>>,
+) -> WarmData {
+    let previous_memory = match warm {
+        Some(w)
+            if w.warm_data.memory_grid == shooter.memory_grid
+                && w.warm_data.memory.len() == shooter.memory.len() =>
+        {
+            w.warm_data.memory.clone()
+        }
+        _ => Vec::new(),
+    };
+    let mut history = Vec::with_capacity(HISTORY);
+    history.push(y);
+    if let Some(w) = warm {
+        history.extend(w.warm_data.history.iter().take(HISTORY - 1));
+    }
+    WarmData {
+        jacobian,
+        previous_memory,
+        memory: shooter.memory,
+        memory_grid: shooter.memory_grid,
+        factors: shooter.factors,
+        history,
+    }
 }
 
 /// `steps × refinement`, within the settings' bounds.
@@ -840,369 +961,6 @@ fn predictor(
         m += (x - p0).cross(&j.force) + j.moment;
     }
     (m, sh.max_u.clone())
-}
-
-/// Result of one Newton attempt.
-struct Outcome {
-    status: SolveStatus,
-    y: Vec3,
-    residual: Real,
-    iterations: usize,
-    shot: Option<Shot<0>>,
-    /// True when the shooter's recordings belong to `y`.
-    last_is_best: bool,
-}
-
-/// Scaled residual `|r| L / EI_min` and the rounding floor it is compared with.
-fn scaled(problem: &Problem, r: &Vec3) -> Real {
-    r.norm() * problem.length / problem.bending_min
-}
-
-fn floor(problem: &Problem, y: &Vec3) -> Real {
-    let l = problem.length;
-    64.0 * Real::EPSILON * (problem.total_force.norm() * l * l + y.norm() * l) / problem.bending_min
-}
-
-fn seeds() -> ([Vec3; 3], [Vec3; 3]) {
-    ([Vec3::x(), Vec3::y(), Vec3::z()], [Vec3::zeros(); 3])
-}
-
-/// One shot with the 3 × 3 Jacobian `∂m(L⁺)/∂m(0)`.
-fn shot3(shooter: &mut Shooter<'_>, y: &Vec3) -> Option<(Vec3, Matrix3<Real>, Shot<3>)> {
-    let (sm, sn) = seeds();
-    let shot = shooter.shoot::<3>(y, &sm, &sn, &[], &mut Vec::new()).ok()?;
-    let r = shot.end.m;
-    let j = Matrix3::from_columns(&[
-        shot.end.cols[0].dm,
-        shot.end.cols[1].dm,
-        shot.end.cols[2].dm,
-    ]);
-    if !j.iter().all(|v| v.is_finite()) {
-        return None;
-    }
-    Some((r, j, shot))
-}
-
-fn strip(s: &Shot<3>) -> Shot<0> {
-    Shot {
-        end: crate::shoot::State {
-            p: s.end.p,
-            r: s.end.r,
-            m: s.end.m,
-            cols: [],
-        },
-        n_end: s.n_end,
-    }
-}
-
-/// Sets the step counts to what the last shot's curvature asks for: up whenever the rule
-/// asks for more, down when it asks for less than half (a far iterate of a cold start must
-/// not leave a fine grid behind). Returns true when the counts grew.
-fn adapt_steps(shooter: &mut Shooter<'_>, settings: &CosseratSettings) -> bool {
-    if settings.fixed_steps.is_some() {
-        return false;
-    }
-    let mut grew = false;
-    for (i, sec) in shooter.problem.sections.iter().enumerate() {
-        let need = refined(
-            step_rule(sec.length * shooter.max_u[i], settings),
-            shooter.refinement,
-            settings,
-        );
-        if need > shooter.steps[i] {
-            shooter.steps[i] = need;
-            grew = true;
-        } else if 2 * need < shooter.steps[i] {
-            shooter.steps[i] = need;
-        }
-    }
-    grew
-}
-
-/// True when the last shot's curvature asks for more steps than it had.
-fn needs_more_steps(shooter: &Shooter<'_>, settings: &CosseratSettings) -> bool {
-    settings.fixed_steps.is_none()
-        && shooter.problem.sections.iter().enumerate().any(|(i, sec)| {
-            refined(
-                step_rule(sec.length * shooter.max_u[i], settings),
-                shooter.refinement,
-                settings,
-            ) > shooter.steps[i]
-        })
-}
-
-/// Initial trust radius, rad-equivalent (a change of base moment `Δm` turns the tip by about
-/// `|Δm| L / EI`).
-const TRUST_INITIAL: Real = 2.0;
-const TRUST_MAX: Real = 100.0;
-
-/// Newton's method on the base moment in a dogleg trust region, in the rotation-scaled
-/// variables `ỹ = y L / EI_min` and `r̃ = r L / EI_min` (both rad-equivalent).
-fn newton(shooter: &mut Shooter<'_>, y0: Vec3, settings: &CosseratSettings) -> Outcome {
-    let problem = shooter.problem;
-    let sigma = problem.length / problem.bending_min;
-    let mut y = y0;
-    let mut iterations = 0;
-    let fail = |y: Vec3, status, iterations| Outcome {
-        status,
-        y,
-        residual: Real::INFINITY,
-        iterations,
-        shot: None,
-        last_is_best: false,
-    };
-    let Some(mut cur) = shot3(shooter, &y) else {
-        return fail(y, SolveStatus::NonFinite, iterations);
-    };
-    // Let the step counts follow the shape before judging convergence.
-    for _ in 0..8 {
-        if !adapt_steps(shooter, settings) {
-            break;
-        }
-        match shot3(shooter, &y) {
-            Some(c) => cur = c,
-            None => return fail(y, SolveStatus::NonFinite, iterations),
-        }
-    }
-    let mut res = scaled(problem, &cur.0);
-    let mut radius = TRUST_INITIAL;
-    let mut best = Outcome {
-        status: SolveStatus::IterationLimit,
-        y,
-        residual: res,
-        iterations,
-        shot: Some(strip(&cur.2)),
-        last_is_best: true,
-    };
-    loop {
-        let tol = settings.tolerance.max(floor(problem, &y));
-        if res <= tol {
-            best.status = SolveStatus::Converged;
-            best.iterations = iterations;
-            return best;
-        }
-        if iterations >= settings.max_iterations {
-            best.status = SolveStatus::IterationLimit;
-            best.iterations = iterations;
-            return best;
-        }
-        iterations += 1;
-        let r = cur.0 * sigma;
-        let j = cur.1;
-        let step = dogleg(&j, &r, radius);
-        let predicted = 0.5 * r.norm_squared() - 0.5 * (r + j * step).norm_squared();
-        let trial = y + step / sigma;
-        // Close to the solution a full Newton step lands within the tolerance (quadratic
-        // convergence): check that with a shot without variational columns first.
-        let tol = settings.tolerance.max(floor(problem, &y));
-        if res < 1e-5
-            && step.norm() < radius
-            && let Ok(s0) = shooter.shoot::<0>(&trial, &[], &[], &[], &mut Vec::new())
-            && scaled(problem, &s0.end.m) <= tol.max(floor(problem, &trial))
-            && !needs_more_steps(shooter, settings)
-        {
-            return Outcome {
-                status: SolveStatus::Converged,
-                y: trial,
-                residual: scaled(problem, &s0.end.m),
-                iterations,
-                shot: Some(s0),
-                last_is_best: true,
-            };
-        }
-        let evaluated = shot3(shooter, &trial);
-        let actual = evaluated
-            .as_ref()
-            .map(|c| 0.5 * r.norm_squared() - 0.5 * (c.0 * sigma).norm_squared());
-        let ratio = match actual {
-            Some(a) if predicted > 0.0 => a / predicted,
-            _ => Real::NEG_INFINITY,
-        };
-        let length = step.norm();
-        if ratio < 0.25 {
-            radius = 0.25 * length;
-        } else if ratio > 0.75 && length > 0.99 * radius {
-            radius = (2.0 * radius).min(TRUST_MAX);
-        }
-        if ratio > 1e-4
-            && let Some(c) = evaluated
-        {
-            {
-                y = trial;
-                cur = c;
-                res = scaled(problem, &cur.0);
-                if adapt_steps(shooter, settings) {
-                    match shot3(shooter, &y) {
-                        Some(c) => {
-                            cur = c;
-                            res = scaled(problem, &cur.0);
-                        }
-                        None => {
-                            best.status = SolveStatus::NonFinite;
-                            best.iterations = iterations;
-                            best.last_is_best = false;
-                            return best;
-                        }
-                    }
-                }
-                best = Outcome {
-                    status: SolveStatus::IterationLimit,
-                    y,
-                    residual: res,
-                    iterations,
-                    shot: Some(strip(&cur.2)),
-                    last_is_best: true,
-                };
-                continue;
-            }
-        }
-        // Rejected: the shooter's recordings are the trial's; the best iterate is `y`.
-        best.last_is_best = false;
-        if radius <= 1e-14 * (1.0 + (y * sigma).norm()) {
-            best.status = if evaluated.is_none() {
-                SolveStatus::NonFinite
-            } else {
-                SolveStatus::Stalled
-            };
-            best.iterations = iterations;
-            return best;
-        }
-        // Re-shoot the accepted point only when needed: its Jacobian is still `cur`.
-    }
-}
-
-/// The dogleg step of the model `|r + J d|²` within `|d| ≤ radius` (scaled variables).
-fn dogleg(j: &Matrix3<Real>, r: &Vec3, radius: Real) -> Vec3 {
-    let newton = j.lu().solve(&(-r));
-    if let Some(n) = newton
-        && n.norm() <= radius
-        && n.iter().all(|v| v.is_finite())
-    {
-        return n;
-    }
-    let g = j.transpose() * r;
-    let jg = j * g;
-    let gg = g.norm_squared();
-    if gg == 0.0 || jg.norm_squared() == 0.0 {
-        return Vec3::zeros();
-    }
-    let cauchy = -g * (gg / jg.norm_squared());
-    if cauchy.norm() >= radius {
-        return -g * (radius / gg.sqrt());
-    }
-    match newton {
-        Some(n) if n.iter().all(|v| v.is_finite()) => {
-            // d = c + τ (n − c) with |d| = radius, τ ∈ [0, 1].
-            let dn = n - cauchy;
-            let (a, b, c) = (
-                dn.norm_squared(),
-                2.0 * cauchy.dot(&dn),
-                cauchy.norm_squared() - radius * radius,
-            );
-            let tau = (-b + (b * b - 4.0 * a * c).max(0.0).sqrt()) / (2.0 * a);
-            cauchy + dn * tau.clamp(0.0, 1.0)
-        }
-        _ => cauchy,
-    }
-}
-
-/// Continuation along the load path: every load and tension scaled by `λ` from 0 (the
-/// unloaded rod, base moment exactly zero) to 1, in steps of about one unit of load
-/// parameter, each started from the secant prediction of the last two; a failed step is
-/// halved. The last step runs on the full problem's `shooter`, so that its recordings are the
-/// answer's. Returns the outcome, the Newton iterations and the continuation steps used.
-fn continuation(
-    robot: &ElasticRobot,
-    loads: &LoadCase,
-    settings: &CosseratSettings,
-    shooter: &mut Shooter<'_>,
-    alpha: Real,
-    cost: &mut (usize, usize),
-) -> (Outcome, usize, usize) {
-    let mut lambda: Real = 0.0;
-    // About DIRECT_COMPRESSIVE units of load parameter per step to begin with.
-    let mut delta: Real = (DIRECT_COMPRESSIVE / alpha.max(1.0)).min(1.0);
-    let mut y = Vec3::zeros();
-    let mut secant: Option<(Vec3, Real)> = None;
-    let mut steps = vec![settings.fixed_steps.unwrap_or(settings.min_steps); robot.section_count()];
-    // Intermediate equilibria only have to keep the iteration on the branch: solve them to
-    // 1e-6 (rad-equivalent) with at most 12 iterations; the last one gets the full treatment.
-    let loose = CosseratSettings {
-        tolerance: settings.tolerance.max(1e-6),
-        max_iterations: settings.max_iterations.min(12),
-        ..settings.clone()
-    };
-    let mut its = 0;
-    let mut k = 0;
-    while k < settings.max_continuation_steps && delta >= 1e-4 {
-        k += 1;
-        let target = (lambda + delta).min(1.0);
-        let guess = match secant {
-            Some((dy, dl)) if dl > 0.0 => y + dy * ((target - lambda) / dl),
-            _ => y,
-        };
-        if target >= 1.0 {
-            shooter.steps.clone_from(&steps);
-            let o = newton(shooter, guess, settings);
-            its += o.iterations;
-            if o.status.is_converged() {
-                return (o, its, k);
-            }
-        } else {
-            let scaled_loads = loads.scaled(target);
-            let problem = Problem::new(robot, &scaled_loads);
-            let mut sub = Shooter::new(&problem, steps.clone(), robot.tendon_count());
-            let o = newton(&mut sub, guess, &loose);
-            its += o.iterations;
-            cost.0 += sub.shots;
-            cost.1 += sub.rk_steps;
-            if o.status.is_converged() {
-                secant = Some((o.y - y, target - lambda));
-                lambda = target;
-                y = o.y;
-                steps.clone_from(&sub.steps);
-                if o.iterations <= 4 {
-                    delta = (delta * 2.0).min(1.0);
-                }
-                continue;
-            }
-        }
-        delta *= 0.5;
-    }
-    shooter.steps.clone_from(&steps);
-    let o = newton(shooter, y, settings);
-    its += o.iterations;
-    (o, its, k)
-}
-
-/// Step doubling: `|p_N − p_2N| · 16/15`, the error of the `N`-step tip position, m.
-fn estimate_error(
-    problem: &Problem,
-    steps: &[usize],
-    y: &Vec3,
-    tendons: usize,
-    tip: Option<Vec3>,
-    cost: &mut (usize, usize),
-) -> Real {
-    let doubled: Vec<usize> = steps.iter().map(|n| 2 * n).collect();
-    cost.0 += 1;
-    cost.1 += 2 * steps.iter().sum::<usize>();
-    let coarse = match tip {
-        Some(p) => Some(p),
-        None => {
-            cost.0 += 1;
-            cost.1 += steps.iter().sum::<usize>();
-            let mut a = Shooter::new(problem, steps.to_vec(), tendons);
-            a.shoot::<0>(y, &[], &[], &[], &mut Vec::new())
-                .ok()
-                .map(|s| s.end.p)
-        }
-    };
-    let mut b = Shooter::new(problem, doubled, tendons);
-    match (coarse, b.shoot::<0>(y, &[], &[], &[], &mut Vec::new())) {
-        (Some(pa), Ok(sb)) => (pa - sb.end.p).norm() * 16.0 / 15.0,
-        _ => Real::NAN,
-    }
 }
 
 /// Residual and Jacobian of the shooting problem at a given base moment: the raw map Newton

@@ -176,6 +176,13 @@ pub(crate) fn stdin_json<T: DeserializeOwned>(what: &str) -> Result<T> {
     parse_json(&bytes, "stdin", what)
 }
 
+/// Reads stdin, at most [`MAX_INPUT_BYTES`], as UTF-8 text (for subcommands that parse
+/// more than one request shape themselves); `what` names it in errors.
+pub(crate) fn stdin_text(what: &str) -> Result<String> {
+    let bytes = read_bounded(std::io::stdin().lock(), what)?;
+    String::from_utf8(bytes).map_err(|e| anyhow!("{what}: not UTF-8 text: {e}"))
+}
+
 /// Reads the JSON file `path` given as `what` ([`read_file`], [`parse_json`]).
 pub(crate) fn json_file<T: DeserializeOwned>(path: &Path, what: &str, shape: &str) -> Result<T> {
     let bytes = read_file(path, what)?;

@@ -52,6 +52,7 @@ mod progress;
 mod robot;
 mod scalability;
 mod sense;
+mod statics;
 mod urdf_joints;
 mod workspace;
 mod wrap;
@@ -169,6 +170,30 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
   magnet-field {\"magnet\":{\"diameter\":m,\"thickness\":m,\"remanence\":T},\"points\":[[x,y,z],..]}
                -> {\"field\":[[bx,by,bz],..]} in tesla; magnet centred at the origin, magnetized +z;
                exact (Derby & Olbert) unless --dipole. Points on the edge circle or side wall are refused.
+
+  statics      {\"tensions\":[[N,..],..],\"gravity\":[x,y,z],\"tip_wrench\":{\"force\":[..],\"moment\":[..]},
+                \"section_wrenches\":[{\"section\":i,\"force\":[..],\"moment\":[..]},..] (optional)}
+               -> {\"model\":..,\"status\":\"converged\"|\"iteration_limit\"|\"stalled\"|\"non_finite\",\"tip\":POSE,
+                   \"backbone\":[[x,y,z],..],\"config\":CONFIG,\"tendon_lengths\":[m,..],\"residual\":r,
+                   \"iterations\":n,\"solve_time_us\":t,\"compliance\":[[6],..6] (cosserat),\"twist\":[rad,..] (arc)}
+               --model cosserat|arc. --robot: a cc-mechanics preset (origami-gen1, origami-gen2,
+               origami-arm, spring-steel-rod, tdcr-benchmark) or an ElasticRobotDescription JSON file
+               [default origami-arm]. tensions: one group per section, the tendons ending there in
+               robot order (N); loads in the world frame (N, N m, m/s^2), dead; wrenches at section
+               ends act on the tip plates. config: the arc from each section's base through its tip
+               plate; backbone: 11 points per section; compliance: tip twist (m, rad) per unit tip
+               wrench (N, N m), world frame. The same command solves a passive rod (no --robot):
+               {\"rod\":{\"length\":m,\"radius\":m,\"youngs_modulus\":Pa,\"poisson_ratio\":..,\"density\":kg/m3},
+                \"gravity\":[x,y,z],\"point_wrenches\":[{\"s\":m,\"force\":[..],\"moment\":[..]},..],\"stations\":[s,..]}
+               -> {\"model\",\"status\",\"tip\":POSE,\"stations\":[{\"s\":m,\"position\":[..],\"rotation\":[[..],..]},..],
+                   \"backbone\",\"residual\",\"iterations\",\"solve_time_us\",\"compliance\"}
+               (clamped at the origin, straight along +z unloaded; forces and moments in that frame).
+  statics --inverse  {\"target\":{\"translation\":[..],\"rotation\":[[..]] (optional: position only)},
+                \"initial_tensions\":[[N,..],..] (optional),\"gravity\",\"tip_wrench\",\"section_wrenches\" (optional)}
+               -> {\"status\":\"converged\"|\"iteration_limit\"|\"infeasible\"|\"stalled\",\"tensions\":[[N,..],..],
+                   \"tip\":POSE,\"position_error\":m,\"orientation_error\":rad,\"tendon_lengths\":[m,..],
+                   \"config\":CONFIG,\"iterations\":n,\"solve_time_us\":t}   (Cosserat model; tensions >= 0;
+               \"infeasible\": the target needs a tendon to push under this load, closest tip returned)
 
   A NaN, a missing field or an out-of-limits value is refused with a message naming it,
   on stderr, with exit status 1 (2 for command-line usage errors). No output number is ever
@@ -288,6 +313,8 @@ enum Command {
     Workspace(workspace::WorkspaceArgs),
     /// Touch-based wraps of an object read from stdin (section 5.2).
     Wrap(wrap::WrapArgs),
+    /// Equilibrium shapes under tendon tensions, gravity and wrenches (cc-mechanics).
+    Statics(statics::StaticsArgs),
     /// Shape-based classification from wraps: train a model, or wrap and classify an object.
     Classify(classify::ClassifyArgs),
 }
@@ -312,6 +339,10 @@ fn dispatch(g: &Globals, command: &Command) -> Result<()> {
         Command::Classify(a) => io::print_json(&classify::run(g, a)?, g.pretty),
         Command::Locomote(a) => io::print_json(&locomote::run(a)?, g.pretty),
         Command::Workspace(a) => io::print_json(&workspace::run(g, a)?, g.pretty),
+        Command::Statics(a) => io::print_json(
+            &statics::run(a, g.robot.as_deref(), &io::stdin_text("stdin")?)?,
+            g.pretty,
+        ),
     }
 }
 
