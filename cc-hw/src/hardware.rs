@@ -232,14 +232,17 @@ impl HardwarePreset {
     /// The hardware of a robot preset's modules: the first generation for `origami-gen1`, the
     /// second for `origami-gen2` and `origami-arm`. The wrap arms' modules (chapter 5) are
     /// described only by their geometry; they get the second generation, the latest module
-    /// design of the dissertation (chapter 3).
+    /// design of the dissertation (chapter 3). `tdcr-benchmark` drives its tendons from the base
+    /// and has no modules; it gets the second generation too, so that the `hw` commands have
+    /// parameters to run with.
     pub fn for_robot(robot: RobotPreset) -> Self {
         match robot {
             RobotPreset::OrigamiGen1 => Self::OrigamiGen1,
             RobotPreset::OrigamiGen2
             | RobotPreset::OrigamiArm
             | RobotPreset::WrapArm
-            | RobotPreset::WrapArm4 => Self::OrigamiGen2,
+            | RobotPreset::WrapArm4
+            | RobotPreset::TdcrBenchmark => Self::OrigamiGen2,
         }
     }
 }

@@ -37,6 +37,10 @@ pub struct RobotDescription {
     pub base: Pose,
     /// Sections, base first.
     pub sections: Vec<Section>,
+    /// Motor commands and statics, as a calibration identified them (default: none; left out
+    /// of the JSON when absent). See [`crate::actuator::Actuation`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuation: Option<crate::actuator::Actuation>,
 }
 
 impl RobotDescription {
@@ -51,6 +55,20 @@ impl RobotDescription {
         validate_pose(&self.base, "base")?;
         for (i, s) in self.sections.iter().enumerate() {
             s.validate(&format!("sections[{i}]"))?;
+            if let Some(p) = &s.proximal_angles
+                && p.len() != i
+            {
+                return Err(DescriptionError::Invalid {
+                    field: format!("sections[{i}].proximal_angles"),
+                    reason: format!(
+                        "has {} entries; a tendon of section {i} passes {i} proximal section(s), one entry each",
+                        p.len()
+                    ),
+                });
+            }
+        }
+        if let Some(a) = &self.actuation {
+            a.validate(&self.sections)?;
         }
         Ok(())
     }

@@ -16,6 +16,7 @@
 //! | [`ArcParams`], [`ExpCoords`] | one section's shape as `(s, κ, φ)` or `(s, u, v)` |
 //! | [`Section`], [`Routing`] | one section's tendon geometry, limits and connector |
 //! | [`TendonMap`] | arc ↔ tendon lengths, closed form both ways ([`tendon`]) |
+//! | [`Motors`] | tendons that end in their own section or run from the base ([`actuator`]: displacements ↔ arcs, Jacobians) |
 //! | [`Robot`] | a validated chain on a base pose: forward kinematics, frames, backbone |
 //! | [`Coordinates`], [`Expansion`] | which Jacobian ([`jacobian`]), exact or [`TaylorModel`] |
 //! | [`RobotDescription`] | the serde (JSON/TOML) form, with field-naming validation |
@@ -73,9 +74,11 @@
 //!
 //! # Limitations
 //! * Constant curvature per section; no torsion or shear.
-//! * Three tendons per section.
+//! * Three tendons per section (ending in their own section, or routed from the base through the
+//!   proximal ones: [`actuator`]).
 //! * The URDF export is kinematic only (no inertia or geometry).
 
+pub mod actuator;
 pub mod arc;
 pub mod description;
 mod error;
@@ -98,7 +101,7 @@ pub use jacobian::{Coordinates, Expansion};
 pub use math::{Point, Pose, Real, Vec3};
 pub use presets::PRESET_NAMES;
 pub use robot::{BackboneSample, Forward, Robot};
-pub use section::{DEFAULT_TENDON_ANGLES, LIMIT_SLACK, Routing, Section};
+pub use section::{DEFAULT_TENDON_ANGLES, LIMIT_SLACK, Motors, Routing, Section};
 pub use taylor::TaylorModel;
 pub use tendon::TendonMap;
 

@@ -7,6 +7,7 @@
 //! | `origami-arm` | [`Robot::origami_arm`] | three gen-2 modules in series (the default robot) |
 //! | `wrap-arm` | [`Robot::wrap_arm`] | the three-section planar-wrap arm of chapter 5.2 |
 //! | `wrap-arm-4` | [`Robot::wrap_arm_4`] | the four-section spatial-wrap arm of section 5.2.6 |
+//! | `tdcr-benchmark` | [`Robot::tdcr_benchmark`] | tdcr-modeling's two-segment benchmark robot, tendons from the base |
 //!
 //! [`RobotPreset`] is the same list as a value, for code that acts on the choice of preset.
 //!
@@ -25,21 +26,29 @@
 //!   and a 7 cm diameter. The curvature bound is kept as `curvature_max`; `bend_max` is the
 //!   bend it allows at full length, `10.69 × 0.145 = 1.550 rad`; tendon radius 0.035 m (the
 //!   7 cm body); connector 10 mm as above.
+//! * **tdcr benchmark** (Rao, Peyron, Lilge & Burgner-Kahrs 2021, the same geometry as
+//!   `cc_mechanics::ElasticRobot::tdcr_benchmark`): two 0.2 m segments of a backbone that does
+//!   not change length (`length_min == length_max`), tendons at 10 mm pitch radius at 90°,
+//!   −30°, 210° in both segments, all driven from the base (the second segment's through the
+//!   first), continuous routing as in cc-mechanics, base at the origin along `+z`, no connector.
+//!   The benchmark states no bend limit; half a turn per segment (`bend_max = π`, 1.1 % strain
+//!   of its 0.7 mm nitinol backbone) is assumed.
 
 use crate::description::RobotDescription;
 use crate::error::DescriptionError;
 use crate::math::{Pose, Real, z_offset};
 use crate::robot::Robot;
-use crate::section::{DEFAULT_TENDON_ANGLES, Routing, Section};
+use crate::section::{DEFAULT_TENDON_ANGLES, Motors, Routing, Section};
 
 /// Names accepted by [`Robot::preset`] and by `cctk --robot`, in the order of
 /// [`RobotPreset::ALL`].
-pub const PRESET_NAMES: [&str; 5] = [
+pub const PRESET_NAMES: [&str; 6] = [
     "origami-gen1",
     "origami-gen2",
     "origami-arm",
     "wrap-arm",
     "wrap-arm-4",
+    "tdcr-benchmark",
 ];
 
 /// A robot preset as a value: what `cctk --robot NAME` parses, so that code which must act on
@@ -66,16 +75,19 @@ pub enum RobotPreset {
     WrapArm,
     /// `wrap-arm-4`: [`Robot::wrap_arm_4`].
     WrapArm4,
+    /// `tdcr-benchmark`: [`Robot::tdcr_benchmark`].
+    TdcrBenchmark,
 }
 
 impl RobotPreset {
     /// Every preset, in the order of [`PRESET_NAMES`].
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 6] = [
         Self::OrigamiGen1,
         Self::OrigamiGen2,
         Self::OrigamiArm,
         Self::WrapArm,
         Self::WrapArm4,
+        Self::TdcrBenchmark,
     ];
 
     /// The preset's name (`cctk --robot NAME`).
@@ -86,6 +98,7 @@ impl RobotPreset {
             Self::OrigamiArm => "origami-arm",
             Self::WrapArm => "wrap-arm",
             Self::WrapArm4 => "wrap-arm-4",
+            Self::TdcrBenchmark => "tdcr-benchmark",
         }
     }
 
@@ -102,6 +115,7 @@ impl RobotPreset {
             Self::OrigamiArm => Robot::origami_arm(),
             Self::WrapArm => Robot::wrap_arm(),
             Self::WrapArm4 => Robot::wrap_arm_4(),
+            Self::TdcrBenchmark => Robot::tdcr_benchmark(),
         }
     }
 }
@@ -142,6 +156,8 @@ impl Section {
             curvature_max: None,
             body_radius: Some(0.035),
             connector: z_offset(MODULE_CONNECTOR_LENGTH),
+            motors: Motors::Module,
+            proximal_angles: None,
         }
     }
 
@@ -158,6 +174,8 @@ impl Section {
             curvature_max: None,
             body_radius: Some(0.040),
             connector: z_offset(MODULE_CONNECTOR_LENGTH),
+            motors: Motors::Module,
+            proximal_angles: None,
         }
     }
 
@@ -174,6 +192,35 @@ impl Section {
             curvature_max: Some(10.69),
             body_radius: Some(0.035),
             connector: z_offset(MODULE_CONNECTOR_LENGTH),
+            motors: Motors::Module,
+            proximal_angles: None,
+        }
+    }
+}
+
+/// Tendon angles of the tdcr benchmark: 90°, −30°, 210°.
+pub const TDCR_BENCHMARK_TENDON_ANGLES: [Real; 3] = [
+    std::f64::consts::FRAC_PI_2,
+    -std::f64::consts::FRAC_PI_6,
+    7.0 * std::f64::consts::FRAC_PI_6,
+];
+
+impl Section {
+    /// A segment of the tdcr benchmark robot: 0.2 m, fixed length, tendons at 10 mm at 90°,
+    /// −30°, 210°, driven from the base (see [`crate::presets`]).
+    pub fn tdcr_benchmark_segment() -> Self {
+        Self {
+            tendon_radius: 0.010,
+            tendon_angles: TDCR_BENCHMARK_TENDON_ANGLES,
+            routing: Routing::Continuous,
+            length_min: 0.2,
+            length_max: 0.2,
+            bend_max: std::f64::consts::PI,
+            curvature_max: None,
+            body_radius: Some(0.010),
+            connector: Pose::identity(),
+            motors: Motors::Base,
+            proximal_angles: None,
         }
     }
 }
@@ -183,6 +230,7 @@ fn build(name: &str, sections: Vec<Section>) -> Robot {
         name: Some(name.to_owned()),
         base: Pose::identity(),
         sections,
+        actuation: None,
     })
     // Presets are fixed data, validated by the test suite; a failure here is a bug in this file.
     .unwrap_or_else(|e| unreachable!("preset {name} is invalid: {e}"))
@@ -214,6 +262,12 @@ impl Robot {
     /// arm's sections; the first one lifts the others for spatial wraps.
     pub fn wrap_arm_4() -> Self {
         build("wrap-arm-4", vec![Section::wrap_arm_section(); 4])
+    }
+
+    /// tdcr-modeling's two-segment benchmark robot (`tdcr-benchmark`): six tendons from the
+    /// base, the second segment's three through the first (see [`crate::presets`]).
+    pub fn tdcr_benchmark() -> Self {
+        build("tdcr-benchmark", vec![Section::tdcr_benchmark_segment(); 2])
     }
 
     /// A preset by name (see [`PRESET_NAMES`] and [`RobotPreset`]).

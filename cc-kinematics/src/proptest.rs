@@ -108,6 +108,8 @@ pub fn section() -> impl Strategy<Value = Section> {
                     curvature_max: kmax,
                     body_radius: None,
                     connector,
+                    motors: crate::Motors::Module,
+                    proximal_angles: None,
                 }
             },
         )
@@ -124,6 +126,7 @@ pub fn robot(max_sections: usize) -> impl Strategy<Value = Robot> {
                 name: None,
                 base,
                 sections,
+                actuation: None,
             })
             .unwrap_or_else(|e| panic!("strategy produced an invalid robot: {e}"))
         })
@@ -132,6 +135,66 @@ pub fn robot(max_sections: usize) -> impl Strategy<Value = Robot> {
 /// A random robot (see [`robot`]) or a preset, with an in-limit configuration.
 pub fn any_robot_and_config(max_sections: usize) -> impl Strategy<Value = (Robot, Vec<ArcParams>)> {
     prop_oneof![preset(), robot(max_sections)].prop_flat_map(|r| {
+        let q = configuration(&r);
+        (Just(r), q)
+    })
+}
+
+/// A random robot of 1 to `max_sections` sections whose tendons may run from the base: each
+/// section [`crate::Motors::Base`] or [`crate::Motors::Module`] at random, base-routed ones with
+/// random hole angles in each proximal section (or straight routing), and some of fixed length
+/// (`length_min == length_max`).
+pub fn routed_robot(max_sections: usize) -> impl Strategy<Value = Robot> {
+    (
+        ::proptest::collection::vec(
+            (
+                section(),
+                ::proptest::bool::weighted(0.8),
+                ::proptest::bool::weighted(0.4),
+                ::proptest::option::of(0.0..2.0 * PI),
+            ),
+            1..=max_sections,
+        ),
+        small_pose(),
+    )
+        .prop_map(|(specs, base)| {
+            let sections = specs
+                .into_iter()
+                .enumerate()
+                .map(|(j, (mut sec, from_base, fixed, twist))| {
+                    if from_base {
+                        sec.motors = crate::Motors::Base;
+                        // Holes rotated by a constant twist per proximal section.
+                        sec.proximal_angles = twist.map(|t| {
+                            (0..j)
+                                .map(|i| {
+                                    let rot = t * (j - i) as f64;
+                                    sec.tendon_angles.map(|a| a + rot)
+                                })
+                                .collect()
+                        });
+                    }
+                    if fixed {
+                        sec.length_min = sec.length_max;
+                    }
+                    sec
+                })
+                .collect();
+            Robot::new(crate::RobotDescription {
+                name: None,
+                base,
+                sections,
+                actuation: None,
+            })
+            .unwrap_or_else(|e| panic!("strategy produced an invalid robot: {e}"))
+        })
+}
+
+/// A [`routed_robot`] with an in-limit configuration.
+pub fn routed_robot_and_config(
+    max_sections: usize,
+) -> impl Strategy<Value = (Robot, Vec<ArcParams>)> {
+    routed_robot(max_sections).prop_flat_map(|r| {
         let q = configuration(&r);
         (Just(r), q)
     })

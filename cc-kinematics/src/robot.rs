@@ -28,6 +28,10 @@ pub struct Robot {
     /// (the usual module stack), applied as one column update instead of a pose product.
     z_connectors: Vec<Option<Real>>,
     base_is_identity: bool,
+    /// Per actuator: the sections its tendon passes and its angle in each ([`crate::actuator`]).
+    routes: Vec<crate::actuator::Route>,
+    /// Per actuator: its path length with every section straight at `length_max`, m.
+    reference: Vec<Real>,
 }
 
 /// The frames of one forward-kinematics evaluation, world frame.
@@ -94,11 +98,14 @@ impl Robot {
             })
             .collect();
         let base_is_identity = description.base == Pose::identity();
+        let (routes, reference) = crate::actuator::routes(&description.sections);
         Ok(Self {
             description,
             maps,
             z_connectors,
             base_is_identity,
+            routes,
+            reference,
         })
     }
 
@@ -108,6 +115,7 @@ impl Robot {
             name: None,
             base: Pose::identity(),
             sections,
+            actuation: None,
         })
     }
 
@@ -175,6 +183,16 @@ impl Robot {
         } else {
             self.description.base * t
         }
+    }
+
+    pub(crate) fn routes(&self) -> &[crate::actuator::Route] {
+        &self.routes
+    }
+
+    /// Path length of every actuator's tendon with every section straight at `length_max`
+    /// (the zero of the displacements, [`crate::actuator`]), m.
+    pub fn actuator_reference(&self) -> &[Real] {
+        &self.reference
     }
 
     #[inline]

@@ -26,6 +26,30 @@ pub enum Routing {
     },
 }
 
+/// Where the motors of a section's three tendons sit, and so which sections the tendons pass.
+///
+/// Actuator (tendon) `k = 3 j + h` is hole `h` of section `j`, base first. A tendon of a
+/// [`Motors::Module`] section starts at its own base plate; a tendon of a [`Motors::Base`]
+/// section starts at the robot's base and runs through every proximal section `i < j` (at
+/// [`Section::proximal_angles`], by default its own angle, and at section `i`'s
+/// `tendon_radius`) to the tip plate of section `j`. See [`crate::actuator`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Motors {
+    /// On the module: the tendons end in their own section (the origami modules; default).
+    #[default]
+    Module,
+    /// At the robot's base: the tendons run from the base through every proximal section.
+    Base,
+}
+
+impl Motors {
+    /// True for [`Motors::Module`] (the default, left out of serialized descriptions).
+    pub fn is_module(&self) -> bool {
+        *self == Self::Module
+    }
+}
+
 /// One constant-curvature section: its tendon geometry, limits and the rigid connector to the
 /// next section.
 ///
@@ -36,7 +60,9 @@ pub enum Routing {
 /// `α = (90°, 210°, 330°)`).
 ///
 /// A configuration is within limits when `length_min ≤ s ≤ length_max`, `|κ s| ≤ bend_max`
-/// and, if set, `|κ| ≤ curvature_max` (each with [`LIMIT_SLACK`]).
+/// and, if set, `|κ| ≤ curvature_max` (each with [`LIMIT_SLACK`]). A section with
+/// `length_min == length_max` has a fixed length: its three tendons then set only its bend
+/// (see [`crate::actuator`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Section {
@@ -62,6 +88,16 @@ pub struct Section {
     /// (for the last section: to the robot's tool frame).
     #[serde(with = "crate::description::pose_serde")]
     pub connector: Pose,
+    /// Where the motors of this section's tendons sit (default: [`Motors::Module`]; left out
+    /// of the JSON when it is the default, so existing descriptions read and write unchanged).
+    #[serde(default, skip_serializing_if = "Motors::is_module")]
+    pub motors: Motors,
+    /// [`Motors::Base`] only: the angles of this section's three tendons in each proximal
+    /// section they pass, base first (`proximal_angles[i]` in section `i`), rad, from that
+    /// section's `+x` about `+z` (holes rotated from section to section). Absent: the tendons
+    /// keep `tendon_angles` in every section (straight routing).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proximal_angles: Option<Vec<[Real; 3]>>,
 }
 
 /// Tendon angles of eq. 2.4: 90°, 210°, 330°.
@@ -112,6 +148,20 @@ impl Section {
             }
         }
         Ok(())
+    }
+
+    /// True when `length_min == length_max`: the section cannot change its length.
+    pub fn is_fixed_length(&self) -> bool {
+        self.length_min == self.length_max
+    }
+
+    /// The angle (rad) of this section's tendon `h` in section `i` (`i` ≤ this section's
+    /// index `j`): `proximal_angles[i][h]` when given and `i < j`, else `tendon_angles[h]`.
+    pub fn tendon_angle_in(&self, i: usize, j: usize, h: usize) -> Real {
+        match &self.proximal_angles {
+            Some(p) if i < j && i < p.len() => p[i][h],
+            _ => self.tendon_angles[h],
+        }
     }
 
     /// Checks every field; `prefix` names the section in errors (e.g. `sections[2]`).
@@ -197,6 +247,25 @@ impl Section {
             ));
         }
         crate::description::validate_pose(&self.connector, &format!("{prefix}.connector"))?;
+        if let Some(p) = &self.proximal_angles {
+            if self.motors != Motors::Base {
+                return Err(bad(
+                    "proximal_angles",
+                    "is given, but the tendons do not run from the base (set \"motors\": \"base\")"
+                        .into(),
+                ));
+            }
+            for (i, a) in p.iter().enumerate() {
+                for (h, v) in a.iter().enumerate() {
+                    if !v.is_finite() {
+                        return Err(bad(
+                            &format!("proximal_angles[{i}][{h}]"),
+                            format!("is not finite ({v})"),
+                        ));
+                    }
+                }
+            }
+        }
         Ok(())
     }
 }

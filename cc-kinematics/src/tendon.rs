@@ -183,4 +183,75 @@ impl TendonMap {
     pub fn radius(&self) -> Real {
         self.radius
     }
+
+    /// Length (m) within this section of a tendon that passes it at angle `angle` (rad), at
+    /// this section's tendon radius and routing: `σ(θ²) (s − r (u cos α + v sin α))`. The
+    /// base-routed tendons of distal sections pass a proximal section this way
+    /// ([`crate::actuator`]).
+    #[inline]
+    pub fn length_at<S: SectionShape>(&self, shape: &S, angle: Real) -> Real {
+        let q = shape.exp_coords();
+        let (sin, cos) = angle.sin_cos();
+        let (sigma, _) = self.sigma(q.u * q.u + q.v * q.v);
+        sigma * (q.length - self.radius * (q.u * cos + q.v * sin))
+    }
+
+    /// `∂l / ∂(s, u, v)` of [`Self::length_at`].
+    pub fn length_at_gradient(&self, q: &ExpCoords, angle: Real) -> Vector3<Real> {
+        let (sin, cos) = angle.sin_cos();
+        let (sigma, dsigma) = self.sigma(q.u * q.u + q.v * q.v);
+        let r = self.radius;
+        let lin = q.length - r * (q.u * cos + q.v * sin);
+        Vector3::new(
+            sigma,
+            -sigma * r * cos + lin * 2.0 * q.u * dsigma,
+            -sigma * r * sin + lin * 2.0 * q.v * dsigma,
+        )
+    }
+
+    /// The inverse for a section of fixed length `length` (m): the bend `(u, v)` from the
+    /// tendon-length *differences* alone (rows 2 and 3 of `M⁻¹`, as [`Self::arc`]), `s =
+    /// length`. The common mode of the three lengths, which a fixed-length section cannot
+    /// follow, is ignored (in a real robot it is taken up by slack or compression). Errors
+    /// report section 0.
+    pub fn arc_fixed_length(
+        &self,
+        lengths: [Real; 3],
+        length: Real,
+    ) -> Result<ExpCoords, KinematicsError> {
+        for (i, l) in lengths.iter().enumerate() {
+            if !l.is_finite() {
+                return Err(KinematicsError::NonFinite {
+                    section: 0,
+                    quantity: ["l1", "l2", "l3"][i],
+                    value: *l,
+                });
+            }
+        }
+        let mi = &self.m_inv;
+        let (d1, d2) = (lengths[1] - lengths[0], lengths[2] - lengths[0]);
+        let wu = mi[(1, 1)] * d1 + mi[(1, 2)] * d2;
+        let wv = mi[(2, 1)] * d1 + mi[(2, 2)] * d2;
+        let Some(two_n) = self.two_n else {
+            return Ok(ExpCoords::new(length, wu, wv));
+        };
+        let t = wu.hypot(wv) / two_n;
+        if t > 1.0 {
+            return Err(KinematicsError::UnreachableTendons {
+                section: 0,
+                lengths,
+                reason: TendonIssue::BeyondChordModel,
+            });
+        }
+        let sigma = crate::math::sinc(t.asin());
+        Ok(ExpCoords::new(length, wu / sigma, wv / sigma))
+    }
+
+    /// `∂(s, u, v) / ∂l` of [`Self::arc_fixed_length`]: [`Self::exp_jacobian`] with the `s`
+    /// row zero (its `u` and `v` rows depend on the length differences only).
+    pub fn exp_jacobian_fixed_length(&self, q: &ExpCoords) -> Matrix3<Real> {
+        let mut j = self.exp_jacobian(q);
+        j.row_mut(0).fill(0.0);
+        j
+    }
 }

@@ -1,5 +1,6 @@
 //! Integration tests of cc-kinematics: one binary, one module per concern.
 
+mod actuator;
 mod common;
 mod description;
 mod forward;

@@ -93,6 +93,7 @@ fn circle_chords_make_equal_angles() {
             connector: Pose::identity(),
             ..cc_kinematics::Section::wrap_arm_section()
         }],
+        actuation: None,
     })
     .unwrap();
     let s = DescriptorSettings {
