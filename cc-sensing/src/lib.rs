@@ -20,6 +20,7 @@
 //! | [`DatasetSettings`], [`SpiralSweep`], [`LoadCases`], [`Dataset`] | section 4.2.2's data, CSV ([`dataset`]) |
 //! | [`Knn`], [`Mlp`], [`ShapeModel`], [`ShapeEstimator`] | regressors, saved as JSON ([`knn`], [`mlp`], [`model`]) |
 //! | [`evaluate`], [`Rms`] | RMS per arc parameter, φ on the circle ([`eval`]) |
+//! | [`calibrate`], [`calibrate::Recording`], [`calibrate::Model`] | identify a robot's parameters from recorded motion (real motion-capture data), write a calibrated description |
 //! | [`SensingError`] | every input error |
 //!
 //! # Example
@@ -98,6 +99,7 @@
 //! * One module at a time; the magnets of neighbouring modules are not modelled.
 //! * KNN models store their training set (≈ 2 MB of JSON for the default sweep).
 
+pub mod calibrate;
 pub mod dataset;
 mod encoder;
 mod error;

@@ -1,3 +1,4 @@
 //! Integration tests of cc-sensing.
 
+mod calibrate;
 mod magnet;
