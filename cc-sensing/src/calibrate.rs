@@ -283,7 +283,8 @@ pub struct Calibration {
     pub parameters: Vec<Estimate>,
     /// The ten strongest correlations between free parameters (what the data cannot separate).
     pub correlations: Vec<Correlation>,
-    /// Condition number of `JᵀJ` at the solution.
+    /// Condition number of `JᵀJ` at the solution, its columns scaled to unit norm (so that
+    /// the parameters' units do not set it).
     pub condition_number: Real,
 }
 
@@ -568,6 +569,127 @@ impl Model {
         }
     }
 
+    /// Motor commands (m, actuator order, as the `offsets` of the description) that put the
+    /// tip (marker) at `target` (m, the data's frame) in this model, statics included, with
+    /// every tendon kept taut at no less than the tension a common pull of `pretension` (m)
+    /// gives the straight robot.
+    ///
+    /// Solved in tension space, where the model is smooth: with every tension positive the
+    /// tendon displacements are `z = Q λ` and the shape `x = H⁻¹ Aᵀ λ` (see the [module
+    /// docs](self)), so damped least-norm Gauss–Newton steps on `λ` (3 tip coordinates, `3n`
+    /// tensions; projected onto `λ ≥ λ_min`) converge without the kinks that slack tendons
+    /// put into the map from commands; the commands are then `d = o + z / g`. The play is not
+    /// applied (it depends on the approach; the answer is a tendon at the centre of its band).
+    ///
+    /// # Errors
+    /// [`SensingError::Invalid`] for a non-finite target or a pretension that is not positive.
+    pub fn solve_commands(
+        &self,
+        target: Vector3<Real>,
+        pretension: Real,
+    ) -> Result<CommandSolution, SensingError> {
+        let nt = 3 * self.layout.n;
+        if let Some(v) = target.iter().copied().find(|v| !v.is_finite()) {
+            return Err(SensingError::Invalid {
+                field: "target",
+                value: v,
+                reason: "must be finite",
+            });
+        }
+        positive("pretension [m]", pretension)?;
+        let mut p = self.params.clone();
+        let band = self.layout.at(Group::Backlash);
+        p[band..band + nt].iter_mut().for_each(|b| *b = 0.0);
+        let q = model::compliance(&self.geo, &self.layout, &p);
+        let row_max = (0..nt)
+            .map(|k| q.row(k).sum())
+            .fold(Real::NEG_INFINITY, Real::max)
+            .max(Real::MIN_POSITIVE);
+        let lambda_min = pretension / row_max;
+        let gains: Vec<Real> = (0..nt).map(|k| self.parameter(Group::Gain, k)).collect();
+        let offsets: Vec<Real> = (0..nt).map(|k| self.parameter(Group::Offset, k)).collect();
+        let commands = |lam: &DVector<Real>| -> Vec<Real> {
+            let z = &q * lam;
+            (0..nt).map(|k| offsets[k] + z[k] / gains[k]).collect()
+        };
+        // Tip and ∂tip/∂λ = ∂tip/∂d · diag(1/g) · Q, with ∂tip/∂d_k = −∂tip/∂o_k.
+        let tip_jac = |lam: &DVector<Real>| {
+            let d = commands(lam);
+            let pr = model::predict(&self.geo, &self.layout, &p, &[d], &[true], true);
+            let j = pr
+                .jacobian
+                .unwrap_or_else(|| DMatrix::zeros(3, self.layout.total));
+            let off = self.layout.at(Group::Offset);
+            let jd = DMatrix::from_fn(3, nt, |r, k| -j[(r, off + k)] / gains[k]);
+            (pr.tips[0], jd * &q)
+        };
+        let mut lam = DVector::from_element(nt, lambda_min);
+        let (mut tip, mut jl) = tip_jac(&lam);
+        let mut err = (target - tip).norm();
+        let mut mu: Real = 1e-6;
+        let mut status = CommandStatus::IterationLimit;
+        let mut iterations = 0;
+        for it in 0..100 {
+            if err < 1e-9 {
+                status = CommandStatus::Converged;
+                break;
+            }
+            iterations = it + 1;
+            let e = target - tip;
+            let mut improved = false;
+            for _ in 0..30 {
+                // Least-norm damped step on the tensions off their bound: drop those the step
+                // would push below it and solve again (at most 3n times).
+                let mut free: Vec<bool> = vec![true; nt];
+                let mut step = DVector::zeros(nt);
+                for _ in 0..=nt {
+                    let jf = DMatrix::from_fn(3, nt, |r, k| if free[k] { jl[(r, k)] } else { 0.0 });
+                    let jjt = &jf * jf.transpose();
+                    let a = &jjt + Matrix3::identity() * (mu * jjt.trace().max(1e-300) / 3.0);
+                    step = match a.try_inverse() {
+                        Some(inv) => jf.transpose() * (inv * e),
+                        None => DVector::zeros(nt),
+                    };
+                    let mut dropped = false;
+                    for k in 0..nt {
+                        if free[k] && lam[k] + step[k] < lambda_min {
+                            free[k] = false;
+                            dropped = true;
+                        }
+                    }
+                    if !dropped {
+                        break;
+                    }
+                }
+                let ln = (&lam + step).map(|v| v.max(lambda_min));
+                let (tn, jn) = tip_jac(&ln);
+                let en = (target - tn).norm();
+                if en < err {
+                    (lam, tip, jl, err) = (ln, tn, jn, en);
+                    mu = (mu * 0.3).max(1e-12);
+                    improved = true;
+                    break;
+                }
+                mu *= 10.0;
+            }
+            if !improved {
+                status = CommandStatus::Stalled;
+                break;
+            }
+        }
+        if err < 1e-9 {
+            status = CommandStatus::Converged;
+        }
+        Ok(CommandSolution {
+            status,
+            commands: commands(&lam),
+            tensions: lam.iter().copied().collect(),
+            tip,
+            position_error: err,
+            iterations,
+        })
+    }
+
     /// The full Jacobian (3N × P) of the tips with respect to every parameter, in the order of
     /// [`Group::ALL`] (for tests against finite differences).
     ///
@@ -616,6 +738,36 @@ impl Model {
             _ => (Real::NEG_INFINITY, Real::INFINITY),
         }
     }
+}
+
+/// How [`Model::solve_commands`] ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CommandStatus {
+    /// The tip is within 1 nm of the target.
+    Converged,
+    /// 100 iterations ran out.
+    IterationLimit,
+    /// No damped step lowers the error (e.g. the target is out of reach): best commands
+    /// returned.
+    Stalled,
+}
+
+/// The answer of [`Model::solve_commands`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CommandSolution {
+    /// How it ended.
+    pub status: CommandStatus,
+    /// Motor commands, m, actuator order (channel names: [`Model::channels`]).
+    pub commands: Vec<Real>,
+    /// Tendon tensions, units of the first section's bending stiffness, 1/m².
+    pub tensions: Vec<Real>,
+    /// The model's tip at those commands, m.
+    pub tip: Vector3<Real>,
+    /// Distance from the target, m.
+    pub position_error: Real,
+    /// Gauss–Newton iterations.
+    pub iterations: usize,
 }
 
 /// The shape of one sample.
@@ -926,7 +1078,13 @@ pub fn calibrate(
         meat += gp * gp.transpose();
     }
     let covc = &hinv * meat * &hinv;
-    let eig = h.clone().symmetric_eigenvalues();
+    // Columns scaled to unit norm first: the parameters' units (m, rad, m²) would otherwise
+    // set the condition number.
+    let dscale: Vec<Real> = (0..np)
+        .map(|i| 1.0 / h[(i, i)].max(1e-300).sqrt())
+        .collect();
+    let hs = DMatrix::from_fn(np, np, |a, b| h[(a, b)] * dscale[a] * dscale[b]);
+    let eig = hs.symmetric_eigenvalues();
     let (emin, emax) = eig
         .iter()
         .fold((Real::INFINITY, 0.0 as Real), |(a, b), &e| {

@@ -139,22 +139,18 @@ fn base_routed_tendons_add_their_proximal_lengths() {
     ];
     let d = robot.actuator_displacements(&q).unwrap();
     let sec = &robot.sections()[0];
-    for k in 0..6 {
+    for (k, dk) in d.iter().enumerate() {
         let alpha = sec.tendon_angles[k % 3];
         let want = 0.010 * theta * (0.3 - alpha).cos();
-        assert!(
-            (d[k] - want).abs() < 1e-15,
-            "tendon {k}: {} vs {want}",
-            d[k]
-        );
+        assert!((dk - want).abs() < 1e-15, "tendon {k}: {dk} vs {want}");
     }
     // Section 1's tendons pulled by the same amounts as section 0's: section 1 stays straight.
     let back = robot.config_from_actuators(&d).unwrap();
     assert!(back[1].bend_angle() < 1e-14);
     // The fixed-length sections ignore a common-mode pull of all three of their tendons.
     let mut d2 = d.clone();
-    for k in 3..6 {
-        d2[k] += 0.001;
+    for v in &mut d2[3..6] {
+        *v += 0.001;
     }
     let q2 = robot.config_from_actuators(&d2).unwrap();
     assert!((q2[1].bend_angle()).abs() < 1e-12 && q2[1].length == 0.2);

@@ -211,6 +211,12 @@ fn build(geo: &Geometry, p: &[Real], lay: &Layout) -> Built {
     }
 }
 
+/// `Q = A H⁻¹ Aᵀ + ct diag(Λ)`: the displacement `z = Q λ` of every tendon under tensions
+/// `λ` when all are taut.
+pub(crate) fn compliance(geo: &Geometry, lay: &Layout, p: &[Real]) -> DMatrix<Real> {
+    build(geo, p, lay).q
+}
+
 /// Arc of length `s` and bending `(u, v)`: rotation, position and their derivatives
 /// (`R = I + a K + b K²`, `K = [(−v, u, 0)]×`, `p = s (b u, b v, a)`).
 struct Arc {

@@ -519,3 +519,50 @@ fn generic_csv_written_and_read_back_gives_the_same_recording() {
         assert_eq!(a, b);
     }
 }
+
+#[test]
+fn commands_for_a_tip_in_the_calibrated_model_reach_it() {
+    let (train, _, w) = ftdcr();
+    let mut m = Model::with_wiring(&ftdcr_nominal(), &w).unwrap();
+    m.place_base(train.tips[0]);
+    m.set_parameter(Group::Bending, 1, 1.5);
+    m.set_parameter(Group::TendonCompliance, 0, 3.6e-6);
+    m.set_parameter(Group::AxialCompliance, 0, 7.6e-7);
+    // Targets the model itself reaches: the tips of recorded commands (a pair pattern and an
+    // all-three-section pose, commands in actuator order).
+    for s in [300, 900, 1500] {
+        let one = train.filter({
+            let mut i = 0;
+            move |_| {
+                i += 1;
+                i == s + 1
+            }
+        });
+        let target = m.predict(&one).unwrap()[0];
+        let sol = m.solve_commands(target, 5e-5).unwrap();
+        assert_eq!(
+            sol.status,
+            calibrate::CommandStatus::Converged,
+            "sample {s}: {sol:?}"
+        );
+        assert!(sol.position_error < 1e-9);
+        assert!(sol.tensions.iter().all(|&t| t > 0.0), "every tendon taut");
+        // The answer, fed back through the model as a recording, lands on the target.
+        let mut back = one.clone();
+        for (k, &c) in w.channel_of_tendon.iter().enumerate() {
+            back.commands[0][c] = sol.commands[k];
+        }
+        // No play in a one-sample recording: it is the same map.
+        let tip = m.predict(&back).unwrap()[0];
+        assert!((tip - target).norm() < 1e-9, "sample {s}");
+    }
+    // Out of reach: stalled, best commands returned, refusals for bad input.
+    let far = m.solve_commands(Vector3::new(1.0, 0.0, 0.0), 5e-5).unwrap();
+    assert_ne!(far.status, calibrate::CommandStatus::Converged);
+    assert!(far.position_error.is_finite());
+    assert!(
+        m.solve_commands(Vector3::new(Real::NAN, 0.0, 0.0), 5e-4)
+            .is_err()
+    );
+    assert!(m.solve_commands(Vector3::zeros(), -1e-3).is_err());
+}
