@@ -3,7 +3,7 @@
 //!
 //! Run with `cargo run --release --example reproduce` (all areas) or
 //! `cargo run --release --example reproduce -- AREA [AREA …]` to print only those areas
-//! (`kinematics`, `module`, `arm`, `ik`, `grow`, `sensing`, `wrap`) without touching
+//! (`kinematics`, `module`, `arm`, `ik`, `grow`, `sensing`, `wrap`, `calibrate`) without touching
 //! `RESULTS.md`. Every study checks the claims it prints and the run fails if one does not hold.
 
 use cc_toolkit::reproduce::{self, Options};

@@ -22,9 +22,11 @@
 //! | [`grow`] | Figs. 3.11–3.13 | grow-to-shape on the inverted S, the sweeps, the walls |
 //! | [`sensing`] | section 2.4.4, chapter 4 | motion capture as printed; Tables 4.1–4.2, Figs. 4.8–4.11 |
 //! | [`wrap`] | section 5.2 | Fig. 5.5's wraps; Tables 5.1–5.2's objects and classification |
+//! | [`calibrate`] | (beyond it) | calibration on a real base-routed robot's motion capture, beside opencr-mujoco |
 //! | [`report`] | | the sections of `RESULTS.md` |
 
 pub mod arm;
+pub mod calibrate;
 pub mod grow;
 pub mod ik;
 pub mod kinematics;
@@ -41,7 +43,7 @@ use std::path::Path;
 pub type Area = (&'static str, fn(&Options) -> Result<Vec<Section>>);
 
 /// Every area of the reproduction, in the order of `RESULTS.md`.
-pub const AREAS: [Area; 7] = [
+pub const AREAS: [Area; 8] = [
     ("kinematics", kinematics::sections),
     ("module", module::sections),
     ("arm", arm::sections),
@@ -49,6 +51,7 @@ pub const AREAS: [Area; 7] = [
     ("grow", grow::sections),
     ("sensing", sensing::sections),
     ("wrap", wrap::sections),
+    ("calibrate", calibrate::sections),
 ];
 
 /// Runs the named areas (all when `names` is empty), two at a time on separate threads, and

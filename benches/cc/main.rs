@@ -2,6 +2,7 @@
 //!
 //! Run all with `cargo bench --bench cc`, a group with `cargo bench --bench cc -- fk/`.
 
+mod calibrate;
 mod fixtures;
 mod fk;
 mod hw;
@@ -17,5 +18,6 @@ criterion::criterion_main!(
     planning::benches,
     hw::benches,
     sensing::benches,
-    mechanics::benches
+    mechanics::benches,
+    calibrate::benches
 );
