@@ -58,6 +58,69 @@ struct Out {
     iterations: usize,
     restarts: usize,
     solve_time_us: Real,
+    /// Robots with tendons from the base: each actuator's displacement (m, positive pulls).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    actuator_displacements: Option<Vec<Real>>,
+    /// Robots with an `actuation` block: the motor commands (m, actuator order).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    motor_commands: Option<MotorCommands>,
+}
+
+/// Motor commands for an IK answer: with the calibrated statics, solved in that model for the
+/// tip position; otherwise `o + d / g` of the kinematic displacements.
+#[derive(Serialize)]
+struct MotorCommands {
+    /// `"statics"` (the calibrated model of cc_sensing::calibrate) or `"kinematic"`.
+    model: &'static str,
+    commands: Vec<Real>,
+    /// Channel of each command (empty: actuator order).
+    channels: Vec<String>,
+    /// `"converged"`, `"iteration_limit"` or `"stalled"` (statics), `"exact"` (kinematic).
+    status: &'static str,
+    /// Tip position error of the commands in their model, m.
+    position_error: Real,
+}
+
+/// Pretension kept on every tendon by the statics solve, m (see
+/// `cc_sensing::calibrate::Model::solve_commands`).
+const PRETENSION_M: Real = 5e-5;
+
+fn motor_commands(
+    robot: &Robot,
+    config: &[ArcParams],
+    target: &Pose,
+) -> Result<Option<MotorCommands>> {
+    let Some(act) = &robot.description().actuation else {
+        return Ok(None);
+    };
+    if act.statics.is_some() {
+        let model = cc_sensing::calibrate::Model::new(robot)?;
+        let sol = model.solve_commands(target.translation.vector, PRETENSION_M)?;
+        use cc_sensing::calibrate::CommandStatus as S;
+        return Ok(Some(MotorCommands {
+            model: "statics",
+            commands: sol.commands,
+            channels: act.channels.clone(),
+            status: match sol.status {
+                S::Converged => "converged",
+                S::IterationLimit => "iteration_limit",
+                S::Stalled => "stalled",
+            },
+            position_error: sol.position_error,
+        }));
+    }
+    let d = robot.actuator_displacements(config)?;
+    Ok(Some(MotorCommands {
+        model: "kinematic",
+        commands: d
+            .iter()
+            .enumerate()
+            .map(|(k, z)| act.offset(k) + z / act.gain(k))
+            .collect(),
+        channels: act.channels.clone(),
+        status: "exact",
+        position_error: 0.0,
+    }))
 }
 
 pub(crate) fn run(
@@ -142,6 +205,12 @@ pub(crate) fn run(
         let sol = method.solve(robot, t, &start, Some(&start))?;
         let us = t0.elapsed().as_secs_f64() * 1e6;
         current = sol.config.iter().map(ArcParams::to_exp).collect();
+        let actuator_displacements = if robot.has_base_routing() {
+            Some(robot.actuator_displacements(&sol.config)?)
+        } else {
+            None
+        };
+        let motor_commands = motor_commands(robot, &sol.config, &t.pose)?;
         out.push(Out {
             status: sol.status.as_str(),
             config: sol.config,
@@ -151,6 +220,8 @@ pub(crate) fn run(
             iterations: sol.iterations,
             restarts: sol.restarts,
             solve_time_us: us,
+            actuator_displacements,
+            motor_commands,
         });
     }
     Ok(serde_json::to_string(&out)?)

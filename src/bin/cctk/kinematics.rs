@@ -99,6 +99,18 @@ struct FkOut {
     tip: PoseJson,
     frames: Vec<PoseJson>,
     tendon_lengths: Vec<[Real; 3]>,
+    /// Robots with tendons from the base: each actuator's displacement, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    actuator_displacements: Option<Vec<Real>>,
+}
+
+/// One input of `config`: a section's tendon lengths per section, or (any robot, e.g. one
+/// with tendons from the base) the `3n` actuator displacements.
+#[derive(serde::Deserialize)]
+#[serde(untagged)]
+enum ConfigInput {
+    Tendons(Vec<[Real; 3]>),
+    Actuators(Vec<Real>),
 }
 
 #[derive(Serialize)]
@@ -127,10 +139,11 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
     match &cli.command {
         // These pick their own default robot or hardware; `main` dispatches them before this.
         Command::Wrap { .. }
+        | Command::Calibrate(_)
         | Command::Classify { .. }
         | Command::Hw { .. }
         | Command::Scalability { .. } => {
-            unreachable!("wrap, classify, hw and scalability are dispatched in main")
+            unreachable!("wrap, calibrate, classify, hw and scalability are dispatched in main")
         }
         Command::Robot => write(robot.description(), pretty),
         Command::Fk => {
@@ -142,21 +155,32 @@ pub(crate) fn run(cli: &Cli) -> Result<()> {
                         tip: (&fwd.tip).into(),
                         frames: fwd.tip_plates.iter().map(PoseJson::from).collect(),
                         tendon_lengths: robot.tendon_lengths(q)?,
+                        actuator_displacements: if robot.has_base_routing() {
+                            Some(robot.actuator_displacements(q)?)
+                        } else {
+                            None
+                        },
                     })
                 })
                 .collect::<Result<Vec<_>>>()?;
             write(&out, pretty)
         }
         Command::Config => {
-            let sets: Vec<Vec<[Real; 3]>> =
-                read_stdin("a JSON array of tendon-length sets [[[l1,l2,l3],..],..]")?;
+            let sets: Vec<ConfigInput> = read_stdin(
+                "a JSON array of tendon-length sets [[[l1,l2,l3],..],..] or actuator displacements [[d0,..],..]",
+            )?;
             let out = sets
                 .iter()
                 .enumerate()
-                .map(|(i, l)| {
-                    let q = robot
-                        .check_tendons(l)
-                        .with_context(|| format!("tendon set {i}"))?;
+                .map(|(i, input)| {
+                    let q = match input {
+                        ConfigInput::Tendons(l) => robot
+                            .check_tendons(l)
+                            .with_context(|| format!("tendon set {i}"))?,
+                        ConfigInput::Actuators(d) => robot
+                            .check_actuators(d)
+                            .with_context(|| format!("actuator displacements {i}"))?,
+                    };
                     Ok(q.iter().map(|e| e.to_arc()).collect::<Vec<_>>())
                 })
                 .collect::<Result<Vec<_>>>()?;

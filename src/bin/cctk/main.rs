@@ -1,5 +1,6 @@
 //! `cctk`: the cc-toolkit command line. JSON on stdin and stdout, errors on stderr.
 
+mod calibrate;
 mod hw;
 mod ik;
 mod kinematics;
@@ -24,6 +25,12 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                frames[i] is section i's tip plate before its connector, world frame;
                tip = base * prod(T_i * connector_i)
   config       [[TENDONS,..],..] -> [CONFIG,..]   (kappa >= 0, phi in (-pi, pi], phi = 0 if straight)
+               or [[d0,..,d(3n-1)],..]: actuator displacements (m, positive pulls, k = 3*section+hole;
+               for robots with tendons from the base, through every proximal section)
+               fk and ik add \"actuator_displacements\":[d,..] for robots with tendons from the base;
+               ik adds \"motor_commands\":{\"model\":\"statics\"|\"kinematic\",\"commands\":[m,..],
+               \"channels\":[..],\"status\":..,\"position_error\":m} for robots with an actuation
+               block (a calibrated robot: commands solved in its statics model for the tip position)
   jacobian     [CONFIG,..]  -> [{\"wrt\":..,\"rows\":6,\"cols\":3n,\"matrix\":[[row],..]}]
                rows vx,vy,vz,wx,wy,wz of the tip in world axes
   export-urdf  writes the K-links-per-section URDF (-o FILE, or stdout), prints a summary
@@ -57,6 +64,25 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                    \"plan_time_us\":t}
                Spatial wraps lift with the first section; use --robot wrap-arm-4 for the
                4-section arm of section 5.2.6 (wrap-arm leaves two sections to wrap).
+  calibrate    --data FILE.csv [--format auto|ftdcr|generic] [--robot INITIAL | --lengths L1,L2,..
+               --tendon-distance D [--marker M]] [--pulls PULLS.csv] [--fix G,..] [--free G,..]
+               [--per-tendon-backlash] [--loss linear|cauchy --loss-scale M] -o CALIBRATED.json
+               -> {\"train_rmse_m\":m,\"train_rmse_aligned_m\":m,\"parameters\":{NAME:value,..},
+                   \"uncertainty\":{NAME:{\"sd_gauss_newton\":..,\"sd_cluster\":..},..},\"iterations\":n,
+                   \"fit_time_s\":t,\"status\":\"converged\"|\"iteration_limit\"|\"no_progress\",
+                   \"evaluations\":n,\"samples\":n,\"train_max_m\":m,\"fixed\":[G,..],
+                   \"correlations\":[{\"a\":NAME,\"b\":NAME,\"value\":r},..],\"condition_number\":x,
+                   \"per_pattern\":{PATTERN:{\"rmse_aligned_m\",\"max_aligned_m\",\"samples\"},..},
+                   \"wiring\":{..} (with --pulls),\"output\":path}
+               NAME = group[index] (SI: m, rad, m^2), G = base_position, base_tilt, marker, hole_angle,
+               radius, bending, tendon_compliance, axial_compliance, gain, offset, backlash
+               (default fixed: marker, gain). Recordings: ftdcr (servo_<id>_mm, tip_x/y/z in mm) or
+               generic (timestamp, pattern_label, <name>_m actuator columns, tip_x_m, tip_y_m,
+               tip_z_m, optional qw,qx,qy,qz). CALIBRATED.json is a robot description for --robot.
+  calibrate eval --robot CALIBRATED.json --data FILE.csv [--predictions PRED.csv]
+               -> {\"rmse_m\":m,\"rmse_aligned_m\":m,\"max_m\":m,\"samples\":n,\"per_pattern\":{..},
+                   \"max_aligned_m\":m,\"mean_offset_m\":[x,y,z],\"per_family\":{..},\"predictions\":path (with --predictions)}
+               PRED.csv: timestamp,pattern_label,tip_x,tip_y,tip_z (predicted, m, the data's frame)
   classify train --out MODEL [--mode planar|spatial --bottles N --boxes N --teapots N --seed S]
                writes the model (JSON), prints {\"model\":path,\"examples\":[..],..}
   classify predict --model MODEL   reads the wrap request, wraps in simulation, then
@@ -227,6 +253,8 @@ enum Command {
         #[arg(long)]
         plot: Option<std::path::PathBuf>,
     },
+    /// Calibrate a robot from recorded motion (actuator commands, measured tip), or evaluate one.
+    Calibrate(calibrate::CalibrateArgs),
     /// Shape-based classification from wraps: train a model, or wrap and classify an object.
     Classify {
         #[command(subcommand)]
@@ -272,6 +300,9 @@ fn dispatch(cli: &Cli) -> anyhow::Result<()> {
                 None => None,
             };
             wrap::predict(robot.as_ref(), model, options, cli.pretty)
+        }
+        Command::Calibrate(args) => {
+            kinematics::write(&calibrate::run(args, cli.robot.as_deref())?, cli.pretty)
         }
         // The module hardware defaults from the --robot preset, so these read --robot here.
         Command::Hw { .. } | Command::Scalability { .. } => hw::dispatch(cli),
