@@ -75,7 +75,9 @@
 //! # Result on real data
 //! The real three-section robot of opencr-mujoco: `RESULTS.md` at the repository root,
 //! section «Calibration on the real ftdcr robot» (`cargo run --release --example
-//! calibrate_ftdcr`).
+//! calibrate_ftdcr`; the figures there are pinned by `tests/it/reproduce_calibrate.rs`).
+//! Speed: `cargo bench --bench cc -- calibrate/` (one evaluation of the 1620 training samples,
+//! with and without the Jacobian, and the whole fit).
 
 // Residual vectors and Jacobian rows are walked by sample index.
 #![allow(clippy::needless_range_loop)]

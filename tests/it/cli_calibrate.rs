@@ -171,6 +171,26 @@ fn calibrate_then_eval_reproduces_the_library_figures() {
         .collect();
     // The solve stops within 1 nm; the play is not in a one-sample recording.
     assert!((p - cc_kinematics::nalgebra::Vector3::new(t[0], t[1], t[2])).norm() < 1e-8);
+    // URDF export of the calibrated, fixed-length robot: every chord joint stops at L/K.
+    let urdf = dir.join("calibrated.urdf").display().to_string();
+    let sum = ok_json(
+        &[
+            "export-urdf",
+            "--robot",
+            &out,
+            "--links-per-section",
+            "4",
+            "-o",
+            &urdf,
+        ],
+        "",
+    );
+    assert_eq!(sum["links_per_section"], 4);
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    for l in [0.06, 0.0625, 0.064] {
+        let upper = format!("upper=\"{}\"", l / 4.0);
+        assert!(text.contains(&upper), "no chord limit {upper}");
+    }
     // Refusals: an output that is an input, an unknown group, no initial robot.
     let e = refused(
         &[
