@@ -583,6 +583,10 @@ impl Model {
     /// put into the map from commands; the commands are then `d = o + z / g`. The play is not
     /// applied (it depends on the approach; the answer is a tendon at the centre of its band).
     ///
+    /// Known limitation: started from the straight robot, the steps can crawl on strongly bent
+    /// targets (a property test finds random two-section robots where 100 iterations leave
+    /// ~0.4 mm); the status then says so and the best commands are returned.
+    ///
     /// # Errors
     /// [`SensingError::Invalid`] for a non-finite target or a pretension that is not positive.
     pub fn solve_commands(

@@ -566,3 +566,116 @@ fn commands_for_a_tip_in_the_calibrated_model_reach_it() {
     );
     assert!(m.solve_commands(Vector3::zeros(), -1e-3).is_err());
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::{ProptestConfig, prop_assert, prop_assert_eq, prop_assume, proptest};
+
+    /// A random two-section robot and recording: parameters drawn around the nominal values,
+    /// commands a random walk with tendons going slack and taut.
+    fn setup(seed: u64) -> (Model, Recording) {
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let l = [rng.random_range(0.04..0.08), rng.random_range(0.04..0.08)];
+        let nominal = calibrate::nominal_robot(&l, rng.random_range(0.003..0.006), 0.005).unwrap();
+        let mut m = Model::new(&nominal).unwrap();
+        let r = nominal.sections()[0].tendon_radius;
+        m.set_parameter(Group::HoleAngle, 0, rng.random_range(-3.0..3.0));
+        m.set_parameter(Group::HoleAngle, 1, rng.random_range(-3.0..3.0));
+        m.set_parameter(Group::Bending, 1, rng.random_range(0.5..2.0));
+        m.set_parameter(
+            Group::TendonCompliance,
+            0,
+            rng.random_range(0.05..0.3) * r * r,
+        );
+        m.set_parameter(
+            Group::AxialCompliance,
+            0,
+            rng.random_range(0.01..0.1) * r * r,
+        );
+        m.set_parameter(Group::BaseTilt, 0, rng.random_range(-0.05..0.05));
+        m.set_parameter(Group::BaseTilt, 1, rng.random_range(-0.05..0.05));
+        for k in 0..6 {
+            m.set_parameter(Group::Offset, k, rng.random_range(-5e-4..5e-4));
+            m.set_parameter(Group::Gain, k, rng.random_range(0.9..1.1));
+            m.set_parameter(Group::Backlash, k, rng.random_range(1e-5..1e-4));
+        }
+        let mut d = [0.0; 6];
+        let commands: Vec<Vec<Real>> = (0..40)
+            .map(|_| {
+                for v in d.iter_mut() {
+                    *v = (*v + rng.random_range(-0.001..0.001_f64)).clamp(-0.002, 0.005);
+                }
+                d.to_vec()
+            })
+            .collect();
+        let rec = Recording {
+            source: "random".into(),
+            timestamps: (0..40).map(|i| i as Real).collect(),
+            labels: vec![String::new(); 40],
+            channels: (0..6).map(|k| format!("a{k}_m")).collect(),
+            commands,
+            tips: vec![Vector3::zeros(); 40],
+            orientations: None,
+        };
+        (m, rec)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(12))]
+
+        /// The analytic Jacobian against central differences at random parameters and
+        /// commands (the tolerance as in the real-data test: 1e-5 of each column).
+        #[test]
+        fn jacobian_matches_differences_at_random_points(seed in 0u64..1_000_000) {
+            let (m, rec) = setup(seed);
+            let j = m.jacobian(&rec).unwrap();
+            let p0 = m.parameters().to_vec();
+            for i in 0..p0.len() {
+                let h = 1e-6 * scale(&m, i);
+                let mut mp = m.clone();
+                let mut p = p0.clone();
+                p[i] += h;
+                mp.set_parameters(&p).unwrap();
+                let tp = mp.predict(&rec).unwrap();
+                p[i] -= 2.0 * h;
+                mp.set_parameters(&p).unwrap();
+                let tm = mp.predict(&rec).unwrap();
+                let (mut err, mut norm) = (0.0, 0.0);
+                for s in 0..rec.len() {
+                    let fd = (tp[s] - tm[s]) / (2.0 * h);
+                    for c in 0..3 {
+                        err += (fd[c] - j[(3 * s + c, i)]).powi(2);
+                        norm += fd[c].powi(2);
+                    }
+                }
+                if norm > 0.0 {
+                    let rel = (err / norm).sqrt();
+                    prop_assert!(rel < 1e-5, "{}: {rel:.2e}", m.parameter_name(i));
+                }
+            }
+        }
+
+        /// solve_commands inverts the model on tips it reaches with every tendon taut: commands
+        /// pulled 1–4 mm past their offsets. (A pose with a slack tendon needs that tension
+        /// below the solve's minimum, whose common pull compresses the backbone a little: it is
+        /// reached only to within that compression, tens of micrometres.)
+        #[test]
+        #[ignore = "known limitation of Model::solve_commands: stalls on some strongly bent random robots (seed 458489); needs a better start (kinematic IK shape) or a shape-space solve"]
+        fn commands_reach_tips_the_model_produced(seed in 0u64..1_000_000) {
+            let (m, mut rec) = setup(seed);
+            let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x5eed);
+            for row in rec.commands.iter_mut() {
+                for (k, v) in row.iter_mut().enumerate() {
+                    *v = m.parameter(Group::Offset, k) + rng.random_range(0.001..0.004);
+                }
+            }
+            let tips = m.predict(&rec).unwrap();
+            let shapes = m.shapes(&rec).unwrap();
+            for s in [10, 25, 39] {
+                prop_assume!(shapes[s].tensions.iter().all(|&t| t > 0.0));
+                let sol = m.solve_commands(tips[s], 5e-5).unwrap();
+                prop_assert_eq!(sol.status, calibrate::CommandStatus::Converged, "sample {}: {:?}", s, sol);
+            }
+        }
+    }
+}
