@@ -583,9 +583,10 @@ impl Model {
     /// put into the map from commands; the commands are then `d = o + z / g`. The play is not
     /// applied (it depends on the approach; the answer is a tendon at the centre of its band).
     ///
-    /// Known limitation: started from the straight robot, the steps can crawl on strongly bent
-    /// targets (a property test finds random two-section robots where 100 iterations leave
-    /// ~0.4 mm); the status then says so and the best commands are returned.
+    /// The target is approached by continuation (eight equal stages from the straight robot's
+    /// tip, each warm-started from the last): one Gauss–Newton run from straight crawls on
+    /// strongly bent targets. A target out of reach ends [`CommandStatus::Stalled`] with the
+    /// best commands.
     ///
     /// # Errors
     /// [`SensingError::Invalid`] for a non-finite target or a pretension that is not positive.
@@ -631,57 +632,71 @@ impl Model {
         };
         let mut lam = DVector::from_element(nt, lambda_min);
         let (mut tip, mut jl) = tip_jac(&lam);
+        let start = tip;
         let mut err = (target - tip).norm();
-        let mut mu: Real = 1e-6;
         let mut status = CommandStatus::IterationLimit;
         let mut iterations = 0;
-        for it in 0..100 {
-            if err < 1e-9 {
-                status = CommandStatus::Converged;
-                break;
-            }
-            iterations = it + 1;
-            let e = target - tip;
-            let mut improved = false;
-            for _ in 0..30 {
-                // Least-norm damped step on the tensions off their bound: drop those the step
-                // would push below it and solve again (at most 3n times).
-                let mut free: Vec<bool> = vec![true; nt];
-                let mut step = DVector::zeros(nt);
-                for _ in 0..=nt {
-                    let jf = DMatrix::from_fn(3, nt, |r, k| if free[k] { jl[(r, k)] } else { 0.0 });
-                    let jjt = &jf * jf.transpose();
-                    let a = &jjt + Matrix3::identity() * (mu * jjt.trace().max(1e-300) / 3.0);
-                    step = match a.try_inverse() {
-                        Some(inv) => jf.transpose() * (inv * e),
-                        None => DVector::zeros(nt),
-                    };
-                    let mut dropped = false;
-                    for k in 0..nt {
-                        if free[k] && lam[k] + step[k] < lambda_min {
-                            free[k] = false;
-                            dropped = true;
-                        }
-                    }
-                    if !dropped {
-                        break;
-                    }
-                }
-                let ln = (&lam + step).map(|v| v.max(lambda_min));
-                let (tn, jn) = tip_jac(&ln);
-                let en = (target - tn).norm();
-                if en < err {
-                    (lam, tip, jl, err) = (ln, tn, jn, en);
-                    mu = (mu * 0.3).max(1e-12);
-                    improved = true;
+        // Continuation: the target approached in STAGES equal steps from the straight robot's
+        // tip, each stage warm-started from the last (the map bends strongly; one Gauss–Newton
+        // run from straight can crawl), the last stage solved to 1 nm.
+        const STAGES: usize = 8;
+        for stage in 1..=STAGES {
+            let last = stage == STAGES;
+            let goal = start + (target - start) * (stage as Real / STAGES as Real);
+            let tol = if last { 1e-9 } else { 1e-7 };
+            let mut e_goal = (goal - tip).norm();
+            let mut mu: Real = 1e-6;
+            for _ in 0..if last { 100 } else { 30 } {
+                if e_goal < tol {
                     break;
                 }
-                mu *= 10.0;
+                iterations += 1;
+                let e = goal - tip;
+                let mut improved = false;
+                for _ in 0..30 {
+                    // Least-norm damped step on the tensions off their bound: drop those the
+                    // step would push below it and solve again (at most 3n times).
+                    let mut free: Vec<bool> = vec![true; nt];
+                    let mut step = DVector::zeros(nt);
+                    for _ in 0..=nt {
+                        let jf =
+                            DMatrix::from_fn(3, nt, |r, k| if free[k] { jl[(r, k)] } else { 0.0 });
+                        let jjt = &jf * jf.transpose();
+                        let a = &jjt + Matrix3::identity() * (mu * jjt.trace().max(1e-300) / 3.0);
+                        step = match a.try_inverse() {
+                            Some(inv) => jf.transpose() * (inv * e),
+                            None => DVector::zeros(nt),
+                        };
+                        let mut dropped = false;
+                        for k in 0..nt {
+                            if free[k] && lam[k] + step[k] < lambda_min {
+                                free[k] = false;
+                                dropped = true;
+                            }
+                        }
+                        if !dropped {
+                            break;
+                        }
+                    }
+                    let ln = (&lam + step).map(|v| v.max(lambda_min));
+                    let (tn, jn) = tip_jac(&ln);
+                    let en = (goal - tn).norm();
+                    if en < e_goal {
+                        (lam, tip, jl, e_goal) = (ln, tn, jn, en);
+                        mu = (mu * 0.3).max(1e-12);
+                        improved = true;
+                        break;
+                    }
+                    mu *= 10.0;
+                }
+                if !improved {
+                    if last {
+                        status = CommandStatus::Stalled;
+                    }
+                    break;
+                }
             }
-            if !improved {
-                status = CommandStatus::Stalled;
-                break;
-            }
+            err = (target - tip).norm();
         }
         if err < 1e-9 {
             status = CommandStatus::Converged;
@@ -752,7 +767,7 @@ impl Model {
 pub enum CommandStatus {
     /// The tip is within 1 nm of the target.
     Converged,
-    /// 100 iterations ran out.
+    /// The iteration limit (30 per intermediate stage, 100 for the last) ran out.
     IterationLimit,
     /// No damped step lowers the error (e.g. the target is out of reach): best commands
     /// returned.
@@ -772,7 +787,7 @@ pub struct CommandSolution {
     pub tip: Vector3<Real>,
     /// Distance from the target, m.
     pub position_error: Real,
-    /// Gauss–Newton iterations.
+    /// Gauss–Newton iterations, all stages.
     pub iterations: usize,
 }
 

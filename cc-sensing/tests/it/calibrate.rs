@@ -621,7 +621,7 @@ mod properties {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(12))]
+        #![proptest_config(ProptestConfig::with_cases(24))]
 
         /// The analytic Jacobian against central differences at random parameters and
         /// commands (the tolerance as in the real-data test: 1e-5 of each column).
@@ -660,7 +660,6 @@ mod properties {
         /// below the solve's minimum, whose common pull compresses the backbone a little: it is
         /// reached only to within that compression, tens of micrometres.)
         #[test]
-        #[ignore = "known limitation of Model::solve_commands: stalls on some strongly bent random robots (seed 458489); needs a better start (kinematic IK shape) or a shape-space solve"]
         fn commands_reach_tips_the_model_produced(seed in 0u64..1_000_000) {
             let (m, mut rec) = setup(seed);
             let mut rng = rand::rngs::StdRng::seed_from_u64(seed ^ 0x5eed);
