@@ -24,9 +24,11 @@
 //! | [`wrap`] | section 5.2 | Fig. 5.5's wraps; Tables 5.1–5.2's objects and classification |
 //! | [`locomotion`] | section 5.1 | Figs. 5.2–5.3: the serpentine and sidewinding parameter searches |
 //! | [`mechanics`] | (issue 14) | `cc-mechanics` against SoRoSim and closed forms; where the reduced model breaks down; solve times |
+//! | [`calibrate`] | (beyond it) | calibration on a real base-routed robot's motion capture, beside opencr-mujoco |
 //! | [`report`] | | the sections of `RESULTS.md` |
 
 pub mod arm;
+pub mod calibrate;
 pub mod grow;
 pub mod ik;
 pub mod kinematics;
@@ -46,7 +48,7 @@ use std::path::Path;
 pub type Area = (&'static str, fn(&Options) -> Result<Vec<Section>>);
 
 /// Every area of the reproduction, in the order of `RESULTS.md`.
-pub const AREAS: [Area; 10] = [
+pub const AREAS: [Area; 11] = [
     ("kinematics", kinematics::sections),
     ("module", module::sections),
     ("arm", arm::sections),
@@ -57,6 +59,7 @@ pub const AREAS: [Area; 10] = [
     ("locomotion", locomotion::sections),
     ("workspace", workspace::sections),
     ("mechanics", mechanics::sections),
+    ("calibrate", calibrate::sections),
 ];
 
 /// Runs the named areas (all when `names` is empty), two at a time on separate threads, and

@@ -2,6 +2,7 @@
 //!
 //! Run all with `cargo bench --bench cc`, a group with `cargo bench --bench cc -- fk/`.
 
+mod calibrate;
 mod fixtures;
 mod fk;
 mod hw;
@@ -19,5 +20,6 @@ criterion::criterion_main!(
     hw::benches,
     sensing::benches,
     mechanics::benches,
-    locomotion::benches
+    locomotion::benches,
+    calibrate::benches
 );

@@ -279,6 +279,7 @@ impl SnakeBody {
             name: Some("orisnake".to_owned()),
             base: cc_kinematics::math::z_offset(self.rigid_length),
             sections,
+            actuation: None,
         })
         .map_err(|e| PlanError::InvalidRobot {
             reason: e.to_string(),

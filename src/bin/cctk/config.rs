@@ -1,10 +1,20 @@
-//! `cctk config`: configurations from tendon lengths read from stdin.
+//! `cctk config`: configurations from tendon lengths (or actuator displacements) read from
+//! stdin.
 
 use crate::Globals;
 use crate::common::DEFAULT_ROBOT;
 use crate::io;
 use anyhow::{Context, Result};
 use cc_kinematics::{ArcParams, Real};
+
+/// One input of `config`: a section's tendon lengths per section, or (any robot, e.g. one
+/// with tendons from the base) the `3n` actuator displacements, m.
+#[derive(serde::Deserialize)]
+#[serde(untagged)]
+enum ConfigInput {
+    Tendons(Vec<[Real; 3]>),
+    Actuators(Vec<Real>),
+}
 
 /// `cctk config` takes no options of its own.
 #[derive(Debug, clap::Args)]
@@ -17,15 +27,21 @@ pub(crate) fn run(
     _a: &ConfigArgs,
 ) -> Result<impl Iterator<Item = Result<Vec<ArcParams>>>> {
     let robot = g.robot(DEFAULT_ROBOT)?;
-    let sets: Vec<Vec<[Real; 3]>> =
-        io::stdin_json("a JSON array of tendon-length sets [[[l1,l2,l3],..],..]")?;
+    let sets: Vec<ConfigInput> = io::stdin_json(
+        "a JSON array of tendon-length sets [[[l1,l2,l3],..],..] or actuator displacements [[d0,..],..]",
+    )?;
     let out = sets
         .iter()
         .enumerate()
-        .map(|(i, l)| {
-            let q = robot
-                .check_tendons(l)
-                .with_context(|| format!("tendon set {i}"))?;
+        .map(|(i, input)| {
+            let q = match input {
+                ConfigInput::Tendons(l) => robot
+                    .check_tendons(l)
+                    .with_context(|| format!("tendon set {i}"))?,
+                ConfigInput::Actuators(d) => robot
+                    .check_actuators(d)
+                    .with_context(|| format!("actuator displacements {i}"))?,
+            };
             Ok(q.iter().map(|e| e.to_arc()).collect::<Vec<_>>())
         })
         .collect::<Result<Vec<_>>>()?;

@@ -17,6 +17,9 @@ pub(crate) struct FkOut {
     tip: PoseJson,
     frames: Vec<PoseJson>,
     tendon_lengths: Vec<[Real; 3]>,
+    /// Robots with tendons from the base: each actuator's displacement, m.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    actuator_displacements: Option<Vec<Real>>,
 }
 
 /// Reads and checks every configuration, then yields their forward kinematics in turn.
@@ -29,6 +32,11 @@ pub(crate) fn run(g: &Globals, _a: &FkArgs) -> Result<impl Iterator<Item = Resul
             tip: (&fwd.tip).into(),
             frames: fwd.tip_plates.iter().map(PoseJson::from).collect(),
             tendon_lengths: robot.tendon_lengths(&q)?,
+            actuator_displacements: if robot.has_base_routing() {
+                Some(robot.actuator_displacements(&q)?)
+            } else {
+                None
+            },
         })
     }))
 }
