@@ -104,8 +104,8 @@ impl PyElasticRobot {
 
 #[derive(Clone, Debug)]
 enum Solution {
-    Cosserat(CosseratSolution),
-    Arc(ArcSolution),
+    Cosserat(Box<CosseratSolution>),
+    Arc(Box<ArcSolution>),
 }
 
 /// An equilibrium (or the best iterate on the way to one). Frames: world; units: m, N, N m.
@@ -319,7 +319,7 @@ fn statics(
             let s: CosseratSettings = value::settings(settings, "settings")?;
             let warm = match warm.map(|w| &w.solution) {
                 None => None,
-                Some(Solution::Cosserat(w)) => Some(w),
+                Some(Solution::Cosserat(w)) => Some(&**w),
                 Some(Solution::Arc(_)) => {
                     return Err(invalid(
                         "`warm` is an arc-model result; pass a cosserat one",
@@ -330,13 +330,13 @@ fn statics(
             let sol = py
                 .detach(|| solve_cosserat(r, &loads, &s, warm))
                 .map_err(error)?;
-            (Solution::Cosserat(sol), t0.elapsed())
+            (Solution::Cosserat(Box::new(sol)), t0.elapsed())
         }
         "arc" => {
             let s: ArcSettings = value::settings(settings, "settings")?;
             let warm = match warm.map(|w| &w.solution) {
                 None => None,
-                Some(Solution::Arc(w)) => Some(w),
+                Some(Solution::Arc(w)) => Some(&**w),
                 Some(Solution::Cosserat(_)) => {
                     return Err(invalid(
                         "`warm` is a cosserat result; pass an arc-model one",
@@ -347,7 +347,7 @@ fn statics(
             let sol = py
                 .detach(|| solve_arcs(r, &loads, &s, warm))
                 .map_err(error)?;
-            (Solution::Arc(sol), t0.elapsed())
+            (Solution::Arc(Box::new(sol)), t0.elapsed())
         }
         other => {
             return Err(invalid(format!(
