@@ -7,8 +7,8 @@
 //! 1000000, 0.01, `target/workspace.svg`).
 
 use cc_toolkit::kinematics::Robot;
-use cc_toolkit::kinematics::workspace::{Plane, Workspace, WorkspaceSettings};
-use cc_toolkit::plot::workspace::{SectionPanel, cross_sections_svg};
+use cc_toolkit::kinematics::workspace::{Workspace, WorkspaceSettings};
+use cc_toolkit::plot::workspace::{cross_sections_svg, standard_panels};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -47,25 +47,7 @@ fn main() -> anyhow::Result<()> {
         mean,
         best
     );
-    let mid = 0.5 * (ws.bounds.min[2] + ws.bounds.max[2]);
-    cross_sections_svg(
-        &out,
-        (1000, 500),
-        &[
-            SectionPanel {
-                title: "x–z cross-section (y = 0)".into(),
-                axes: ["x [m]".into(), "z [m]".into()],
-                section: ws.cross_section(&Plane::XZ)?,
-                voxel: settings.voxel,
-            },
-            SectionPanel {
-                title: format!("x–y cross-section (z = {mid:.3} m)"),
-                axes: ["x [m]".into(), "y [m]".into()],
-                section: ws.cross_section(&Plane::xy(mid))?,
-                voxel: settings.voxel,
-            },
-        ],
-    )?;
+    cross_sections_svg(&out, (1000, 500), &standard_panels(&ws, settings.voxel)?)?;
     println!("wrote {}", out.display());
     Ok(())
 }

@@ -3,8 +3,9 @@
 //! dark: many), equal scales on both axes.
 
 use super::{PlotError, draw_err, grid, render, save};
+use cc_kinematics::KinematicsError;
 use cc_kinematics::Real;
-use cc_kinematics::workspace::CrossSection;
+use cc_kinematics::workspace::{CrossSection, Plane, Workspace};
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -19,6 +20,30 @@ pub struct SectionPanel {
     pub section: CrossSection,
     /// Voxel edge, m (the size of the squares).
     pub voxel: Real,
+}
+
+/// The two panels the `workspace` example and `cctk workspace --plot` draw: the x–z
+/// cross-section through `y = 0` and the x–y cross-section at the middle height of the
+/// bounds, with voxels of edge `voxel` (m).
+///
+/// # Errors
+/// As [`Workspace::cross_section`].
+pub fn standard_panels(ws: &Workspace, voxel: Real) -> Result<[SectionPanel; 2], KinematicsError> {
+    let mid = 0.5 * (ws.bounds.min[2] + ws.bounds.max[2]);
+    Ok([
+        SectionPanel {
+            title: "x–z cross-section (y = 0)".into(),
+            axes: ["x [m]".into(), "z [m]".into()],
+            section: ws.cross_section(&Plane::XZ)?,
+            voxel,
+        },
+        SectionPanel {
+            title: format!("x–y cross-section (z = {mid:.3} m)"),
+            axes: ["x [m]".into(), "y [m]".into()],
+            section: ws.cross_section(&Plane::xy(mid))?,
+            voxel,
+        },
+    ])
 }
 
 /// Writes an SVG (`size` pixels) with the panels in a row ([`cross_sections_svg_string`]).

@@ -3,8 +3,8 @@
 use crate::{Globals, io};
 use anyhow::{Context, Result};
 use cc_kinematics::Real;
-use cc_kinematics::workspace::{Plane, Sampling, Workspace, WorkspaceSettings};
-use cc_toolkit::plot::workspace::{SectionPanel, cross_sections_svg_string};
+use cc_kinematics::workspace::{Sampling, Workspace, WorkspaceSettings};
+use cc_toolkit::plot::workspace::{cross_sections_svg_string, standard_panels};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -87,21 +87,7 @@ pub(crate) fn run(g: &Globals, args: &WorkspaceArgs) -> Result<WorkspaceOut> {
         .context("--threads: cannot start the thread pool")?;
     let ws = pool.install(|| Workspace::sample(robot, &settings))?;
     if let Some(path) = &args.plot {
-        let mid = 0.5 * (ws.bounds.min[2] + ws.bounds.max[2]);
-        let panels = [
-            SectionPanel {
-                title: "x–z cross-section (y = 0)".into(),
-                axes: ["x [m]".into(), "z [m]".into()],
-                section: ws.cross_section(&Plane::XZ)?,
-                voxel: settings.voxel,
-            },
-            SectionPanel {
-                title: format!("x–y cross-section (z = {mid:.3} m)"),
-                axes: ["x [m]".into(), "y [m]".into()],
-                section: ws.cross_section(&Plane::xy(mid))?,
-                voxel: settings.voxel,
-            },
-        ];
+        let panels = standard_panels(&ws, settings.voxel)?;
         let svg = cross_sections_svg_string((1000, 500), &panels)
             .map_err(|e| anyhow::anyhow!("--plot {}: {e}", path.display()))?;
         io::write_file(path, "--plot", svg.as_bytes())?;
