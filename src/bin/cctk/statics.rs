@@ -457,6 +457,20 @@ fn arc_backbone(robot: &ElasticRobot, sol: &ArcSolution) -> Vec<[Real; 3]> {
 }
 
 fn rod(req: RodRequest) -> Result<RodOut> {
+    // The same bound on lengths as robot descriptions: beyond it arc lengths lose their
+    // millimetres and station sums overflow.
+    let max = cc_kinematics::description::MAX_LENGTH;
+    for (name, v) in [
+        ("rod.length", req.rod.length),
+        ("rod.radius", req.rod.radius),
+    ] {
+        if !(v.is_finite() && v > 0.0 && v <= max) {
+            bail!(
+                "`{name}` = {} m: must be positive and at most {max} m",
+                cc_kinematics::param::Shown(v)
+            );
+        }
+    }
     let material = Material {
         youngs_modulus: req.rod.youngs_modulus,
         shear: Shear::PoissonRatio(req.rod.poisson_ratio),
