@@ -95,7 +95,9 @@ proptest! {
         let scaled = shot.residual.norm() * robot.length() / 0.010_18;
         prop_assert!(scaled <= settings.tolerance, "residual {}", scaled);
         let (dp, dr) = cc_kinematics::math::pose_distance(&shot.tip, &sol.tip);
-        prop_assert!(dp < 1e-12 && dr < 1e-11, "{} {}", dp, dr);
+        // The re-shot strain solves stop at a predicted error of 1e-10 max(1, |z|) (below), so
+        // the tips may differ by about L (1 + L) · 1e-10 · 10 ≈ 6e-10 (m, rad) on the 0.4 m robot.
+        prop_assert!(dp < 1e-9 && dr < 1e-9, "{} {}", dp, dr);
         let ends = sol.backbone(&robot, &loads, &[(0, 0.0), (1, 0.2)]).expect("on the rod");
         let (bp, br) = cc_kinematics::math::pose_distance(&ends[0].pose, robot.base());
         prop_assert!(bp == 0.0 && br < 1e-15);
