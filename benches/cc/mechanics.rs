@@ -10,6 +10,7 @@ use cc_toolkit::mechanics::{
     ArcSettings, ArcSolution, CosseratSettings, CosseratSolution, ElasticRobot, LoadCase,
     PointWrench, solve_arcs, solve_cosserat, sorosim,
 };
+use cc_toolkit::reproduce::mechanics::trajectory;
 use criterion::{Criterion, criterion_group};
 use std::hint::black_box;
 
@@ -26,24 +27,6 @@ fn mid_range() -> LoadCase {
 fn heavy() -> LoadCase {
     LoadCase::tensions(&[5.0, 0.0, 2.0, 0.0, 5.0, 0.0]).with_wrench(PointWrench::at_tip(
         Vec3::new(0.5, -0.5, 0.5),
-        Vec3::zeros(),
-    ))
-}
-
-/// Step `k` of a periodic tension trajectory (1000 steps per period, smooth across the wrap),
-/// with a constant tip force.
-fn trajectory(k: usize) -> LoadCase {
-    let t = std::f64::consts::TAU * (k % 1000) as f64 / 1000.0;
-    LoadCase::tensions(&[
-        2.5 + 2.5 * t.sin(),
-        2.5 + 2.5 * (t + 2.0).sin(),
-        0.0,
-        1.0 + t.cos(),
-        0.0,
-        1.5,
-    ])
-    .with_wrench(PointWrench::at_tip(
-        Vec3::new(0.2, 0.0, -0.1),
         Vec3::zeros(),
     ))
 }

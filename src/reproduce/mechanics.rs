@@ -273,8 +273,9 @@ fn median_time(batches: usize, per: usize, mut f: impl FnMut()) -> Duration {
     t[t.len() / 2]
 }
 
-/// Step `k` of the benches' tension trajectory (1000 steps per period) with a tip force.
-fn trajectory(k: usize) -> LoadCase {
+/// Step `k` of the tension trajectory of the warm-start study and the `mechanics/` benches
+/// (tdcr-benchmark robot, 1000 steps per period, smooth across the wrap) with a tip force.
+pub fn trajectory(k: usize) -> LoadCase {
     let t = std::f64::consts::TAU * (k % 1000) as Real / 1000.0;
     LoadCase::tensions(&[
         2.5 + 2.5 * t.sin(),
