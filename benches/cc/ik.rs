@@ -1,5 +1,5 @@
-//! cc-ik: warm trajectory steps, cold solves and their tail, batch throughput, and the `k`
-//! crate's Jacobian IK on our URDF.
+//! cc-ik: the seed table, warm trajectory steps, cold solves and their tail, batch
+//! throughput, and the `k` crate's Jacobian IK on our URDF.
 
 use crate::fixtures::{line_targets, random_targets};
 use crate::kcompare::{k_chain, straight_posture, to_k};
@@ -212,8 +212,22 @@ fn batch(c: &mut Criterion) {
     g.finish();
 }
 
+/// `ik/seed_table/default_arm`: building the default seed table of the default arm (paid once
+/// per robot and process by the solvers' default seeding).
+fn seed_table(c: &mut Criterion) {
+    let robot = Robot::origami_arm();
+    let settings = cc_ik::SeedTableSettings::default();
+    let mut g = c.benchmark_group("ik/seed_table");
+    g.sample_size(10);
+    g.bench_function("default_arm", |b| {
+        b.iter(|| cc_ik::SeedTable::new(&robot, black_box(&settings)))
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
+    seed_table,
     trajectory_steps,
     cold_solves,
     cold_tail,

@@ -36,10 +36,18 @@
 //! that a target near `|ω| = π` still finds the entries across. Candidates are ranked by the
 //! exact metric. For position-only targets a second tree holds the positions alone.
 //!
+//! # Size
+//! The default 65536 entries are a trade of the one-time build against the tail of cold
+//! solves. On the default arm, 1000 random full poses (`cold_start` of
+//! `cc_toolkit::reproduce::ik`), damped least squares in tendon space: with 32768 entries the
+//! slowest target took 28 iterations (two failed attempts before the third converged) against
+//! a median of 4; with 65536, 26 against a median of 4 and the slowest time 8.1× the median
+//! instead of 10.3× (fastest of 5 solves per target, one core); 131072 entries gave no further
+//! gain (8.3×) at twice the build.
+//!
 //! # Cost
-//! Building the default table (32768 entries) takes one forward kinematics per entry and a
-//! k-d tree build: a few milliseconds on the default arm (`cargo bench --bench cc --
-//! ik/seed_table`). A lookup of the nearest entries takes microseconds. [`SeedTable::shared`]
+//! Building the default table takes one forward kinematics per entry and a k-d tree build:
+//! tens of milliseconds on the default arm (`cargo bench --bench cc -- ik/seed_table`). A lookup of the nearest entries takes microseconds. [`SeedTable::shared`]
 //! builds the table of a robot on first use and keeps it for the life of the process, so
 //! solvers that use it (the default [`Seeding::Nearest`]) pay the build once per robot.
 //!
@@ -83,7 +91,8 @@ pub const NEIGHBOURS: usize = 4;
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct SeedTableSettings {
-    /// Number of configurations in the table, at least 1 (default: `32768`).
+    /// Number of configurations in the table, at least 1 (default: `65536`; see the
+    /// [module docs](self) for why).
     pub entries: usize,
     /// The length that one radian of orientation difference counts as in the lookup, m/rad
     /// (default: `0.1`, the ratio of the default [`crate::Weights`]).
@@ -93,7 +102,7 @@ pub struct SeedTableSettings {
 impl Default for SeedTableSettings {
     fn default() -> Self {
         Self {
-            entries: 1 << 15,
+            entries: 1 << 16,
             orientation_scale: 0.1,
         }
     }
