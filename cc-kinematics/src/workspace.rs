@@ -27,21 +27,21 @@
 //!   ([`Robot::configuration_from_unit`]). Uniform in the parameters, not in space: straight
 //!   shapes weigh as much as bent ones.
 //! * [`Sampling::Tendon`]: per section the three tendon lengths uniform in the box of lengths
-//!   the limits allow, mapped to arcs by the exact inverse; samples outside the arc limits are
-//!   redrawn (at most [`MAX_REJECTIONS`] times, then the settings are refused). This is the
+//!   the limits allow, mapped to arcs by the exact inverse; a section outside its arc limits
+//!   is redrawn (at most [`MAX_REJECTIONS`] times, then the settings are refused). This is the
 //!   distribution of a controller commanding random tendon lengths.
 //! * [`Sampling::Grid`]: `k` points per axis of the `3n`-dimensional unit cube of
 //!   [`Robot::configuration_from_unit`] (cell centres), `k = ⌊samples^{1/3n}⌋` (at least 2),
 //!   so `k^{3n}` samples; no random numbers.
 //!
 //! # Performance
-//! `cargo bench --bench cc -- fk/workspace/` (10⁶ samples of the default arm, 1 cm voxels):
-//! arc sampling 0.67 s on the development machine's 2 cores and 0.67 s on one thread — measured
-//! while other builds kept both cores busy (load average 8), so the second core gave nothing
-//! there; the example's single-thread CPU time for the same run is 0.29 s. Tendon sampling is
-//! about 20× slower (13.5 s): most draws from the tendon box fall outside the arc limits and
-//! are redrawn. Figures of the default arm's workspace are in `RESULTS.md`, section
-//! «Reachable workspace of the default arm».
+//! `cargo bench --bench cc -- fk/workspace/` (10⁶ samples of the default arm, 1 cm voxels) on
+//! the development machine's 2 cores: arc sampling 212 ms with the machine otherwise idle
+//! (393 ms on one thread, also idle). Tendon sampling takes 0.72 s (measured with a build
+//! running; load average 3): each section's lengths are redrawn until that section is in its
+//! limits. Redrawing all sections together until all are in their limits, as this module
+//! first did, gives the same distribution and took 3.7 s. Figures of the default arm's
+//! workspace are in `RESULTS.md`, section «Reachable workspace of the default arm».
 //!
 //! The voxel map and the dexterity are written here rather than taken from a point-cloud
 //! crate: they are a parallel sort of integer cube indices and a count and a 128-bit
@@ -271,6 +271,38 @@ fn tendon_boxes(robot: &Robot) -> Result<Vec<[[Real; 2]; 3]>, KinematicsError> {
     Ok(boxes)
 }
 
+/// Section `i`'s arc from tendon lengths uniform in its box `b`, redrawn until the arc is in
+/// the section's limits (at most [`MAX_REJECTIONS`] draws).
+fn tendon_draw(
+    robot: &Robot,
+    i: usize,
+    b: &[[Real; 2]; 3],
+    rng: &mut StdRng,
+) -> Result<crate::ArcParams, KinematicsError> {
+    let (Some(map), Some(sec)) = (robot.tendon_map(i), robot.sections().get(i)) else {
+        return Err(KinematicsError::InvalidSetting {
+            name: "section",
+            value: i as Real,
+            reason: "is not a section of the robot",
+        });
+    };
+    for _ in 0..MAX_REJECTIONS {
+        let l = b.map(|[lo, hi]| lo + rng.random::<Real>() * (hi - lo));
+        if let Ok(e) = map.arc(l) {
+            let a = crate::SectionShape::arc_params(&e);
+            if sec.check_arc(&a).is_ok() {
+                return Ok(a);
+            }
+        }
+    }
+    Err(KinematicsError::InvalidSetting {
+        name: "sampling",
+        value: MAX_REJECTIONS as Real,
+        reason: "tendon sampling found no in-limit lengths in this many draws",
+    }
+    .at_section(i))
+}
+
 /// The unit-cube coordinates of grid point `index` with `k` points per axis.
 fn grid_unit(index: usize, k: usize, sections: usize) -> Vec<[Real; 3]> {
     let mut rest = index;
@@ -370,22 +402,12 @@ impl Workspace {
                             &robot.configuration_from_unit(&grid_unit(index, grid_k, n))?,
                         )?,
                         Sampling::Tendon => {
-                            let mut found = None;
-                            for _ in 0..MAX_REJECTIONS {
-                                let l: Vec<[Real; 3]> = boxes
-                                    .iter()
-                                    .map(|b| b.map(|[lo, hi]| lo + rng.random::<Real>() * (hi - lo)))
-                                    .collect();
-                                if let Ok(q) = robot.check_tendons(&l) {
-                                    found = Some(q);
-                                    break;
-                                }
+                            // Each section's arc and limits depend on its own three lengths
+                            // only, so redrawing a section until it is in its limits gives
+                            // the same distribution as redrawing all of them together.
+                            for (i, (b, a)) in boxes.iter().zip(q.iter_mut()).enumerate() {
+                                *a = tendon_draw(robot, i, b, &mut rng)?;
                             }
-                            let q = found.ok_or(KinematicsError::InvalidSetting {
-                                name: "sampling",
-                                value: MAX_REJECTIONS as Real,
-                                reason: "tendon sampling found no in-limit lengths in this many draws",
-                            })?;
                             robot.tip_pose(&q)?
                         }
                     };
