@@ -72,9 +72,10 @@
 //! "tendon outside the body" check uses it). tdcr-modeling runs it without gravity.
 
 use cc_kinematics::presets::MODULE_CONNECTOR_LENGTH;
-use cc_kinematics::{DEFAULT_TENDON_ANGLES, Pose, Real, math::z_offset};
+use cc_kinematics::{DEFAULT_TENDON_ANGLES, Pose, Real, Vec3, math::z_offset};
 use std::f64::consts::PI;
 
+use crate::load::{LoadCase, PointWrench};
 use crate::material::{CrossSection, Material, Stiffness};
 use crate::robot::{ElasticRobot, ElasticRobotDescription, ElasticSection, TendonRoute};
 
@@ -339,6 +340,28 @@ impl ElasticRobot {
             _ => None,
         }
     }
+}
+
+/// Step `k` of a smooth tension trajectory for [`ElasticRobot::tdcr_benchmark`]: tensions
+/// (N) on tendons 0, 1 and 3 following sines with a period of 1000 steps, 1.5 N on tendon 5,
+/// and a constant tip force of (0.2, 0, −0.1) N in the base frame. The warm-start load of
+/// the `mechanics/` benches, the warm-start study of `cc_toolkit::reproduce::mechanics` and
+/// the warm-step tests: each step moves the tensions by at most 2π · 2.5 / 1000 ≈ 16 mN, a
+/// slowly changing load as a control loop sees it.
+pub fn benchmark_trajectory(k: usize) -> LoadCase {
+    let t = std::f64::consts::TAU * (k % 1000) as Real / 1000.0;
+    LoadCase::tensions(&[
+        2.5 + 2.5 * t.sin(),
+        2.5 + 2.5 * (t + 2.0).sin(),
+        0.0,
+        1.0 + t.cos(),
+        0.0,
+        1.5,
+    ])
+    .with_wrench(PointWrench::at_tip(
+        Vec3::new(0.2, 0.0, -0.1),
+        Vec3::zeros(),
+    ))
 }
 
 #[cfg(test)]

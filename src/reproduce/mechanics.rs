@@ -273,23 +273,9 @@ fn median_time(batches: usize, per: usize, mut f: impl FnMut()) -> Duration {
     t[t.len() / 2]
 }
 
-/// Step `k` of the tension trajectory of the warm-start study and the `mechanics/` benches
-/// (tdcr-benchmark robot, 1000 steps per period, smooth across the wrap) with a tip force.
-pub fn trajectory(k: usize) -> LoadCase {
-    let t = std::f64::consts::TAU * (k % 1000) as Real / 1000.0;
-    LoadCase::tensions(&[
-        2.5 + 2.5 * t.sin(),
-        2.5 + 2.5 * (t + 2.0).sin(),
-        0.0,
-        1.0 + t.cos(),
-        0.0,
-        1.5,
-    ])
-    .with_wrench(PointWrench::at_tip(
-        Vec3::new(0.2, 0.0, -0.1),
-        Vec3::zeros(),
-    ))
-}
+/// Step `k` of the tension trajectory of the warm-start study and the `mechanics/` benches:
+/// [`cc_mechanics::presets::benchmark_trajectory`].
+pub use cc_mechanics::presets::benchmark_trajectory as trajectory;
 
 fn ratio(theirs: Real, ours: Duration) -> String {
     format!("{:.0} x†", theirs / ours.as_secs_f64())

@@ -2,6 +2,7 @@
 //! against the forward model it solves.
 
 use cc_kinematics::{Real, Vec3};
+use cc_mechanics::presets::benchmark_trajectory;
 use cc_mechanics::{
     CosseratSettings, ElasticRobot, LoadCase, PointWrench, TendonRoute, shooting_residual,
     solve_cosserat,
@@ -102,29 +103,18 @@ proptest! {
         let (bp, br) = cc_kinematics::math::pose_distance(&ends[0].pose, robot.base());
         prop_assert!(bp == 0.0 && br < 1e-15);
         prop_assert!((ends[1].force - Vec3::from(f)).amax() < 1e-14);
-        prop_assert!((ends[1].moment - Vec3::from(m)).norm() <= settings.tolerance * 0.010_18 / robot.length() + 1e-16);
+        // The backbone re-integrates the rod with its own strain solves, which stop at a
+        // predicted strain error of 1e-10 1/m (|z| ≲ 1 here): the tip moment may differ from
+        // the shot's by EI · 1e-10 ≈ 1e-12 N m on top of the residual tolerance (a draw at the
+        // tolerance's edge differed by 2.7e-14).
+        let moment_bound = settings.tolerance * 0.010_18 / robot.length() + 0.010_18 * 1e-10;
+        let dm = (ends[1].moment - Vec3::from(m)).norm();
+        prop_assert!(dm <= moment_bound, "tip moment off by {:e} N m, bound {:e}", dm, moment_bound);
         // Re-integrated on the same grid; every strain solve stops once its predicted error is
         // below 1e-10 max(1, |z|∞) (|u| ≲ 10/m here), so positions differ by at most about
         // L (1 + L) · 1e-10 · 10 ≈ 6e-10 m on the 0.4 m robot.
         prop_assert!((ends[1].pose.translation.vector - sol.tip.translation.vector).norm() < 1e-9);
     }
-}
-
-/// Step `k` of a smooth tension trajectory (1000 steps per period) with a constant tip force.
-fn trajectory(k: usize) -> LoadCase {
-    let t = std::f64::consts::TAU * (k % 1000) as Real / 1000.0;
-    LoadCase::tensions(&[
-        2.5 + 2.5 * t.sin(),
-        2.5 + 2.5 * (t + 2.0).sin(),
-        0.0,
-        1.0 + t.cos(),
-        0.0,
-        1.5,
-    ])
-    .with_wrench(PointWrench::at_tip(
-        Vec3::new(0.2, 0.0, -0.1),
-        Vec3::zeros(),
-    ))
 }
 
 /// Warm steps (quasi-Newton from the previous solution, see `solve_cosserat`) return
@@ -135,10 +125,11 @@ fn trajectory(k: usize) -> LoadCase {
 fn warm_steps_along_a_trajectory_are_equilibria_and_take_two_shots() {
     let robot = ElasticRobot::tdcr_benchmark();
     let settings = CosseratSettings::default();
-    let mut prev = solve_cosserat(&robot, &trajectory(0), &settings, None).expect("valid");
+    let mut prev =
+        solve_cosserat(&robot, &benchmark_trajectory(0), &settings, None).expect("valid");
     let mut shots = Vec::new();
     for k in 1..300 {
-        let loads = trajectory(k);
+        let loads = benchmark_trajectory(k);
         let sol = solve_cosserat(&robot, &loads, &settings, Some(&prev)).expect("valid");
         assert!(sol.converged(), "step {k}: {:?}", sol.status);
         shots.push(sol.shots);
