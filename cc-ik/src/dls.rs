@@ -12,6 +12,20 @@
 //! and the update `Δq = Jᵀ (J Jᵀ + λ² I)⁻¹ e` (eq. 3.6). Away from singularities this is the
 //! minimum-norm Gauss–Newton step, which converges quadratically: no gain to tune.
 //!
+//! Where this departs from the dissertation: the damping fades with the error,
+//! `λ² · min(1, |e|² / e_λ²)` ([`DlsSettings::damping_error_scale`], `e_λ` = 1 cm of weighted
+//! error by default). Eq. 3.5 damps by `σ_min` alone, so a target whose solutions lie near a
+//! singular configuration (a planar S of the default arm, the two outer sections bent alike
+//! and the middle one against them: `σ_min` about 0.02) is approached at a few per cent of
+//! the error per iteration, the damped step shrinking the one direction the error lies in.
+//! Measured on the default arm, 1000 random full poses per target set, cold: with eq. 3.5
+//! alone two of eight sets of 1000 had a target that ran through every restart (780
+//! iterations, ending at the iteration limit within 1e-7 m but not 1e-6 rad); with the fade
+//! the slowest target of the eight sets took 41 iterations. Near a solution `|e|²` damping
+//! is the Levenberg–Marquardt choice of Yamashita and Fukushima (2001), which converges
+//! quadratically even to singular solutions; far from one (`|e| ≥ e_λ`) eq. 3.5 acts as
+//! printed, and keeps large steps near singularities bounded.
+//!
 //! `σ_min` comes from a few steps of inverse iteration on the Cholesky factor of `J Jᵀ`
 //! (6 × 6), which is all eq. 3.5 needs and much cheaper than an SVD; a failed factorisation
 //! means `σ_min ≈ 0`. Steps are limited (per-variable caps, uniform scaling so the direction is
@@ -56,6 +70,10 @@ pub struct DlsSettings {
     /// `λ_max` of eq. 3.5: the damping at an exact singularity, same units as `σ`
     /// (default: `0.05`).
     pub damping_max: Real,
+    /// `e_λ`: below this weighted pose error (m, orientation counted at the weights'
+    /// ratio) the damping of eq. 3.5 fades as `|e|² / e_λ²` (default: `0.01`). See the
+    /// [module docs](self); a tiny value (`1e-30`) gives eq. 3.5 unchanged.
+    pub damping_error_scale: Real,
     /// Iterations per attempt, at least 1 (default: `60`).
     pub max_iterations: usize,
     /// Restarts after a failed attempt, from the next seed-table entries (with
@@ -87,6 +105,7 @@ impl Default for DlsSettings {
             space: Space::Tendon,
             singular_region: 0.01,
             damping_max: 0.05,
+            damping_error_scale: 0.01,
             max_iterations: 60,
             restarts: 16,
             seeding: Seeding::Nearest,
@@ -144,6 +163,8 @@ pub struct ReachSettings {
     pub singular_region: Real,
     /// `λ_max` of eq. 3.5 (default: `0.05`).
     pub damping_max: Real,
+    /// `e_λ`, where the damping starts to fade (default: `0.01`).
+    pub damping_error_scale: Real,
     /// Iterations per attempt, at least 1 (default: `60`).
     pub max_iterations: usize,
     /// Restarts after a failed attempt (default: `16`).
@@ -171,6 +192,7 @@ impl From<DlsSettings> for ReachSettings {
             space: s.space,
             singular_region: s.singular_region,
             damping_max: s.damping_max,
+            damping_error_scale: s.damping_error_scale,
             max_iterations: s.max_iterations,
             restarts: s.restarts,
             seeding: s.seeding,
@@ -187,6 +209,7 @@ struct FieldNames {
     singular_region: &'static str,
     seed_iterations: &'static str,
     damping_max: &'static str,
+    damping_error_scale: &'static str,
     max_iterations: &'static str,
     max_length_step: &'static str,
     max_angle_step: &'static str,
@@ -196,6 +219,7 @@ const PLAIN_NAMES: FieldNames = FieldNames {
     singular_region: "singular_region",
     seed_iterations: "seed_iterations",
     damping_max: "damping_max",
+    damping_error_scale: "damping_error_scale",
     max_iterations: "max_iterations",
     max_length_step: "max_length_step",
     max_angle_step: "max_angle_step",
@@ -205,6 +229,7 @@ const REACH_NAMES: FieldNames = FieldNames {
     singular_region: "reach.singular_region",
     seed_iterations: "reach.seed_iterations",
     damping_max: "reach.damping_max",
+    damping_error_scale: "reach.damping_error_scale",
     max_iterations: "reach.max_iterations",
     max_length_step: "reach.max_length_step",
     max_angle_step: "reach.max_angle_step",
@@ -218,6 +243,7 @@ impl ReachSettings {
             space: self.space,
             singular_region: self.singular_region,
             damping_max: self.damping_max,
+            damping_error_scale: self.damping_error_scale,
             max_iterations: self.max_iterations,
             restarts: self.restarts,
             seeding: self.seeding,
@@ -241,6 +267,7 @@ impl ReachSettings {
     fn check(&self, names: &FieldNames) -> Result<(), IkError> {
         positive(names.singular_region, self.singular_region)?;
         positive(names.damping_max, self.damping_max)?;
+        positive(names.damping_error_scale, self.damping_error_scale)?;
         positive(names.max_length_step, self.max_length_step)?;
         positive(names.max_angle_step, self.max_angle_step)?;
         at_least_one(names.max_iterations, self.max_iterations)?;
@@ -410,10 +437,15 @@ pub(crate) fn smallest_eigenvalue<const N: usize>(a: &SMatrix<Real, N, N>) -> Op
     Some(lambda)
 }
 
-/// Damping factor λ² of eq. 3.5 from `A = J Jᵀ` (`rows` = 6, or 3 for position only).
-fn damping(a: &Matrix6<Real>, rows: usize, settings: &DlsSettings) -> Real {
+/// Damping factor λ² of eq. 3.5 from `A = J Jᵀ` (`rows` = 6, or 3 for position only),
+/// faded by `min(1, |e|² / e_λ²)` for a weighted error `e` (see the [module docs](self)).
+fn damping(a: &Matrix6<Real>, rows: usize, e: &Vector6<Real>, settings: &DlsSettings) -> Real {
     let eps = settings.singular_region;
-    let lmax2 = settings.damping_max * settings.damping_max;
+    let fade = (e.norm_squared() / settings.damping_error_scale.powi(2)).min(1.0);
+    let lmax2 = settings.damping_max * settings.damping_max * fade;
+    if lmax2 == 0.0 {
+        return 0.0;
+    }
     let smallest = if rows == 6 {
         smallest_eigenvalue(a)
     } else {
@@ -485,7 +517,7 @@ fn attempt(
                 jp.fixed_columns_mut::<3>(3 * i).copy_from(&block);
             }
             let mut a: Matrix6<Real> = &*jp * jac.transpose();
-            let lambda2 = damping(&a, rows, settings);
+            let lambda2 = damping(&a, rows, &e, settings);
             for k in 0..6 {
                 a[(k, k)] += if k < rows { lambda2 } else { 1.0 };
             }

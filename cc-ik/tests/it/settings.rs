@@ -140,6 +140,16 @@ fn every_sqp_field_is_checked_before_solving() {
             },
         ),
         (
+            "reach.damping_error_scale",
+            SqpSettings {
+                reach: ReachSettings {
+                    damping_error_scale: f64::INFINITY,
+                    ..r
+                },
+                ..d
+            },
+        ),
+        (
             "reach.max_iterations",
             SqpSettings {
                 reach: ReachSettings {
@@ -216,6 +226,13 @@ fn every_dls_field_is_checked_before_solving() {
             },
         ),
         (
+            "damping_error_scale",
+            DlsSettings {
+                damping_error_scale: -1.0,
+                ..d
+            },
+        ),
+        (
             "max_iterations",
             DlsSettings {
                 max_iterations: 0,
@@ -283,6 +300,7 @@ fn the_reach_phase_has_the_dls_defaults_and_no_tolerances_of_its_own() {
         space: Space::Arc,
         singular_region: 0.02,
         damping_max: 0.07,
+        damping_error_scale: 0.03,
         max_iterations: 30,
         restarts: 3,
         seeding: Seeding::Initial,

@@ -323,6 +323,57 @@ fn min_curvature_and_min_step_do_what_they_say() {
     assert!(step(&c3.tendon_lengths) <= step(&robot.tendon_lengths(&truth).unwrap()) + 1e-9);
 }
 
+/// A target whose solutions are near a singular configuration: the tip pose of a nearly
+/// planar S (the outer sections bent a little alike, the middle one against them), whose
+/// nearest solutions have `σ_min` ≈ 0.02 of the weighted Jacobian. Eq. 3.5's damping alone approaches it at about 3 % of the error per iteration
+/// and ran through every restart (780 iterations, found among 1000 random targets); with
+/// the damping fading near the target (`damping_error_scale`) Gauss–Newton converges in a
+/// few steps, so one attempt from the seed table, at most one restart, suffices.
+#[test]
+fn a_target_near_a_singular_configuration_converges_without_a_crawl() {
+    let robot = Robot::origami_arm();
+    // Target 518 of the cold-start study's target set with seed 3.
+    let s_shape = [
+        ArcParams::from_bend_angle(
+            0.148_780_749_951_248_74,
+            0.092_170_073_706_916_16,
+            6.055_655_732_919_533,
+        ),
+        ArcParams::from_bend_angle(
+            0.164_778_566_330_784_2,
+            0.465_645_043_306_860_3,
+            3.245_477_160_947_830_3,
+        ),
+        ArcParams::from_bend_angle(
+            0.154_985_058_449_554_85,
+            0.072_854_470_144_764_75,
+            6.082_822_995_469_826,
+        ),
+    ];
+    let target = IkTarget::pose(robot.tip_pose(&s_shape).unwrap());
+    let settings = DlsSettings::default();
+    let sol = solve_dls(&robot, &target, &robot.mid_straight(), &settings).unwrap();
+    assert!(sol.converged(), "{:?}", sol.status);
+    assert!(
+        sol.restarts <= 1 && sol.iterations <= 2 * settings.seed_iterations,
+        "{} iterations, {} restarts",
+        sol.iterations,
+        sol.restarts
+    );
+    // The same solve with eq. 3.5 as printed crawls: it needs more than a whole attempt.
+    let printed = DlsSettings {
+        damping_error_scale: 1e-30,
+        ..settings
+    };
+    let slow = solve_dls(&robot, &target, &robot.mid_straight(), &printed).unwrap();
+    assert!(
+        slow.iterations > 4 * sol.iterations,
+        "{} vs {}",
+        slow.iterations,
+        sol.iterations
+    );
+}
+
 #[test]
 fn straight_start_and_straight_target() {
     // Both the start and the answer are the rank-5 all-straight configuration.

@@ -45,10 +45,12 @@ pub fn pick_and_place_targets() -> Vec<IkTarget> {
 /// 3.5(d), MATLAB `fmincon`) where it gives one.
 pub fn pick_and_place_methods() -> Vec<(&'static str, Method, Option<&'static str>)> {
     // "Bad damping": a singular region and damping so large that every step is heavily
-    // damped, the dissertation's unstable/slow gradient-descent case.
+    // damped, the dissertation's unstable/slow gradient-descent case (eq. 3.5 as printed,
+    // the damping not fading near the target).
     let bad = DlsSettings {
         singular_region: 5.0,
         damping_max: 2.0,
+        damping_error_scale: 1e-30,
         max_iterations: 400,
         ..DlsSettings::default()
     };
