@@ -48,6 +48,9 @@ pub(crate) fn real<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<RealArr
         .map_err(|e| wrong_type(format!("`{name}` cannot be read as float64: {e}")))
 }
 
+/// Two `float64` arrays (e.g. `(min, max)`, `(arcs, tensions)`).
+pub(crate) type ArrayPair<'py> = (Bound<'py, PyArrayDyn<Real>>, Bound<'py, PyArrayDyn<Real>>);
+
 /// A new `float64` array of the given shape from row-major data.
 pub(crate) fn new_array<'py>(
     py: Python<'py>,
@@ -117,14 +120,23 @@ pub(crate) fn configs(
     sections: usize,
     name: &str,
 ) -> PyResult<(Vec<ArcParams>, Batch)> {
-    let rows = triples(obj, sections, name)?;
-    Ok((
-        rows.0
-            .into_iter()
-            .map(|[s, k, p]| ArcParams::new(s, k, p))
+    let array = real(obj, name)?;
+    let view = array.as_array();
+    let batch = batch_of(&view, &[sections, 3], name)?;
+    let q = match view.as_slice() {
+        // A C-contiguous float64 array (the usual case): read in place, one pass.
+        Some(flat) => flat
+            .chunks_exact(3)
+            .map(|c| ArcParams::new(c[0], c[1], c[2]))
             .collect(),
-        rows.1,
-    ))
+        None => {
+            let flat: Vec<Real> = view.iter().copied().collect();
+            flat.chunks_exact(3)
+                .map(|c| ArcParams::new(c[0], c[1], c[2]))
+                .collect()
+        }
+    };
+    Ok((q, batch))
 }
 
 /// The rows of an array of shape `(n, 3)` or `(N, n, 3)`, flattened, with the batch.
@@ -136,11 +148,14 @@ pub(crate) fn triples(
     let array = real(obj, name)?;
     let view = array.as_array();
     let batch = batch_of(&view, &[n, 3], name)?;
-    let flat: Vec<Real> = view.iter().copied().collect();
-    Ok((
-        flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
-        batch,
-    ))
+    let rows = match view.as_slice() {
+        Some(flat) => flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+        None => {
+            let flat: Vec<Real> = view.iter().copied().collect();
+            flat.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+        }
+    };
+    Ok((rows, batch))
 }
 
 /// The arc parameters as `(s, κ, φ)` rows, flattened.
@@ -152,12 +167,34 @@ pub(crate) fn arc_rows(q: &[ArcParams], out: &mut Vec<Real>) {
 
 /// Appends a pose as a row-major 4 × 4 homogeneous matrix.
 pub(crate) fn push_pose(pose: &Pose, out: &mut Vec<Real>) {
-    let m = pose.to_homogeneous();
-    for r in 0..4 {
-        for c in 0..4 {
-            out.push(m[(r, c)]);
-        }
-    }
+    let mut m = [0.0; 16];
+    write_pose(pose, &mut m);
+    out.extend_from_slice(&m);
+}
+
+/// Writes a pose as a row-major 4 × 4 homogeneous matrix into `out` (16 numbers).
+#[inline]
+pub(crate) fn write_pose(pose: &Pose, out: &mut [Real]) {
+    let r = pose.rotation.matrix();
+    let t = &pose.translation.vector;
+    out[..16].copy_from_slice(&[
+        r[(0, 0)],
+        r[(0, 1)],
+        r[(0, 2)],
+        t[0],
+        r[(1, 0)],
+        r[(1, 1)],
+        r[(1, 2)],
+        t[1],
+        r[(2, 0)],
+        r[(2, 1)],
+        r[(2, 2)],
+        t[2],
+        0.0,
+        0.0,
+        0.0,
+        1.0,
+    ]);
 }
 
 /// A pose from a 4 × 4 homogeneous matrix (view of 16 numbers, row-major): the rotation

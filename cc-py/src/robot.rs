@@ -32,8 +32,9 @@ impl PyRobot {
         array::configs(obj, self.inner.section_count(), name)
     }
 
-    /// Runs `f` on every configuration of the batch (without the GIL) and gathers its
-    /// `item`-shaped outputs into one array; errors name the batch index.
+    /// Runs `f` on every configuration of the batch (without the GIL), each writing its
+    /// `item`-shaped output straight into its slot of the result; errors name the batch
+    /// index.
     fn map_configs<'py, F>(
         &self,
         py: Python<'py>,
@@ -42,16 +43,16 @@ impl PyRobot {
         f: F,
     ) -> PyResult<Bound<'py, PyArrayDyn<Real>>>
     where
-        F: Fn(&Robot, &[ArcParams], &mut Vec<Real>) -> Result<(), String> + Send + Sync,
+        F: Fn(&Robot, &[ArcParams], &mut [Real]) -> Result<(), String> + Send + Sync,
     {
         let (q, batch) = self.configs(config, "config")?;
         let n = self.inner.section_count();
         let per: usize = item.iter().product();
         let robot = &self.inner;
         let data = py.detach(|| -> Result<Vec<Real>, (usize, String)> {
-            let mut out = Vec::with_capacity(per * batch.len());
-            for (k, qk) in q.chunks_exact(n).enumerate() {
-                f(robot, qk, &mut out).map_err(|e| (k, e))?;
+            let mut out = vec![0.0; per * batch.len()];
+            for (k, (qk, slot)) in q.chunks_exact(n).zip(out.chunks_exact_mut(per)).enumerate() {
+                f(robot, qk, slot).map_err(|e| (k, e))?;
             }
             Ok(out)
         });
@@ -252,7 +253,7 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArrayDyn<Real>>> {
         self.map_configs(py, config, &[4, 4], |robot, q, out| {
             let pose = robot.tip_pose(q).map_err(|e| message(&e))?;
-            array::push_pose(&pose, out);
+            array::write_pose(&pose, out);
             Ok(())
         })
     }
@@ -266,8 +267,8 @@ impl PyRobot {
         let n = self.inner.section_count();
         self.map_configs(py, config, &[n, 4, 4], |robot, q, out| {
             let f = robot.forward(q).map_err(|e| message(&e))?;
-            for p in &f.tip_plates {
-                array::push_pose(p, out);
+            for (p, slot) in f.tip_plates.iter().zip(out.chunks_exact_mut(16)) {
+                array::write_pose(p, slot);
             }
             Ok(())
         })
@@ -290,8 +291,9 @@ impl PyRobot {
         }
         let points = self.inner.section_count() * (per_section + 1);
         self.map_configs(py, config, &[points, 3], |robot, q, out| {
-            for s in robot.backbone(q, per_section).map_err(|e| message(&e))? {
-                out.extend(s.point().coords.iter());
+            let points = robot.backbone(q, per_section).map_err(|e| message(&e))?;
+            for (s, slot) in points.iter().zip(out.chunks_exact_mut(3)) {
+                slot.copy_from_slice(s.point().coords.as_slice());
             }
             Ok(())
         })
@@ -305,8 +307,9 @@ impl PyRobot {
     ) -> PyResult<Bound<'py, PyArrayDyn<Real>>> {
         let n = self.inner.section_count();
         self.map_configs(py, config, &[n, 3], |robot, q, out| {
-            for l in robot.tendon_lengths(q).map_err(|e| message(&e))? {
-                out.extend(l);
+            let lengths = robot.tendon_lengths(q).map_err(|e| message(&e))?;
+            for (l, slot) in lengths.iter().zip(out.chunks_exact_mut(3)) {
+                slot.copy_from_slice(l);
             }
             Ok(())
         })
@@ -369,8 +372,10 @@ impl PyRobot {
             robot
                 .jacobian_into(q, wrt, expansion, &mut j)
                 .map_err(|e| message(&e))?;
-            for r in 0..6 {
-                out.extend(j.row(r).iter());
+            for (r, slot) in out.chunks_exact_mut(dof).enumerate() {
+                for (c, x) in slot.iter_mut().enumerate() {
+                    *x = j[(r, c)];
+                }
             }
             Ok(())
         })
