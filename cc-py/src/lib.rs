@@ -10,6 +10,8 @@
 //! | `grow`, `gait` | [`cc_planning::plan_growth`], [`cc_planning::gait_schedule`] |
 //! | `wrap`, `ShapeClassifier` | [`cc_planning::WrapProblem`], [`cc_planning::classify`] |
 //! | `magnet_field`, `generate_dataset`, `ShapeModel` (KNN and MLP) | [`cc_sensing`] |
+//! | `Recording`, `nominal_robot`, `CalibrationModel`, `calibrate`, `CalibrationResult` | [`cc_sensing::calibrate`] |
+//! | `workspace`, `Workspace` | [`cc_kinematics::workspace`] |
 //! | `ElasticRobot`, `statics`, `StaticsResult` | [`cc_mechanics`] (Cosserat rod, reduced arc model) |
 //!
 //! Units are SI everywhere (metres, radians, seconds, tesla); configurations are `(s, κ, φ)`
@@ -19,6 +21,7 @@
 //! outcomes are result objects with a `status`. See `cc-py/README.md`.
 
 mod array;
+mod calibrate;
 mod error;
 mod ik;
 mod mechanics;
@@ -26,6 +29,7 @@ mod planning;
 mod robot;
 mod sensing;
 mod value;
+mod workspace;
 
 use pyo3::prelude::*;
 
@@ -39,8 +43,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<ik::IkBatchResult>()?;
     m.add_function(wrap_pyfunction!(ik::ik, m)?)?;
     m.add_function(wrap_pyfunction!(ik::ik_trajectory, m)?)?;
+    calibrate::register(m)?;
     mechanics::register(m)?;
     planning::register(m)?;
     sensing::register(m)?;
+    workspace::register(m)?;
     Ok(())
 }

@@ -51,6 +51,14 @@ pub(crate) fn settings<T: Serialize + DeserializeOwned + Default>(
 /// else replaced whole.
 pub(crate) fn overlay_value(base: &mut Value, given: Value, path: &str) -> PyResult<()> {
     match (base, given) {
+        // An internally tagged enum (`{"kind": "cauchy", "scale": ..}`) given with another
+        // variant than the default's replaces it whole: its fields are the new variant's.
+        (Value::Object(b), Value::Object(g))
+            if g.get("kind").is_some_and(|k| b.get("kind") != Some(k)) =>
+        {
+            *b = g;
+            Ok(())
+        }
         (Value::Object(b), Value::Object(g)) => {
             for (k, v) in g {
                 let field = format!("{path}.{k}");

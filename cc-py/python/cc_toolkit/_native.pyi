@@ -9,7 +9,7 @@ sequences; complex, boolean and string arrays raise ``TypeError``.
 from __future__ import annotations
 
 from os import PathLike
-from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -298,3 +298,179 @@ def locomote(
     body: Settings = None,
 ) -> Dict[str, Any]:
     """The OriSnake on the ground: t (k,) s, com (k, 2) m, heading (k,) rad, speed m/s, ..."""
+
+# ---- calibration (cc_sensing::calibrate) ---------------------------------------------------
+
+Group = Literal[
+    "base_position", "base_tilt", "marker", "hole_angle", "radius", "bending",
+    "tendon_compliance", "axial_compliance", "gain", "offset", "backlash",
+]
+
+class Recording:
+    """Actuator commands and measured tip positions in recording order (m, s)."""
+
+    def __init__(
+        self,
+        commands: ArrayLike,
+        tips: ArrayLike,
+        labels: Optional[Sequence[str]] = None,
+        timestamps: Optional[ArrayLike] = None,
+        channels: Optional[Sequence[str]] = None,
+    ) -> None:
+        """``commands`` (N, m) actuator commands in m (positive pulls), ``tips`` (N, 3) measured
+        tip positions in m, optional pattern ``labels`` (N), ``timestamps`` (N, s,
+        non-decreasing; default 0, 1, ...) and column names ``channels`` (m; default
+        ``actuator_<k>_m``). Non-finite values, mismatched shapes and empty arrays raise
+        ``Error``."""
+    @staticmethod
+    def read(path: Union[str, PathLike], format: Literal["auto", "ftdcr", "generic"] = "auto") -> Recording:
+        """Reads an ftdcr file (mm, converted to m) or the generic CSV (m); rows sorted by time."""
+    def save(self, path: Union[str, PathLike]) -> None:
+        """Writes the generic CSV (m), read back exactly by ``Recording.read``."""
+    def select(self, indices: Sequence[int]) -> Recording: ...
+    def filter(self, keep: Callable[[str], bool]) -> Recording:
+        """The samples whose pattern label ``keep`` accepts."""
+    @property
+    def commands(self) -> Array:
+        """(N, m) commands, m."""
+    @property
+    def tips(self) -> Array:
+        """(N, 3) measured tips, m."""
+    @property
+    def timestamps(self) -> Array:
+        """(N,) s."""
+    @property
+    def labels(self) -> List[str]: ...
+    @property
+    def channels(self) -> List[str]: ...
+    @property
+    def orientations(self) -> Optional[Array]:
+        """(N, 4) unit quaternions (w, x, y, z) where the file has them."""
+    def __len__(self) -> int: ...
+
+def nominal_robot(lengths: Sequence[float], tendon_distance: float, marker: float = 0.0) -> Robot:
+    """Fixed-length sections (m, base first), three tendons each routed from the base
+    ``tendon_distance`` (m) from the backbone, the marker ``marker`` (m) beyond the tip
+    (``cctk calibrate --lengths``)."""
+
+class CalibrationModel:
+    """The calibration model of ``cc_sensing::calibrate`` (``Model`` in Rust) and its parameters."""
+
+    def __init__(self, robot: Robot, pulls: Optional[Recording] = None) -> None:
+        """The model of ``robot``; with ``pulls`` (single-tendon pulls) the servo wiring and
+        hole angles are derived from them first (``cctk calibrate --pulls``)."""
+    @property
+    def wiring(self) -> Optional[Dict[str, Any]]: ...
+    @property
+    def sections(self) -> int: ...
+    @property
+    def channels(self) -> List[str]:
+        """Data channel of each actuator (empty: columns in actuator order)."""
+    @property
+    def parameters(self) -> List[Tuple[str, float]]:
+        """Every parameter by name, SI (m, rad, m², dimensionless)."""
+    def parameter(self, group: Group, index: int = 0) -> float: ...
+    def with_parameter(self, group: Group, index: int, value: float) -> CalibrationModel: ...
+    def with_base_at(self, tip: ArrayLike) -> CalibrationModel:
+        """The base placed so that the straight robot's tip is at ``tip`` (m)."""
+    def predict(self, recording: Recording) -> Array:
+        """(N, 3) predicted tips, m, the recording's frame."""
+    def evaluate(self, recording: Recording) -> Dict[str, Any]:
+        """``rmse_m``, ``rmse_aligned_m``, ``max_m``, ``max_aligned_m``, ``mean_offset_m``,
+        ``samples``, ``per_pattern``, ``per_family`` (m)."""
+    def solve_commands(self, target: ArrayLike, pretension: float = 5e-5) -> Dict[str, Any]:
+        """Motor commands (m, actuator order) that put the tip at ``target`` (3,) m: ``status``,
+        ``commands``, ``channels``, ``tensions``, ``tip``, ``position_error`` (m), ``iterations``."""
+    def shapes(self, recording: Recording) -> Tuple[Array, Array]:
+        """Exponential coordinates (N, n, 3) (m, rad, rad) and tensions (N, 3n)."""
+    def robot(self) -> Robot:
+        """The robot description of this model (geometry and an ``actuation`` block)."""
+
+class CalibrationResult:
+    """How the fit ended, its residuals (m), the parameters with uncertainties, the calibrated model."""
+
+    @property
+    def status(self) -> Literal["converged", "iteration_limit", "no_progress"]: ...
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def evaluations(self) -> int: ...
+    @property
+    def fit_time_s(self) -> float: ...
+    @property
+    def train_rmse_m(self) -> float: ...
+    @property
+    def train_rmse_aligned_m(self) -> float: ...
+    @property
+    def validation_rmse_m(self) -> Optional[float]: ...
+    @property
+    def validation_rmse_aligned_m(self) -> Optional[float]: ...
+    @property
+    def train(self) -> Dict[str, Any]: ...
+    @property
+    def validation(self) -> Optional[Dict[str, Any]]: ...
+    @property
+    def per_pattern(self) -> Dict[str, Dict[str, Any]]: ...
+    @property
+    def parameters(self) -> List[Dict[str, Any]]:
+        """``name``, ``group``, ``value`` (SI), ``sd_gauss_newton``, ``sd_cluster``, ``fixed``."""
+    @property
+    def correlations(self) -> List[Dict[str, Any]]:
+        """The ten strongest: ``a``, ``b``, ``value``."""
+    @property
+    def condition_number(self) -> float: ...
+    @property
+    def settings(self) -> Dict[str, Any]: ...
+    @property
+    def model(self) -> CalibrationModel: ...
+    @property
+    def robot(self) -> Robot:
+        """The calibrated robot description (the file ``cctk calibrate -o`` writes)."""
+
+def calibrate(
+    model: CalibrationModel,
+    train: Recording,
+    settings: Settings = None,
+    validation: Optional[Recording] = None,
+) -> CalibrationResult:
+    """Levenberg–Marquardt fit without the GIL. ``settings``: ``fixed`` (groups, default
+    ``["marker", "gain"]``), ``shared_backlash``, ``loss`` (``{"kind": "linear"}`` or
+    ``{"kind": "cauchy", "scale": m}``), ``max_iterations``, ``tolerance``,
+    ``base_from_first_sample``."""
+
+# ---- workspace (cc_kinematics::workspace) --------------------------------------------------
+
+DIRECTION_BINS: int
+
+class Workspace:
+    """The sampled workspace: tip point cloud, bounds, voxels, volume (world frame, m)."""
+
+    @property
+    def settings(self) -> Dict[str, Any]: ...
+    @property
+    def points(self) -> Array:
+        """(N, 3) tip positions, m."""
+    @property
+    def directions(self) -> npt.NDArray[np.uint8]:
+        """(N,) approach-direction cell of each sample, below ``DIRECTION_BINS``."""
+    @property
+    def bounds(self) -> Tuple[Array, Array]:
+        """(min, max), (3,) each, m."""
+    @property
+    def volume(self) -> float:
+        """Occupied volume, m³ (voxel count × edge³)."""
+    @property
+    def voxel_edge(self) -> float: ...
+    @property
+    def voxels(self) -> Dict[str, npt.NDArray[Any]]:
+        """``index`` (V, 3) int64, ``center`` (V, 3) m, ``count`` (V,) int64, ``dexterity`` (V,)."""
+    def voxel_at(self, point: ArrayLike) -> Optional[Dict[str, Any]]: ...
+    def cross_section(self, point: Optional[ArrayLike] = None, normal: Optional[ArrayLike] = None) -> Dict[str, npt.NDArray[Any]]:
+        """Voxels the plane cuts (default ``y = 0``): ``axes`` (2, 3), ``coords`` (K, 2) m, and
+        ``index``, ``center``, ``count``, ``dexterity``."""
+    def __len__(self) -> int: ...
+
+def workspace(robot: Robot, settings: Settings = None, threads: int = 0) -> Workspace:
+    """Samples the workspace without the GIL. ``settings``: ``samples`` (100000), ``sampling``
+    (``"arc"``, ``"tendon"``, ``"grid"``), ``seed`` (1), ``voxel`` (edge, m, 0.01). The result
+    does not depend on ``threads`` (0: one per core)."""
