@@ -314,3 +314,22 @@ def test_bad_input_is_refused_with_the_field_named(data):
         cc.nominal_robot([0.06, float("nan")], 0.0045)
     with pytest.raises(cc.Error):
         cc.Recording.read(FIXTURES / "missing.csv")
+
+
+def test_the_fit_releases_the_gil(data):
+    """A Python thread keeps running while another fits: with the GIL held for the whole fit,
+    the longest pause of the loop below would be the fit's duration."""
+    import threading
+    import time
+
+    out = {}
+    worker = threading.Thread(
+        target=lambda: out.setdefault("fit", cc.calibrate(data["model"], data["train"])))
+    stamps = [time.perf_counter()]
+    worker.start()
+    while worker.is_alive():
+        stamps.append(time.perf_counter())
+    worker.join()
+    fit_time = out["fit"].fit_time_s
+    assert out["fit"].iterations == data["fit"].iterations
+    assert max(np.diff(stamps)) < 0.5 * fit_time, (max(np.diff(stamps)), fit_time)
