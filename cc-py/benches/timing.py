@@ -52,3 +52,42 @@ print(f"batch IK, 1000 targets:    {ikb / 1e6:8.2f} ms = {ikb / 1e3 / 1e3:.2f} u
 r = cc.ik(robot, targets)
 print(f"  converged {sum(r.converged)}/1000; in-Rust solve time median "
       f"{np.median(r.solve_time_us):.2f} us, mean {np.mean(r.solve_time_us):.2f} us")
+
+# ---- calibration (fixtures/ftdcr_v4: the real robot of opencr-mujoco) ----------------------
+import pathlib  # noqa: E402
+
+fixtures = pathlib.Path(__file__).resolve().parents[2] / "fixtures" / "ftdcr_v4"
+train = cc.Recording.read(fixtures / "train.csv")
+val = cc.Recording.read(fixtures / "val.csv")
+pulls = cc.Recording.read(fixtures / "tendon_pull.csv")
+nominal = cc.nominal_robot([0.060, 0.0625, 0.064], 0.0045, 0.008)
+model = cc.CalibrationModel(nominal, pulls=pulls)
+fit_ns = median_ns(lambda: cc.calibrate(model, train), 5, warmup=1)
+fit = cc.calibrate(model, train, validation=val)
+print(f"calibrate, 1620 samples:   {fit_ns / 1e6:8.1f} ms ({fit.iterations} iterations, "
+      f"in-Rust fit time {fit.fit_time_s * 1e3:.1f} ms; validation RMSE "
+      f"{fit.validation_rmse_aligned_m * 1e3:.2f} mm aligned)")
+calibrated = fit.model
+pred = median_ns(lambda: calibrated.predict(val), 50, warmup=5)
+print(f"predict, 443 samples:      {pred / 1e3:8.1f} us = {pred / 443 / 1e3:.2f} us per sample")
+tips = calibrated.predict(val)
+it2 = iter(range(10**9))
+
+
+def one_command():
+    calibrated.solve_commands(tips[next(it2) % len(tips)])
+
+
+cmd = median_ns(one_command, 200, warmup=5)
+print(f"solve_commands, one tip:   {cmd / 1e3:8.1f} us (median over the validation tips)")
+
+# ---- workspace ---------------------------------------------------------------------------
+ws_ns = median_ns(lambda: cc.workspace(robot, {"samples": 100_000}, threads=1), 7, warmup=1)
+ws = cc.workspace(robot, {"samples": 100_000}, threads=1)
+print(f"workspace, 100 000 samples: {ws_ns / 1e6:7.1f} ms on one thread = "
+      f"{ws_ns / 1e5 / 1e3:.2f} us per sample ({len(ws.voxels['count'])} voxels of 1 cm, "
+      f"{ws.volume * 1e3:.2f} litres)")
+pts = median_ns(lambda: ws.points, 50, warmup=5)
+print(f"  points as numpy:         {pts / 1e3:8.1f} us")
+sec = median_ns(lambda: ws.cross_section(), 50, warmup=5)
+print(f"  x-z cross-section:       {sec / 1e3:8.1f} us")
