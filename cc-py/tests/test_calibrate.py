@@ -333,3 +333,37 @@ def test_the_fit_releases_the_gil(data):
     fit_time = out["fit"].fit_time_s
     assert out["fit"].iterations == data["fit"].iterations
     assert max(np.diff(stamps)) < 0.5 * fit_time, (max(np.diff(stamps)), fit_time)
+
+
+def test_a_fit_from_arrays_recovers_the_model_that_made_them(data):
+    """NumPy arrays in actuator order and a model without wiring (the nominal robot): tips
+    predicted by a known model (holes turned, a radius, an offset and a stiffness changed, the
+    base moved) and fitted from other hole angles."""
+    nominal = data["nominal"]
+    train = data["train"]
+    # The pulls' wiring says which recorded column drives each tendon: actuator order.
+    commands = train.commands[:, data["model"].wiring["channel_of_tendon"]]
+    truth = cc.CalibrationModel(nominal)
+    assert truth.channels == []
+    for group, index, value in [("hole_angle", 0, 0.3), ("hole_angle", 1, -0.2),
+                                ("hole_angle", 2, 1.0), ("radius", 1, 0.0047),
+                                ("offset", 2, 1e-3), ("bending", 1, 1.4)]:
+        truth = truth.with_parameter(group, index, value)
+    truth = truth.with_base_at([0.001, -0.002, 0.19])
+    tips = truth.predict(cc.Recording(commands, np.zeros((len(train), 3))))
+    rec = cc.Recording(commands, tips, labels=train.labels)
+    start = cc.CalibrationModel(nominal)
+    for index, value in enumerate([0.25, -0.15, 0.95]):
+        start = start.with_parameter("hole_angle", index, value)
+    fit = cc.calibrate(start, rec)
+    assert fit.status == "converged"
+    # Noise-free data from the model itself: the truth is a minimum of zero residual, and the
+    # fit ends at the rounding of 0.2 m tips (~1e-17 m). The parameters then agree to a few
+    # ulps times the conditioning; 1e-9 of each value's scale is a loose bound that still sits
+    # far below any real-data spread (micrometres, millidegrees).
+    assert fit.train_rmse_m < 1e-12
+    estimate = {p["name"]: p["value"] for p in fit.parameters}
+    for name, value in truth.parameters:
+        # One play band shared by every tendon (the default) is reported as `backlash`.
+        got = estimate.get(name, estimate.get(name.split("[")[0]))
+        assert abs(got - value) <= 1e-9 * max(abs(value), 1e-3), name
