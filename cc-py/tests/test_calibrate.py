@@ -323,15 +323,17 @@ def test_the_fit_releases_the_gil(data):
     import time
 
     out = {}
+    # The whole training recording: a fit long enough (a few tenths of a second) that the
+    # scheduler's pauses of the loop (milliseconds) stay far below half of it.
     worker = threading.Thread(
-        target=lambda: out.setdefault("fit", cc.calibrate(data["model"], data["train"])))
+        target=lambda: out.setdefault("fit", cc.calibrate(data["model"], data["full"])))
     stamps = [time.perf_counter()]
     worker.start()
     while worker.is_alive():
         stamps.append(time.perf_counter())
     worker.join()
     fit_time = out["fit"].fit_time_s
-    assert out["fit"].iterations == data["fit"].iterations
+    assert out["fit"].status == "converged"
     assert max(np.diff(stamps)) < 0.5 * fit_time, (max(np.diff(stamps)), fit_time)
 
 
