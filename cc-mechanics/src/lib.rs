@@ -143,6 +143,7 @@ pub mod closed_form;
 mod constitutive;
 pub mod cosserat;
 mod error;
+pub mod inverse;
 pub mod load;
 pub mod material;
 mod predict;
@@ -158,6 +159,9 @@ pub use cosserat::{
     shooting_residual, solve_cosserat,
 };
 pub use error::MechanicsError;
+pub use inverse::{
+    InverseSettings, InverseSolution, InverseStatus, InverseTarget, StaticsModel, solve_tensions,
+};
 pub use load::{LoadCase, Location, PointMass, PointWrench, STANDARD_GRAVITY};
 pub use material::{CrossSection, Material, Shear, Stiffness};
 pub use presets::PRESET_NAMES;

@@ -111,6 +111,59 @@ impl ArcSolution {
     pub fn arcs(&self) -> Vec<ArcParams> {
         self.config.iter().map(ExpCoords::to_arc).collect()
     }
+
+    /// `∂(tip)/∂τ` at this equilibrium of `loads`: 6 × tendons, rows the tool frame's
+    /// position (m/N) and its world rotation vector (rad/N), as
+    /// [`crate::CosseratSolution::tension_sensitivity`] gives for the Cosserat model.
+    ///
+    /// By implicit differentiation of the equilibrium `r(q, τ) = 0` ([`arc_residual`]):
+    /// `∂q/∂τ = −(∂r/∂q)⁻¹ ∂r/∂τ`. The residual is affine in the tensions at a fixed
+    /// configuration (the tendons' potential is `Σ τ_i l_i(q)`), so `∂r/∂τ_i` is the
+    /// difference of two residuals with tension `i` at 1 N and at 0, exact but for rounding;
+    /// and the tip's rows of `∂(tip)/∂q` are the generalised forces of a unit tip force
+    /// (position rows) and of a unit tip moment (rotation rows), by virtual work. No finite
+    /// differences.
+    ///
+    /// # Errors
+    /// As [`arc_residual`]. A singular equilibrium Jacobian (a buckling point) gives
+    /// infinite entries rather than an error.
+    pub fn tension_sensitivity(
+        &self,
+        robot: &ElasticRobot,
+        loads: &LoadCase,
+    ) -> Result<DMatrix<Real>, MechanicsError> {
+        let nt = robot.tendon_count();
+        let at = arc_residual(robot, loads, &self.config)?;
+        let n = at.residual.len();
+        let unloaded = LoadCase::tensions(&vec![0.0; nt]);
+        let r0 = arc_residual(robot, &unloaded, &self.config)?.residual;
+        let mut dr_dtau = DMatrix::zeros(n, nt);
+        for i in 0..nt {
+            let mut t = vec![0.0; nt];
+            t[i] = 1.0;
+            let ri = arc_residual(robot, &LoadCase::tensions(&t), &self.config)?.residual;
+            dr_dtau.set_column(i, &(ri - &r0));
+        }
+        let mut tip_jacobian = DMatrix::zeros(6, n);
+        for row in 0..6 {
+            let mut e = Vec3::zeros();
+            e[row % 3] = 1.0;
+            let (force, moment) = if row < 3 {
+                (e, Vec3::zeros())
+            } else {
+                (Vec3::zeros(), e)
+            };
+            let unit = unloaded
+                .clone()
+                .with_wrench(crate::load::PointWrench::at_tip(force, moment));
+            let q = arc_residual(robot, &unit, &self.config)?.generalized_forces;
+            tip_jacobian.set_row(row, &q.transpose());
+        }
+        let Some(dq) = at.jacobian.lu().solve(&dr_dtau) else {
+            return Ok(DMatrix::from_element(6, nt, Real::INFINITY));
+        };
+        Ok(-(tip_jacobian * dq))
+    }
 }
 
 /// How a load rides on the chain.

@@ -147,6 +147,57 @@ fn inverse_finds_tensions_for_a_reachable_target() {
     assert!((back.tip.translation.vector - p).norm() < 2e-5);
 }
 
+/// `--inverse --model arc`: the reduced model's tensions for a full pose it reached with
+/// known tensions; printed tensions solved forward again by the library reach the target
+/// within the solver's 1 µm / 1e-5 rad (the arc solves are converged to 1e-10 of their
+/// elastic scale, far below).
+#[test]
+fn inverse_with_the_arc_model() {
+    let robot = ElasticRobot::tdcr_benchmark();
+    let truth = LoadCase::tensions(&[1.5, 0.0, 0.5, 0.8, 0.0, 0.3]);
+    let s = ArcSettings::default();
+    let target = solve_arcs(&robot, &truth, &s, None).unwrap().tip;
+    let p = target.translation.vector;
+    let r = target.rotation.matrix();
+    let req = format!(
+        r#"{{"target":{{"translation":[{},{},{}],"rotation":[[{},{},{}],[{},{},{}],[{},{},{}]]}}}}"#,
+        p.x,
+        p.y,
+        p.z,
+        r[(0, 0)],
+        r[(0, 1)],
+        r[(0, 2)],
+        r[(1, 0)],
+        r[(1, 1)],
+        r[(1, 2)],
+        r[(2, 0)],
+        r[(2, 1)],
+        r[(2, 2)]
+    );
+    let v = ok_json(
+        &[
+            "statics",
+            "--robot",
+            "tdcr-benchmark",
+            "--inverse",
+            "--model",
+            "arc",
+        ],
+        &req,
+    );
+    assert_eq!(v["status"], "converged", "{v}");
+    assert_eq!(v["model"], "arc");
+    let tensions: Vec<f64> = v["tensions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|g| g.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+        .collect();
+    let back = solve_arcs(&robot, &LoadCase::tensions(&tensions), &s, None).unwrap();
+    let (dp, dr) = cc_toolkit::kinematics::math::pose_distance(&back.tip, &target);
+    assert!(dp < 1e-6 + 1e-9 && dr < 1e-5 + 1e-9, "{dp} m {dr} rad");
+}
+
 /// A target the tendons cannot reach (behind the base) ends as not converged, with the
 /// closest tip, and the tensions stay non-negative.
 #[test]
@@ -203,7 +254,7 @@ fn bad_requests_are_refused_with_the_field_named() {
     assert!(e.contains("no-such-robot"), "{e}");
     let e = refused(
         &["statics", "--model", "arc", "--inverse"],
-        r#"{"target":{"translation":[0,0,0.3]}}"#,
+        r#"{"target":{"translation":[0,0,NaN]}}"#,
     );
-    assert!(e.contains("--inverse"), "{e}");
+    assert!(e.contains("stdin") || e.contains("target"), "{e}");
 }

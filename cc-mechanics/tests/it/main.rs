@@ -3,6 +3,7 @@
 mod closed_forms;
 mod common;
 mod errors;
+mod inverse;
 mod properties;
 mod reduced;
 mod sorosim;

@@ -216,10 +216,12 @@ JSON CONTRACT (stable: fields may be added, never renamed or removed)
                (clamped at the origin, straight along +z unloaded; forces and moments in that frame).
   statics --inverse  {\"target\":{\"translation\":[..],\"rotation\":[[..]] (optional: position only)},
                 \"initial_tensions\":[[N,..],..] (optional),\"gravity\",\"tip_wrench\",\"section_wrenches\" (optional)}
-               -> {\"status\":\"converged\"|\"iteration_limit\"|\"infeasible\"|\"stalled\",\"tensions\":[[N,..],..],
-                   \"tip\":POSE,\"position_error\":m,\"orientation_error\":rad,\"tendon_lengths\":[m,..],
-                   \"config\":CONFIG,\"iterations\":n,\"solve_time_us\":t}   (Cosserat model; tensions >= 0;
-               \"infeasible\": the target needs a tendon to push under this load, closest tip returned)
+               -> {\"status\":\"converged\"|\"iteration_limit\"|\"infeasible\"|\"stalled\",\"model\",
+                   \"tensions\":[[N,..],..],\"tip\":POSE,\"position_error\":m,\"orientation_error\":rad,
+                   \"tendon_lengths\":[m,..],\"config\":CONFIG,\"iterations\":n,\"forward_solves\":n,
+                   \"solve_time_us\":t}   (--model cosserat or arc; tensions >= 0; module lengths follow
+               from the tensions; \"infeasible\": the target needs a tendon to push under this load,
+               closest tip returned)
 
   A NaN, a missing field or an out-of-limits value is refused with a message naming it,
   on stderr, with exit status 1 (2 for command-line usage errors). No output number is ever

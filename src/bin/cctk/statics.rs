@@ -8,12 +8,12 @@
 //! refused (exit 1) with the field named, never printed as `null`.
 
 use anyhow::{Context, Result, bail};
-use cc_kinematics::math::rotation_log;
 use cc_kinematics::pose_serde::PoseJson;
-use cc_kinematics::{ArcParams, ExpCoords, Pose, Real, Vec3};
+use cc_kinematics::{ArcParams, ExpCoords, Real, Vec3};
 use cc_mechanics::{
-    ArcSettings, ArcSolution, CosseratSettings, CosseratSolution, ElasticRobot, LoadCase, Material,
-    PointWrench, Shear, SolveStatus, solve_arcs, solve_cosserat,
+    ArcSettings, ArcSolution, CosseratSettings, ElasticRobot, InverseSettings, InverseTarget,
+    LoadCase, Material, PointWrench, Shear, SolveStatus, solve_arcs, solve_cosserat,
+    solve_tensions,
 };
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -41,7 +41,8 @@ pub(crate) struct StaticsArgs {
     /// Mechanical model.
     #[arg(long, value_enum, default_value = "cosserat")]
     pub(crate) model: StaticsModel,
-    /// Find tensions that put the tip at a target under the load instead (Cosserat model).
+    /// Find tensions that put the tip at a target under the load instead, with the chosen
+    /// model (`cc_mechanics::solve_tensions`).
     #[arg(long)]
     pub(crate) inverse: bool,
 }
@@ -193,6 +194,8 @@ pub(crate) struct InverseOut {
     /// `converged`, `iteration_limit`, `infeasible` (the target needs a tendon to push, or
     /// the nearest reachable pose was found with tensions at zero) or `stalled`.
     status: &'static str,
+    /// `cosserat` or `arc`.
+    model: &'static str,
     tensions: Vec<Vec<Real>>,
     tip: PoseJson,
     position_error: Real,
@@ -200,6 +203,8 @@ pub(crate) struct InverseOut {
     tendon_lengths: Vec<Real>,
     config: Vec<ArcParams>,
     iterations: usize,
+    /// Forward equilibrium solves, trial steps included.
+    forward_solves: usize,
     solve_time_us: Real,
 }
 
@@ -234,12 +239,11 @@ pub(crate) fn run(args: &StaticsArgs, robot: Option<&str>, request: &str) -> Res
         let name = robot.unwrap_or(DEFAULT_ROBOT);
         let robot = load_robot(name)?;
         if args.inverse {
-            if args.model == StaticsModel::Arc {
-                bail!(
-                    "--inverse uses the Cosserat model's tension sensitivities: drop --model arc"
-                );
-            }
-            Output::Inverse(Box::new(inverse(&robot, parse(request, INVERSE_SHAPE)?)?))
+            Output::Inverse(Box::new(inverse(
+                &robot,
+                args.model,
+                parse(request, INVERSE_SHAPE)?,
+            )?))
         } else {
             Output::Robot(Box::new(forward(
                 &robot,
@@ -539,33 +543,11 @@ fn rod(req: RodRequest) -> Result<RodOut> {
     })
 }
 
-/// Iterations of the inverse solve.
-const INVERSE_ITERATIONS: usize = 60;
-
-/// Converged when the tip is within this of the target (m), ...
-const INVERSE_POSITION_TOLERANCE: Real = 1e-6;
-/// ... and within this in orientation (rad), when one is given.
-const INVERSE_ORIENTATION_TOLERANCE: Real = 1e-5;
-
-/// The tip error `[p − p*; L·θ]` (θ the world rotation vector of `R R*ᵀ`; rows 3–5 dropped
-/// for position-only targets) with the robot length `L` as the metre-per-radian weight.
-fn tip_error(tip: &Pose, target: &Pose, with_rotation: bool, length: Real) -> Vec<Real> {
-    let dp = tip.translation.vector - target.translation.vector;
-    let mut e = vec![dp.x, dp.y, dp.z];
-    if with_rotation {
-        let th = rotation_log(&(tip.rotation * target.rotation.inverse()));
-        e.extend([th.x * length, th.y * length, th.z * length]);
-    }
-    e
-}
-
-/// Tensions for a target tip pose under the load: projected Levenberg–Marquardt on the
-/// tensions (kept ≥ 0) with the exact tension sensitivity of the Cosserat solution
-/// (`CosseratSolution::tension_sensitivity`), each solve warm-started from the last.
-fn inverse(robot: &ElasticRobot, req: InverseRequest) -> Result<InverseOut> {
-    use cc_kinematics::nalgebra::{DMatrix, DVector};
+/// Tensions for a target tip pose under the load: [`cc_mechanics::solve_tensions`] with
+/// the chosen model's exact tension sensitivities.
+fn inverse(robot: &ElasticRobot, model: StaticsModel, req: InverseRequest) -> Result<InverseOut> {
     let with_rotation = req.target.rotation.is_some();
-    let target = PoseJson {
+    let pose = PoseJson {
         translation: req.target.translation,
         rotation: req.target.rotation.unwrap_or([
             [1.0, 0.0, 0.0],
@@ -575,114 +557,50 @@ fn inverse(robot: &ElasticRobot, req: InverseRequest) -> Result<InverseOut> {
     }
     .to_pose()
     .map_err(|e| anyhow::anyhow!("`target`: {e}"))?;
-    let nt = robot.tendon_count();
-    if nt == 0 {
+    let target = InverseTarget {
+        pose,
+        orientation: with_rotation,
+    };
+    if robot.tendon_count() == 0 {
         bail!("the robot has no tendons to solve for");
     }
-    let mut tau = match &req.initial_tensions {
+    let start_tensions = match &req.initial_tensions {
         Some(g) => flatten_tensions(robot, g).context("`initial_tensions`")?,
-        None => vec![0.0; nt],
+        None => vec![0.0; robot.tendon_count()],
     };
-    if tau.iter().any(|t| !(t.is_finite() && *t >= 0.0)) {
+    if start_tensions.iter().any(|t| !(t.is_finite() && *t >= 0.0)) {
         bail!("`initial_tensions` must be finite and not negative (N)");
     }
-    let length = robot.length();
-    let settings = CosseratSettings::default();
     let loads = LoadsJson {
         gravity: req.gravity,
         tip_wrench: req.tip_wrench,
         section_wrenches: req.section_wrenches,
     };
-    let start = Instant::now();
-    let solve =
-        |tau: &[Real], warm: Option<&CosseratSolution>| -> Result<(LoadCase, CosseratSolution)> {
-            let case = load_case(robot, tau, &loads)?;
-            let sol = solve_cosserat(robot, &case, &settings, warm)?;
-            Ok((case, sol))
-        };
-    let (mut case, mut sol) = solve(&tau, None)?;
-    let mut err = tip_error(&sol.tip, &target, with_rotation, length);
-    let norm = |e: &[Real]| e.iter().map(|v| v * v).sum::<Real>().sqrt();
-    let mut lambda = 1e-6;
-    let mut status = "iteration_limit";
-    let mut iterations = 0;
-    let done = |e: &[Real]| {
-        norm(&e[..3]) <= INVERSE_POSITION_TOLERANCE
-            && (e.len() == 3 || norm(&e[3..]) / length <= INVERSE_ORIENTATION_TOLERANCE)
+    let case = load_case(robot, &start_tensions, &loads)?;
+    let settings = InverseSettings {
+        model: match model {
+            StaticsModel::Cosserat => cc_mechanics::StaticsModel::Cosserat,
+            StaticsModel::Arc => cc_mechanics::StaticsModel::Arc,
+        },
+        ..InverseSettings::default()
     };
-    while iterations < INVERSE_ITERATIONS {
-        if !sol.converged() {
-            status = "stalled";
-            break;
-        }
-        if done(&err) {
-            status = "converged";
-            break;
-        }
-        iterations += 1;
-        let s = sol.tension_sensitivity(robot, &case)?;
-        let rows = err.len();
-        let j = DMatrix::from_fn(
-            rows,
-            nt,
-            |r, c| {
-                if r < 3 { s[(r, c)] } else { s[(r, c)] * length }
-            },
-        );
-        let e = DVector::from_column_slice(&err);
-        let jtj = j.transpose() * &j;
-        let g = j.transpose() * &e;
-        let scale = jtj.diagonal().amax().max(1e-300);
-        let mut accepted = false;
-        for _ in 0..12 {
-            let a = &jtj + DMatrix::identity(nt, nt) * (lambda * scale);
-            let Some(step) = a.cholesky().map(|c| c.solve(&(-&g))) else {
-                lambda *= 10.0;
-                continue;
-            };
-            let trial: Vec<Real> = tau
-                .iter()
-                .zip(step.iter())
-                .map(|(t, d)| (t + d).max(0.0))
-                .collect();
-            let (c2, s2) = solve(&trial, Some(&sol))?;
-            let e2 = tip_error(&s2.tip, &target, with_rotation, length);
-            if s2.converged() && norm(&e2) < norm(&err) {
-                tau = trial;
-                case = c2;
-                sol = s2;
-                err = e2;
-                lambda = (lambda * 0.3).max(1e-12);
-                accepted = true;
-                break;
-            }
-            lambda *= 10.0;
-        }
-        if !accepted {
-            // No step lowers the error: at a bound (a tendon would have to push) the target is
-            // out of reach under this load; elsewhere the solver stalled.
-            let projected = (0..nt).any(|i| tau[i] == 0.0 && g[i] > 0.0);
-            status = if projected { "infeasible" } else { "stalled" };
-            break;
-        }
-    }
-    if status == "iteration_limit" && done(&err) {
-        status = "converged";
-    }
+    let start = Instant::now();
+    let sol = solve_tensions(robot, &target, &case, &settings)?;
     let solve_time_us = start.elapsed().as_secs_f64() * 1e6;
     Ok(InverseOut {
-        status,
-        tensions: group_tensions(robot, &tau),
-        tip: PoseJson::from(&sol.tip),
-        position_error: norm(&err[..3]),
-        orientation_error: if with_rotation {
-            norm(&err[3..]) / length
-        } else {
-            0.0
+        status: sol.status.as_str(),
+        model: match model {
+            StaticsModel::Cosserat => "cosserat",
+            StaticsModel::Arc => "arc",
         },
-        tendon_lengths: sol.tendon_lengths.clone(),
-        config: sol.fit_arcs(robot),
-        iterations,
+        tensions: group_tensions(robot, &sol.tensions),
+        tip: PoseJson::from(&sol.tip),
+        position_error: sol.position_error,
+        orientation_error: sol.orientation_error,
+        tendon_lengths: sol.tendon_lengths,
+        config: sol.config,
+        iterations: sol.iterations,
+        forward_solves: sol.forward_solves,
         solve_time_us,
     })
 }
