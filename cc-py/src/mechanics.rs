@@ -11,8 +11,9 @@ use crate::error::{error, invalid};
 use crate::value;
 use cc_kinematics::{ArcParams, Real};
 use cc_mechanics::{
-    ArcSettings, ArcSolution, CosseratSettings, CosseratSolution, ElasticRobot, LoadCase,
-    PRESET_NAMES, solve_arcs, solve_cosserat,
+    ArcSettings, ArcSolution, CosseratSettings, CosseratSolution, ElasticRobot, InverseSettings,
+    InverseSolution, InverseTarget, LoadCase, PRESET_NAMES, StaticsModel, solve_arcs,
+    solve_cosserat, solve_tensions,
 };
 use numpy::PyArrayDyn;
 use pyo3::prelude::*;
@@ -23,6 +24,8 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyElasticRobot>()?;
     m.add_class::<StaticsResult>()?;
     m.add_function(wrap_pyfunction!(statics, m)?)?;
+    m.add_class::<InverseResult>()?;
+    m.add_function(wrap_pyfunction!(statics_inverse, m)?)?;
     Ok(())
 }
 
@@ -360,5 +363,136 @@ fn statics(
         robot: r.clone(),
         loads,
         time_us: solution.1.as_secs_f64() * 1e6,
+    })
+}
+
+/// The result of `statics_inverse`: the best tensions found, however the solve ended.
+#[pyclass(module = "cc_toolkit", name = "InverseStaticsResult", frozen)]
+#[derive(Clone, Debug)]
+pub(crate) struct InverseResult {
+    solution: InverseSolution,
+    time_us: Real,
+}
+
+#[pymethods]
+impl InverseResult {
+    /// "converged", "iteration_limit", "infeasible" (a tendon would have to push) or
+    /// "stalled".
+    #[getter]
+    fn status(&self) -> &'static str {
+        self.solution.status.as_str()
+    }
+    /// True when the tip is within both tolerances of the target.
+    #[getter]
+    fn converged(&self) -> bool {
+        self.solution.status == cc_mechanics::InverseStatus::Converged
+    }
+    /// Tensions, N, in the robot's tendon order.
+    #[getter]
+    fn tensions(&self) -> Vec<Real> {
+        self.solution.tensions.clone()
+    }
+    /// Tool frame at those tensions under the load, (4, 4), m.
+    #[getter]
+    fn tip<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<Real>>> {
+        let mut out = Vec::with_capacity(16);
+        array::push_pose(&self.solution.tip, &mut out);
+        array::new_array(py, out, &[4, 4])
+    }
+    /// Distance of the tip from the target, m.
+    #[getter]
+    fn position_error(&self) -> Real {
+        self.solution.position_error
+    }
+    /// Rotation angle between the tip and the target, rad (0 for a position target).
+    #[getter]
+    fn orientation_error(&self) -> Real {
+        self.solution.orientation_error
+    }
+    /// Tendon lengths along their spans at the equilibrium, m.
+    #[getter]
+    fn tendon_lengths(&self) -> Vec<Real> {
+        self.solution.tendon_lengths.clone()
+    }
+    /// (n, 3) arcs (s, kappa, phi) of the equilibrium, actual lengths.
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArrayDyn<Real>>> {
+        let mut out = Vec::new();
+        array::arc_rows(&self.solution.config, &mut out);
+        array::new_array(py, out, &[self.solution.config.len(), 3])
+    }
+    /// Levenberg–Marquardt iterations.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.solution.iterations
+    }
+    /// Forward equilibrium solves, trial steps included.
+    #[getter]
+    fn forward_solves(&self) -> usize {
+        self.solution.forward_solves
+    }
+    /// Wall-clock time of the solve, µs.
+    #[getter]
+    fn solve_time_us(&self) -> Real {
+        self.time_us
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "InverseStaticsResult(status={:?}, position_error={:.3e} m, iterations={})",
+            self.solution.status.as_str(),
+            self.solution.position_error,
+            self.solution.iterations
+        )
+    }
+}
+
+/// Tensions that put the tool frame of `robot` at `target` under `loads`.
+///
+/// `target`: a (4, 4) pose or a (3,) position, m, world frame; `loads`: a dict of
+/// `LoadCase` fields (its `tensions`, if given, are the start; default all zero);
+/// `model`: "cosserat" or "arc"; `settings`: a dict of `InverseSettings` fields
+/// (`max_iterations`, `position_tolerance` m, `orientation_tolerance` rad, `cosserat`,
+/// `arc`). Module lengths follow from the tensions (axial stiffness).
+#[pyfunction]
+#[pyo3(signature = (robot, target, loads = None, model = "cosserat", settings = None))]
+fn statics_inverse(
+    py: Python<'_>,
+    robot: &PyElasticRobot,
+    target: &Bound<'_, PyAny>,
+    loads: Option<&Bound<'_, PyAny>>,
+    model: &str,
+    settings: Option<&Bound<'_, PyAny>>,
+) -> PyResult<InverseResult> {
+    let loads: LoadCase = value::settings(loads, "loads")?;
+    let mut s: InverseSettings = value::settings(settings, "settings")?;
+    s.model = match model {
+        "cosserat" => StaticsModel::Cosserat,
+        "arc" => StaticsModel::Arc,
+        other => {
+            return Err(invalid(format!(
+                "`model` must be \"cosserat\" or \"arc\", got {other:?}"
+            )));
+        }
+    };
+    let a = array::real(target, "target")?;
+    let view = a.as_array();
+    let values: Vec<Real> = view.iter().copied().collect();
+    let target = match view.shape() {
+        [3] => InverseTarget::position([values[0], values[1], values[2]]),
+        [4, 4] => InverseTarget::pose(array::pose_from(&values, "target")?),
+        other => {
+            return Err(invalid(format!(
+                "`target` must be a (4, 4) pose or a (3,) position, got shape {other:?}"
+            )));
+        }
+    };
+    let r = &robot.inner;
+    let t0 = Instant::now();
+    let solution = py
+        .detach(|| solve_tensions(r, &target, &loads, &s))
+        .map_err(error)?;
+    Ok(InverseResult {
+        solution,
+        time_us: t0.elapsed().as_secs_f64() * 1e6,
     })
 }

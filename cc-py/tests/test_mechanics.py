@@ -51,3 +51,40 @@ def test_bad_loads_are_errors():
         cc.statics(robot, {"tension": [0.0]})
     with pytest.raises(cc.Error, match="model"):
         cc.statics(robot, {"tensions": [0.0] * robot.tendon_count}, model="fem")
+
+
+@pytest.mark.parametrize("model", ["cosserat", "arc"])
+def test_inverse_statics_reaches_a_reachable_target(model):
+    # The target is the tip of known tensions under a tip force; the tensions found, solved
+    # forward again, reach it. Cosserat solves use a fixed grid so that the tip is a smooth
+    # function of the tensions (the adaptive grid moves it by up to 4 um, more than the
+    # 1 um asked; see cc_mechanics::inverse).
+    robot = cc.ElasticRobot.preset("tdcr-benchmark")
+    force = {"location": {"at": "tip"}, "force": [0.1, 0.05, -0.1], "moment": [0, 0, 0]}
+    grid = {"fixed_steps": 64} if model == "cosserat" else {}
+    truth = cc.statics(
+        robot, {"tensions": [2.0, 0, 1.0, 0, 1.5, 0.5], "wrenches": [force]}, model, grid
+    )
+    settings = {"cosserat": grid} if model == "cosserat" else None
+    res = cc.statics_inverse(robot, truth.tip, {"wrenches": [force]}, model, settings)
+    assert res.status == "converged", res
+    assert res.converged and res.position_error <= 1e-6 and res.orientation_error <= 1e-5
+    assert all(t >= 0 for t in res.tensions)
+    back = cc.statics(robot, {"tensions": res.tensions, "wrenches": [force]}, model, grid)
+    assert np.linalg.norm(back.tip[:3, 3] - truth.tip[:3, 3]) <= 1e-6 + 1e-9
+    assert res.config.shape == (2, 3)
+    assert len(res.tendon_lengths) == 6
+
+
+def test_inverse_statics_position_target_and_errors():
+    robot = cc.ElasticRobot.preset("tdcr-benchmark")
+    res = cc.statics_inverse(robot, [0.3, 0.0, -0.3], model="arc", settings={"max_iterations": 10})
+    assert res.status != "converged" and res.position_error > 0.1
+    with pytest.raises(cc.Error, match="target"):
+        cc.statics_inverse(robot, np.zeros((2, 2)))
+    with pytest.raises(cc.Error, match="target"):
+        cc.statics_inverse(robot, [math.nan, 0.0, 0.3])
+    with pytest.raises(cc.Error, match="max_iterations"):
+        cc.statics_inverse(robot, [0.0, 0.0, 0.3], settings={"max_iterations": 0})
+    with pytest.raises(cc.Error, match="nope"):
+        cc.statics_inverse(robot, [0.0, 0.0, 0.3], settings={"nope": 1})

@@ -291,6 +291,49 @@ def statics(
     """Equilibrium under a load case {"tensions": [N..], "gravity": [m/s^2..],
     "wrenches": [{"location": {"at": "tip"}, "force": [..], "moment": [..]}], "masses": [..]}."""
 
+class InverseStaticsResult:
+    """Tensions for a target tip pose (the best iterate): N, m, rad, world frame."""
+
+    @property
+    def status(self) -> Literal["converged", "iteration_limit", "infeasible", "stalled"]: ...
+    @property
+    def converged(self) -> bool: ...
+    @property
+    def tensions(self) -> List[float]:
+        """N, in the robot's tendon order."""
+    @property
+    def tip(self) -> Array:
+        """(4, 4) tool frame at those tensions."""
+    @property
+    def position_error(self) -> float:
+        """m."""
+    @property
+    def orientation_error(self) -> float:
+        """rad (0 for a position target)."""
+    @property
+    def tendon_lengths(self) -> List[float]:
+        """m."""
+    @property
+    def config(self) -> Array:
+        """(n, 3) arcs (s, kappa, phi), actual lengths."""
+    @property
+    def iterations(self) -> int: ...
+    @property
+    def forward_solves(self) -> int: ...
+    @property
+    def solve_time_us(self) -> float: ...
+
+def statics_inverse(
+    robot: ElasticRobot,
+    target: ArrayLike,
+    loads: Optional[Mapping[str, Any]] = None,
+    model: Literal["cosserat", "arc"] = "cosserat",
+    settings: Settings = None,
+) -> InverseStaticsResult:
+    """Tensions (>= 0) that put the tool frame at ``target`` ((4, 4) pose or (3,) position, m)
+    under ``loads`` (a load case dict; its tensions are the start). Settings: max_iterations,
+    position_tolerance (m), orientation_tolerance (rad), cosserat, arc."""
+
 def locomote(
     kind: Literal["serpentine", "sidewinding"] = "serpentine",
     params: Settings = None,
