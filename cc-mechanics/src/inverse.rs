@@ -256,21 +256,12 @@ fn norm(e: &[Real]) -> Real {
     e.iter().map(|v| v * v).sum::<Real>().sqrt()
 }
 
-/// Tensions that put the tool frame at `target` under the other loads of `loads` (gravity,
-/// wrenches, masses); `loads.tensions` is the start (empty: all zero). See the
-/// [module docs](self).
-///
-/// # Errors
-/// Invalid settings, target or loads ([`MechanicsError::Parameter`], or what the forward
-/// model refuses); a robot without tendons. A target that cannot be reached is not an
-/// error: it ends [`InverseStatus::Infeasible`] or [`InverseStatus::Stalled`].
-pub fn solve_tensions(
+/// Checks the target and the start and returns the load case of the first solve.
+fn start_case(
     robot: &ElasticRobot,
     target: &InverseTarget,
     loads: &LoadCase,
-    settings: &InverseSettings,
-) -> Result<InverseSolution, MechanicsError> {
-    settings.validate()?;
+) -> Result<LoadCase, MechanicsError> {
     let nt = robot.tendon_count();
     if nt == 0 {
         return Err(MechanicsError::parameter(
@@ -303,48 +294,66 @@ pub fn solve_tensions(
         ));
     }
     case.validate(robot)?;
-    let length = robot.length();
-    let mut sol = Forward::solve(robot, &case, settings, None)?;
-    let mut forward_solves = 1;
-    let mut err = tip_error(sol.tip(), target, length);
-    let done = |e: &[Real]| {
-        norm(&e[..3]) <= settings.position_tolerance
-            && (e.len() == 3 || norm(&e[3..]) / length <= settings.orientation_tolerance)
-    };
-    let mut lambda = 1e-6;
-    let mut status = InverseStatus::IterationLimit;
-    let mut iterations = 0;
-    while iterations < settings.max_iterations {
-        if !sol.converged() {
-            status = InverseStatus::Stalled;
-            break;
-        }
-        if done(&err) {
-            status = InverseStatus::Converged;
-            break;
-        }
-        iterations += 1;
-        let s = sol.sensitivity(robot, &case)?;
-        let rows = err.len();
-        let j = DMatrix::from_fn(
-            rows,
-            nt,
-            |r, c| {
-                if r < 3 { s[(r, c)] } else { s[(r, c)] * length }
-            },
-        );
-        let e = DVector::from_column_slice(&err);
+    Ok(case)
+}
+
+/// The iterate of [`solve_tensions`]: the accepted load case, its equilibrium and tip error.
+struct Iterate {
+    case: LoadCase,
+    sol: Forward,
+    err: Vec<Real>,
+}
+
+/// What one Levenberg–Marquardt iteration did.
+enum Step {
+    /// A step lowered the error.
+    Accepted(Iterate),
+    /// No step did; whether some tendon was held at zero (it would have to push).
+    Rejected { at_bound: bool },
+}
+
+/// The solver's fixed context.
+struct Solver<'a> {
+    robot: &'a ElasticRobot,
+    target: &'a InverseTarget,
+    settings: &'a InverseSettings,
+    length: Real,
+    forward_solves: usize,
+}
+
+impl Solver<'_> {
+    fn done(&self, e: &[Real]) -> bool {
+        norm(&e[..3]) <= self.settings.position_tolerance
+            && (e.len() == 3 || norm(&e[3..]) / self.length <= self.settings.orientation_tolerance)
+    }
+
+    fn solve(&mut self, case: LoadCase, warm: Option<&Forward>) -> Result<Iterate, MechanicsError> {
+        let sol = Forward::solve(self.robot, &case, self.settings, warm)?;
+        self.forward_solves += 1;
+        let err = tip_error(sol.tip(), self.target, self.length);
+        Ok(Iterate { case, sol, err })
+    }
+
+    /// One iteration from `it`: the Levenberg–Marquardt step of the weighted tip error,
+    /// with `lambda` raised until a step lowers the error (at most 12 times) and lowered
+    /// after one does.
+    fn step(&mut self, it: &Iterate, lambda: &mut Real) -> Result<Step, MechanicsError> {
+        let nt = self.robot.tendon_count();
+        let s = it.sol.sensitivity(self.robot, &it.case)?;
+        let length = self.length;
+        let j = DMatrix::from_fn(it.err.len(), nt, |r, c| {
+            if r < 3 { s[(r, c)] } else { s[(r, c)] * length }
+        });
         let jtj = j.transpose() * &j;
-        let g = j.transpose() * &e;
+        let g = j.transpose() * DVector::from_column_slice(&it.err);
         let scale = jtj.diagonal().amax().max(Real::MIN_POSITIVE);
         // Tendons slack at zero whose gradient would make them push stay out of the step
         // (the active set of the bound τ ≥ 0); the others take the Levenberg–Marquardt step.
         let held: Vec<bool> = (0..nt)
-            .map(|i| case.tensions[i] == 0.0 && g[i] > 0.0)
+            .map(|i| it.case.tensions[i] == 0.0 && g[i] > 0.0)
             .collect();
-        let mut accepted = false;
         for _ in 0..12 {
-            let mut a = &jtj + DMatrix::identity(nt, nt) * (lambda * scale);
+            let mut a = &jtj + DMatrix::identity(nt, nt) * (*lambda * scale);
             let mut rhs = -&g;
             for i in (0..nt).filter(|&i| held[i]) {
                 a.row_mut(i).fill(0.0);
@@ -353,55 +362,97 @@ pub fn solve_tensions(
                 rhs[i] = 0.0;
             }
             let Some(step) = a.cholesky().map(|c| c.solve(&rhs)) else {
-                lambda *= 10.0;
+                *lambda *= 10.0;
                 continue;
             };
-            let mut trial = case.clone();
+            let mut trial = it.case.clone();
             for (t, d) in trial.tensions.iter_mut().zip(step.iter()) {
                 *t = (*t + d).max(0.0);
             }
-            let next = Forward::solve(robot, &trial, settings, Some(&sol))?;
-            forward_solves += 1;
-            let e2 = tip_error(next.tip(), target, length);
-            if next.converged() && norm(&e2) < norm(&err) {
-                (case, sol, err) = (trial, next, e2);
-                lambda = (lambda * 0.3).max(1e-12);
-                accepted = true;
-                break;
+            let next = self.solve(trial, Some(&it.sol))?;
+            if next.sol.converged() && norm(&next.err) < norm(&it.err) {
+                *lambda = (*lambda * 0.3).max(1e-12);
+                return Ok(Step::Accepted(next));
             }
-            lambda *= 10.0;
+            *lambda *= 10.0;
         }
-        if !accepted {
-            // No step lowers the error: at a bound (a tendon would have to push) the target
-            // is out of reach under this load; elsewhere the solver stalled.
-            status = if held.iter().any(|h| *h) {
-                InverseStatus::Infeasible
-            } else {
-                InverseStatus::Stalled
-            };
+        Ok(Step::Rejected {
+            at_bound: held.iter().any(|h| *h),
+        })
+    }
+}
+
+/// Tensions that put the tool frame at `target` under the other loads of `loads` (gravity,
+/// wrenches, masses); `loads.tensions` is the start (empty: all zero). See the
+/// [module docs](self).
+///
+/// # Errors
+/// Invalid settings, target or loads ([`MechanicsError::Parameter`], or what the forward
+/// model refuses); a robot without tendons. A target that cannot be reached is not an
+/// error: it ends [`InverseStatus::Infeasible`] or [`InverseStatus::Stalled`].
+pub fn solve_tensions(
+    robot: &ElasticRobot,
+    target: &InverseTarget,
+    loads: &LoadCase,
+    settings: &InverseSettings,
+) -> Result<InverseSolution, MechanicsError> {
+    settings.validate()?;
+    let case = start_case(robot, target, loads)?;
+    let mut solver = Solver {
+        robot,
+        target,
+        settings,
+        length: robot.length(),
+        forward_solves: 0,
+    };
+    let mut it = solver.solve(case, None)?;
+    let mut lambda = 1e-6;
+    let mut status = InverseStatus::IterationLimit;
+    let mut iterations = 0;
+    while iterations < settings.max_iterations {
+        if !it.sol.converged() {
+            status = InverseStatus::Stalled;
             break;
         }
+        if solver.done(&it.err) {
+            status = InverseStatus::Converged;
+            break;
+        }
+        iterations += 1;
+        match solver.step(&it, &mut lambda)? {
+            Step::Accepted(next) => it = next,
+            // No step lowers the error: at a bound (a tendon would have to push) the target
+            // is out of reach under this load; elsewhere the solver stalled.
+            Step::Rejected { at_bound } => {
+                status = if at_bound {
+                    InverseStatus::Infeasible
+                } else {
+                    InverseStatus::Stalled
+                };
+                break;
+            }
+        }
     }
-    if status == InverseStatus::IterationLimit && done(&err) {
+    if status == InverseStatus::IterationLimit && solver.done(&it.err) {
         status = InverseStatus::Converged;
     }
-    let (tendon_lengths, config) = match &sol {
+    let (tendon_lengths, config) = match &it.sol {
         Forward::Cosserat(s) => (s.tendon_lengths.clone(), s.fit_arcs(robot)),
         Forward::Arc(s) => (s.tendon_lengths.clone(), s.arcs()),
     };
     Ok(InverseSolution {
         status,
-        tensions: case.tensions,
-        tip: *sol.tip(),
-        position_error: norm(&err[..3]),
+        tip: *it.sol.tip(),
+        position_error: norm(&it.err[..3]),
         orientation_error: if target.orientation {
-            norm(&err[3..]) / length
+            norm(&it.err[3..]) / solver.length
         } else {
             0.0
         },
+        tensions: it.case.tensions,
         tendon_lengths,
         config,
         iterations,
-        forward_solves,
+        forward_solves: solver.forward_solves,
     })
 }
