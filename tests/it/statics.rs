@@ -8,6 +8,16 @@ use cc_toolkit::mechanics::{
 };
 use serde_json::Value;
 
+/// The `tensions` groups of an `--inverse` output, flattened in tendon order.
+fn printed_tensions(v: &Value) -> Vec<f64> {
+    v["tensions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|g| g.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+        .collect()
+}
+
 fn vec3(v: &Value) -> Vec3 {
     Vec3::new(
         v[0].as_f64().unwrap(),
@@ -135,12 +145,7 @@ fn inverse_finds_tensions_for_a_reachable_target() {
     let v = ok_json(&["statics", "--robot", "tdcr-benchmark", "--inverse"], &req);
     assert_eq!(v["status"], "converged", "{v}");
     assert!(v["position_error"].as_f64().unwrap() <= 1e-6);
-    let tensions: Vec<f64> = v["tensions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .flat_map(|g| g.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
-        .collect();
+    let tensions = printed_tensions(&v);
     assert!(tensions.iter().all(|&t| t >= 0.0));
     let back = solve_cosserat(&robot, &loads(&tensions), &s, None).unwrap();
     // Cold and warm solves differ by the integration error (≤ a few 1e-5 of 0.4 m).
@@ -187,12 +192,7 @@ fn inverse_with_the_arc_model() {
     );
     assert_eq!(v["status"], "converged", "{v}");
     assert_eq!(v["model"], "arc");
-    let tensions: Vec<f64> = v["tensions"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .flat_map(|g| g.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
-        .collect();
+    let tensions = printed_tensions(&v);
     let back = solve_arcs(&robot, &LoadCase::tensions(&tensions), &s, None).unwrap();
     let (dp, dr) = cc_toolkit::kinematics::math::pose_distance(&back.tip, &target);
     assert!(dp < 1e-6 + 1e-9 && dr < 1e-5 + 1e-9, "{dp} m {dr} rad");
