@@ -757,28 +757,11 @@ pub fn solve_arcs(
     };
     let mut iterations = att.iterations;
     if !att.status.is_converged() && settings.continuation {
-        let mut q = tendon_only(&model);
-        let mut lambda: Real = 0.0;
-        let mut delta: Real = 0.25;
-        while lambda < 1.0 && delta > 1e-4 {
-            let target = (lambda + delta).min(1.0);
-            let sub = newton(&model.scaled(target), &q, settings);
-            iterations += sub.iterations;
-            if sub.status.is_converged() {
-                q = sub.q;
-                lambda = target;
-                delta = (2.0 * delta).min(1.0);
-            } else {
-                delta *= 0.5;
-            }
-        }
-        if lambda >= 1.0 {
-            let fin = newton(&model, &q, settings);
-            iterations += fin.iterations;
-            if fin.status.is_converged() || fin.residual < att.residual {
-                att = fin;
-                last_chain = None;
-            }
+        let (fin, used) = continuation(&model, settings);
+        iterations += used;
+        if let Some(fin) = fin.filter(|f| f.status.is_converged() || f.residual < att.residual) {
+            att = fin;
+            last_chain = None;
         }
     }
     let ch = match last_chain {
@@ -790,19 +773,7 @@ pub fn solve_arcs(
         .chunks(3)
         .map(|c| ExpCoords::new(c[0], c[1], c[2]))
         .collect();
-    let tendon_lengths = robot
-        .tendons()
-        .iter()
-        .map(|t| {
-            let (sin, cos) = t.angle.sin_cos();
-            (t.first_section..=t.last_section)
-                .map(|k| {
-                    let e = &config[k];
-                    e.length - t.radius * (e.u * cos + e.v * sin)
-                })
-                .sum()
-        })
-        .collect();
+    let tendon_lengths = tendon_lengths(robot, &config);
     let (twist, torsion_max) = torsion(&model, &att.q, &ch);
     let mut history = Vec::with_capacity(HISTORY);
     history.push(att.q.clone());
@@ -824,6 +795,53 @@ pub fn solve_arcs(
         twist,
         torsion_max,
     })
+}
+
+/// Continuation in load from the tendon-only arcs: Newton on the load scaled by `λ`, `λ`
+/// raised from 0 to 1 in steps that double after a success and halve after a failure (down
+/// to 1e-4), then Newton on the full load. Returns that last attempt (if `λ` reached 1) and
+/// the iterations used.
+fn continuation(model: &Model, settings: &ArcSettings) -> (Option<Attempt>, usize) {
+    let mut q = tendon_only(model);
+    let mut iterations = 0;
+    let mut lambda: Real = 0.0;
+    let mut delta: Real = 0.25;
+    while lambda < 1.0 && delta > 1e-4 {
+        let target = (lambda + delta).min(1.0);
+        let sub = newton(&model.scaled(target), &q, settings);
+        iterations += sub.iterations;
+        if sub.status.is_converged() {
+            q = sub.q;
+            lambda = target;
+            delta = (2.0 * delta).min(1.0);
+        } else {
+            delta *= 0.5;
+        }
+    }
+    if lambda < 1.0 {
+        return (None, iterations);
+    }
+    let fin = newton(model, &q, settings);
+    iterations += fin.iterations;
+    (Some(fin), iterations)
+}
+
+/// The length of every tendon along its span for arcs `config` (the default routing's
+/// length `s − r (u cos α + v sin α)` per section), m.
+fn tendon_lengths(robot: &ElasticRobot, config: &[ExpCoords]) -> Vec<Real> {
+    robot
+        .tendons()
+        .iter()
+        .map(|t| {
+            let (sin, cos) = t.angle.sin_cos();
+            (t.first_section..=t.last_section)
+                .map(|k| {
+                    let e = &config[k];
+                    e.length - t.radius * (e.u * cos + e.v * sin)
+                })
+                .sum()
+        })
+        .collect()
 }
 
 /// The tendon tensions (N) that hold the given arcs in equilibrium without any external load:
