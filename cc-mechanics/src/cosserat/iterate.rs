@@ -31,8 +31,12 @@ pub(super) fn seeds() -> ([Vec3; 3], [Vec3; 3]) {
     ([Vec3::x(), Vec3::y(), Vec3::z()], [Vec3::zeros(); 3])
 }
 
+/// A shot with variational columns: the tip moment residual, its 3 × 3 Jacobian
+/// `∂m(L⁺)/∂m(0)`, and the shot.
+pub(super) type Shot3 = (Vec3, Matrix3<Real>, Shot<3>);
+
 /// One shot with the 3 × 3 Jacobian `∂m(L⁺)/∂m(0)`.
-pub(super) fn shot3(shooter: &mut Shooter<'_>, y: &Vec3) -> Option<(Vec3, Matrix3<Real>, Shot<3>)> {
+pub(super) fn shot3(shooter: &mut Shooter<'_>, y: &Vec3) -> Option<Shot3> {
     let (sm, sn) = seeds();
     let shot = shooter.shoot::<3>(y, &sm, &sn, &[], &mut Vec::new()).ok()?;
     let r = shot.end.m;
@@ -116,19 +120,9 @@ pub(super) fn newton(shooter: &mut Shooter<'_>, y0: Vec3, settings: &CosseratSet
         last_is_best: false,
         jacobian: None,
     };
-    let Some(mut cur) = shot3(shooter, &y) else {
+    let Some(mut cur) = settled_shot(shooter, &y, settings) else {
         return fail(y, SolveStatus::NonFinite, iterations);
     };
-    // Let the step counts follow the shape before judging convergence.
-    for _ in 0..8 {
-        if !adapt_steps(shooter, settings) {
-            break;
-        }
-        match shot3(shooter, &y) {
-            Some(c) => cur = c,
-            None => return fail(y, SolveStatus::NonFinite, iterations),
-        }
-    }
     let mut res = scaled(problem, &cur.0);
     let mut radius = TRUST_INITIAL;
     let mut best = Outcome {
@@ -160,22 +154,13 @@ pub(super) fn newton(shooter: &mut Shooter<'_>, y0: Vec3, settings: &CosseratSet
         let trial = y + step / sigma;
         // Close to the solution a full Newton step lands within the tolerance (quadratic
         // convergence): check that with a shot without variational columns first.
-        let tol = settings.tolerance.max(floor(problem, &y));
         if res < 1e-5
             && step.norm() < radius
-            && let Ok(s0) = shooter.shoot::<0>(&trial, &[], &[], &[], &mut Vec::new())
-            && scaled(problem, &s0.end.m) <= tol.max(floor(problem, &trial))
-            && !needs_more_steps(shooter, settings)
+            && let Some(mut done) = value_shot_converged(shooter, &y, &trial, settings)
         {
-            return Outcome {
-                status: SolveStatus::Converged,
-                y: trial,
-                residual: scaled(problem, &s0.end.m),
-                iterations,
-                shot: Some(s0),
-                last_is_best: true,
-                jacobian: Some(cur.1),
-            };
+            done.iterations = iterations;
+            done.jacobian = Some(cur.1);
+            return done;
         }
         let evaluated = shot3(shooter, &trial);
         let actual = evaluated
@@ -185,44 +170,20 @@ pub(super) fn newton(shooter: &mut Shooter<'_>, y0: Vec3, settings: &CosseratSet
             Some(a) if predicted > 0.0 => a / predicted,
             _ => Real::NEG_INFINITY,
         };
-        let length = step.norm();
-        if ratio < 0.25 {
-            radius = 0.25 * length;
-        } else if ratio > 0.75 && length > 0.99 * radius {
-            radius = (2.0 * radius).min(TRUST_MAX);
-        }
+        radius = trust_radius(radius, ratio, step.norm());
         if ratio > 1e-4
             && let Some(c) = evaluated
         {
-            {
-                y = trial;
-                cur = c;
-                res = scaled(problem, &cur.0);
-                if adapt_steps(shooter, settings) {
-                    match shot3(shooter, &y) {
-                        Some(c) => {
-                            cur = c;
-                            res = scaled(problem, &cur.0);
-                        }
-                        None => {
-                            best.status = SolveStatus::NonFinite;
-                            best.iterations = iterations;
-                            best.last_is_best = false;
-                            return best;
-                        }
-                    }
-                }
-                best = Outcome {
-                    status: SolveStatus::IterationLimit,
-                    y,
-                    residual: res,
-                    iterations,
-                    shot: Some(strip(&cur.2)),
-                    last_is_best: true,
-                    jacobian: Some(cur.1),
-                };
-                continue;
-            }
+            y = trial;
+            let Some(next) = accept(shooter, settings, y, c, iterations) else {
+                best.status = SolveStatus::NonFinite;
+                best.iterations = iterations;
+                best.last_is_best = false;
+                return best;
+            };
+            (cur, best) = next;
+            res = best.residual;
+            continue;
         }
         // Rejected: the shooter's recordings are the trial's; the best iterate is `y`.
         best.last_is_best = false;
@@ -237,6 +198,88 @@ pub(super) fn newton(shooter: &mut Shooter<'_>, y0: Vec3, settings: &CosseratSet
         }
         // Re-shoot the accepted point only when needed: its Jacobian is still `cur`.
     }
+}
+
+/// The trust radius after a step of `length` whose actual over predicted decrease was
+/// `ratio`: a quarter of the step when the model was poor (< 0.25), doubled (up to
+/// `TRUST_MAX`) when it was good (> 0.75) and the step reached the radius.
+fn trust_radius(radius: Real, ratio: Real, length: Real) -> Real {
+    if ratio < 0.25 {
+        0.25 * length
+    } else if ratio > 0.75 && length > 0.99 * radius {
+        (2.0 * radius).min(TRUST_MAX)
+    } else {
+        radius
+    }
+}
+
+/// Accepts the step to `y` whose shot is `c`: re-shoots there when the grid must follow the
+/// shape, and returns the current shot with the new best outcome; `None` when that shot is
+/// not finite.
+fn accept(
+    shooter: &mut Shooter<'_>,
+    settings: &CosseratSettings,
+    y: Vec3,
+    c: Shot3,
+    iterations: usize,
+) -> Option<(Shot3, Outcome)> {
+    let cur = if adapt_steps(shooter, settings) {
+        shot3(shooter, &y)?
+    } else {
+        c
+    };
+    let best = Outcome {
+        status: SolveStatus::IterationLimit,
+        y,
+        residual: scaled(shooter.problem, &cur.0),
+        iterations,
+        shot: Some(strip(&cur.2)),
+        last_is_best: true,
+        jacobian: Some(cur.1),
+    };
+    Some((cur, best))
+}
+
+/// The shot with variational columns at `y` after letting the step counts follow the shape
+/// (at most 8 refinements); `None` when a shot is not finite.
+fn settled_shot(shooter: &mut Shooter<'_>, y: &Vec3, settings: &CosseratSettings) -> Option<Shot3> {
+    let mut cur = shot3(shooter, y)?;
+    for _ in 0..8 {
+        if !adapt_steps(shooter, settings) {
+            break;
+        }
+        cur = shot3(shooter, y)?;
+    }
+    Some(cur)
+}
+
+/// A converged outcome at `trial` when a value-only shot there meets the tolerance (of `y`'s
+/// floor or `trial`'s) and the grid needs no more steps; its iteration count and Jacobian
+/// are the caller's to fill in.
+fn value_shot_converged(
+    shooter: &mut Shooter<'_>,
+    y: &Vec3,
+    trial: &Vec3,
+    settings: &CosseratSettings,
+) -> Option<Outcome> {
+    let problem = shooter.problem;
+    let tol = settings.tolerance.max(floor(problem, y));
+    let s0 = shooter
+        .shoot::<0>(trial, &[], &[], &[], &mut Vec::new())
+        .ok()?;
+    let residual = scaled(problem, &s0.end.m);
+    if residual > tol.max(floor(problem, trial)) || needs_more_steps(shooter, settings) {
+        return None;
+    }
+    Some(Outcome {
+        status: SolveStatus::Converged,
+        y: *trial,
+        residual,
+        iterations: 0,
+        shot: Some(s0),
+        last_is_best: true,
+        jacobian: None,
+    })
 }
 
 /// Most quasi-Newton iterations of a warm step before it hands over to Newton's method.
