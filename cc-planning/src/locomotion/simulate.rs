@@ -110,8 +110,11 @@ pub struct Locomotion {
     pub steps: usize,
     /// Steps whose cone program ended [`StepStatus::Failed`].
     pub failed_steps: usize,
-    /// Steps solved by the cone program (the others by certified Newton steps).
+    /// Steps solved by the cone program (the others by one of the certified Newton methods,
+    /// [`StepMethod`]).
     pub conic_steps: usize,
+    /// Steps certified with one contact sticking ([`StepMethod::NewtonSticking`]).
+    pub sticking_steps: usize,
     /// Steps whose rest did not settle ([`RestStatus::Unsettled`]).
     pub unsettled_steps: usize,
     /// Largest force imbalance of a step, relative to the body's weight.
@@ -184,6 +187,7 @@ pub fn simulate(
         steps: n,
         failed_steps: 0,
         conic_steps: 0,
+        sticking_steps: 0,
         unsettled_steps: 0,
         max_force_residual: 0.0,
         dissipation: 0.0,
@@ -317,8 +321,10 @@ pub fn simulate(
         if step.status == StepStatus::Failed {
             out.failed_steps += 1;
         }
-        if step.method == StepMethod::Conic {
-            out.conic_steps += 1;
+        match step.method {
+            StepMethod::Conic => out.conic_steps += 1,
+            StepMethod::NewtonSticking => out.sticking_steps += 1,
+            StepMethod::Newton | StepMethod::None => {}
         }
         out.max_force_residual = out.max_force_residual.max(step.force_residual / weight);
         out.dissipation += step.dissipation;

@@ -352,6 +352,51 @@ fn the_newton_shortcut_agrees_with_the_cone_program() {
 }
 
 #[test]
+fn a_planted_contact_sticks_and_the_shortcut_certifies_it() {
+    // A heavy isotropic contact (10 N, μ = 0.5: it holds up to 5 N) and three light wheels
+    // (1 N each, at most 0.5 N of friction each): the light ones can never balance a sliding
+    // heavy one, so the heavy contact sticks and the body pivots about it. The shortcut must
+    // find that case (not the cone program) and agree with the cone program: its motion is the
+    // exact minimiser, so clarabel's costs at least as much (to rounding, 1e-12 of the scale
+    // N·|δu|), and no more than its 1e-8 relative tolerance above it.
+    let mut planted = wheel(0.0, 0.0, Vector2::new(0.6e-3, -0.2e-3), 10.0);
+    planted.friction = ContactFriction::isotropic(0.5);
+    let mut contacts = vec![planted];
+    for (k, (x, y)) in [(0.15, 0.02), (-0.12, 0.05), (0.05, -0.1)]
+        .iter()
+        .enumerate()
+    {
+        let a = 1.1 * k as f64;
+        let mut c = wheel(*x, *y, Vector2::new(1e-3 * a.cos(), 1e-3 * a.sin()), 1.0);
+        c.rolling_direction = Vector2::new((0.4 + a).cos(), (0.4 + a).sin());
+        contacts.push(c);
+    }
+    let fast = quasi_static_step(&contacts).unwrap();
+    let reference = quasi_static_step_conic(&contacts).unwrap();
+    assert_eq!(fast.method, StepMethod::NewtonSticking);
+    // The planted contact does not slide: the body moves it back by its shape displacement.
+    let w = fast.translation
+        + Vector2::new(-contacts[0].position.y, contacts[0].position.x) * fast.rotation
+        + contacts[0].shape_displacement;
+    assert!(w.norm() < 1e-12, "{w:?}");
+    // Its friction balances the others' and stays inside its limit (5 N).
+    assert!(fast.forces[0].norm() < 5.0);
+    assert!(fast.force_residual < 1e-9 * 13.0, "{}", fast.force_residual);
+    assert!(
+        fast.moment_residual < 1e-9 * 13.0,
+        "{}",
+        fast.moment_residual
+    );
+    let scale = 13.0 * 1e-3;
+    let (best, conic) = (
+        work(&contacts, fast.translation, fast.rotation),
+        work(&contacts, reference.translation, reference.rotation),
+    );
+    assert!(conic >= best - 1e-12 * scale, "{conic} < {best}");
+    assert!(conic - best <= 1e-8 * scale, "{conic} vs {best}");
+}
+
+#[test]
 fn bad_input_is_refused_with_its_name() {
     let body = SnakeBody::orisnake();
     let gait = GaitParams::serpentine();
