@@ -28,6 +28,27 @@
 //!    solved with clarabel. Wheels have an elliptic limit surface with a rolling and a
 //!    lateral coefficient; the shell is isotropic.
 //!
+//! # Step rate
+//! [`LocomotionSettings::rate_hz`] sets the samples of the run; the result should not depend
+//! on it. Three things made the sidewinding speed move with it (2.5 % between 50 and 100 Hz
+//! at β = 45°, ω = 276°/s), each fixed:
+//! * **Tips are events.** Sidewinding rolls the body over the edges of its support many
+//!   times a period, and a tip happens when the centre of mass leaves the support, inside a
+//!   step. A step that tips is redone in equal parts of at most [`TIP_RESOLUTION`] (5 ms), so
+//!   the tip is placed to that resolution at every rate up to 200 Hz.
+//! * **A tip is a rotation about the support, not sliding.** The tip turns the body first,
+//!   each tip about its own edge ([`Rest::tipping`]), and the friction step then takes the
+//!   shape change alone, both of its ends seen in the tipped pose: parts that swing through
+//!   the air during a tip do not slide on the ground.
+//! * **The motors are a pursuit.** [`GaitFollower`] moves in parts of at most
+//!   [`FOLLOW_RESOLUTION`] (1 ms), so the motor-limited bend does not depend on the step.
+//!
+//! What is left is the midpoint rule of the steps without events, of relative order
+//! `(ω Δt)²` (0.9 % at 50 Hz for ω = 276°/s); measured when this was written, the speed at
+//! 25, 50, 100 and 200 Hz is 80.6, 80.4, 80.5 and 80.4 mm/s, and a test holds 50 against
+//! 100 Hz and 100 against 200 Hz to `(ω Δt)²`. The tip resolution itself has an error: with
+//! steps of 0.625 ms (1600 Hz, every step finer than 5 ms) the speed is 80.0 mm/s, 0.5 % lower.
+//!
 //! # Frames and units
 //! SI units. The world frame has `z` up and the ground at `z = 0`; the straight body starts
 //! along world `x` with its tail at the origin, wheels down. The body frame is described in
@@ -80,14 +101,14 @@ mod simulate;
 
 pub use body::{
     BodyShape, CandidateKind, FrictionParams, GRAVITY, Rest, RestContact, RestStatus, ShapeModel,
-    SnakeBody, settle,
+    SnakeBody, Tip, settle,
 };
 pub use contact::{
     Contact, ContactFriction, PlanarStep, StepMethod, StepStatus, quasi_static_step,
     quasi_static_step_conic,
 };
-pub use follow::{FollowReport, GaitFollower, MotorRate};
+pub use follow::{FOLLOW_RESOLUTION, FollowReport, GaitFollower, MotorRate};
 pub use simulate::{
-    Locomotion, LocomotionSample, LocomotionSettings, MAX_STEPS, Snapshot, SweepRow, fastest,
-    simulate, sweep, sweep_with_progress,
+    Locomotion, LocomotionSample, LocomotionSettings, MAX_STEPS, Snapshot, SweepRow,
+    TIP_RESOLUTION, fastest, simulate, sweep, sweep_with_progress,
 };

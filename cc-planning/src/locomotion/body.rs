@@ -461,6 +461,19 @@ pub struct Rest {
     pub status: RestStatus,
     /// Tipping rotations it took.
     pub tips: usize,
+    /// The tipping rotations in order, body frame: each turns the body about a line through
+    /// `pivot` (a point of the support it tips over, on the ground plane before the tip) until
+    /// `down` is the ground normal.
+    pub tipping: Vec<Tip>,
+}
+
+/// One tipping rotation of [`Rest::tipping`], body frame (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tip {
+    /// A point on the axis of the rotation (the support edge or point tipped over), m.
+    pub pivot: Vector3<Real>,
+    /// The ground normal (pointing down) after the tip.
+    pub down: Unit<Vector3<Real>>,
 }
 
 /// Points closer to the ground plane than this lie on it, m (rounding of the tipping rotation).
@@ -484,6 +497,7 @@ pub fn settle(
     let mut n = down;
     let weight = shape.mass * GRAVITY;
     let mut tips = 0;
+    let mut tipping = Vec::new();
     loop {
         let level = shape
             .candidates
@@ -525,6 +539,7 @@ pub fn settle(
                     RestStatus::Resting
                 },
                 tips,
+                tipping,
             };
         }
         // Tip about the point of the rigid support nearest to the centre of mass.
@@ -553,6 +568,7 @@ pub fn settle(
             continue;
         };
         n = Unit::new_normalize(n.into_inner() * phi.cos() + e * phi.sin());
+        tipping.push(Tip { pivot: f3, down: n });
         tips += 1;
     }
 }

@@ -14,7 +14,12 @@
 //! limit at the held length) is converted to tendon lengths; the module moves its tendons
 //! straight towards them, scaled as a whole so that the fastest tendon runs at `v_max` when
 //! the command is out of reach in one step. That is the quickest way to the command in the
-//! max-norm of tendon speeds, and keeps the direction of the shape change. A schedule faster
+//! max-norm of tendon speeds, and keeps the direction of the shape change. Chasing a moving
+//! command is a pursuit curve, and stepping it is a first-order scheme: the settled lag of a
+//! rotating bend grows with the step (at β = 45°, ω = 276°/s by 2.5 % from 1 ms to 20 ms).
+//! [`GaitFollower::advance`] therefore moves in parts of at most [`FOLLOW_RESOLUTION`]
+//! (1 ms), whatever step the caller takes, so that the followed shape does not depend on the
+//! simulation's step rate. A schedule faster
 //! than the motors is thus followed as closely as they allow: a rotating bend (sidewinding)
 //! settles on a smaller bend that turns at the commanded rate, a bending wave (serpentine) on a
 //! smaller, lagging one. [`FollowReport`] says whether and by how much.
@@ -24,6 +29,9 @@ use crate::gait::GaitParams;
 use cc_kinematics::param::positive;
 use cc_kinematics::{ArcParams, ExpCoords, Real, Robot, SectionShape};
 use serde::{Deserialize, Serialize};
+
+/// Longest part of a step the follower moves the tendons in, s ([`GaitFollower::advance`]).
+pub const FOLLOW_RESOLUTION: Real = 1e-3;
 
 /// The tendon-speed bound of the modules' motors.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -150,8 +158,8 @@ impl GaitFollower {
         Ok(out)
     }
 
-    /// Advances to time `t` (s), `dt` (s) after the previous call, and returns the new
-    /// configurations.
+    /// Advances to time `t` (s), `dt` (s) after the previous call, in equal parts of at most
+    /// [`FOLLOW_RESOLUTION`] (module docs), and returns the new configurations.
     ///
     /// # Errors
     /// [`PlanError::Setting`] for a non-positive `dt`; a kinematics error (a bug).
@@ -162,31 +170,39 @@ impl GaitFollower {
         dt: Real,
     ) -> Result<Vec<ExpCoords>, PlanError> {
         positive("dt [s]", dt)?;
-        let cmd = self.command(robot, t)?;
-        let step = self.rate.tendon_speed_max * dt;
-        for (i, (cur, want)) in self.tendons.iter_mut().zip(&cmd).enumerate() {
-            let asked = (0..3)
-                .map(|j| (want[j] - self.previous_command[i][j]).abs())
-                .fold(0.0, Real::max);
-            self.report.required_tendon_speed = self.report.required_tendon_speed.max(asked / dt);
-            let gap = (0..3)
-                .map(|j| (want[j] - cur[j]).abs())
-                .fold(0.0, Real::max);
-            if gap > step * (1.0 + 1e-9) {
-                self.report.limited_by_motors = true;
-                let scale = step / gap;
-                for j in 0..3 {
-                    cur[j] += (want[j] - cur[j]) * scale;
+        // Parts of at most FOLLOW_RESOLUTION (module docs, «Following»); the tiny shrink keeps
+        // a step that is a whole multiple of it from gaining a part to rounding.
+        let subs = (dt / FOLLOW_RESOLUTION * (1.0 - 1e-9)).ceil().max(1.0) as usize;
+        let hs = dt / subs as Real;
+        for s in 1..=subs {
+            let ts = t - dt + hs * s as Real;
+            let cmd = self.command(robot, ts)?;
+            let step = self.rate.tendon_speed_max * hs;
+            for (i, (cur, want)) in self.tendons.iter_mut().zip(&cmd).enumerate() {
+                let asked = (0..3)
+                    .map(|j| (want[j] - self.previous_command[i][j]).abs())
+                    .fold(0.0, Real::max);
+                self.report.required_tendon_speed =
+                    self.report.required_tendon_speed.max(asked / hs);
+                let gap = (0..3)
+                    .map(|j| (want[j] - cur[j]).abs())
+                    .fold(0.0, Real::max);
+                if gap > step * (1.0 + 1e-9) {
+                    self.report.limited_by_motors = true;
+                    let scale = step / gap;
+                    for j in 0..3 {
+                        cur[j] += (want[j] - cur[j]) * scale;
+                    }
+                } else {
+                    *cur = *want;
                 }
-            } else {
-                *cur = *want;
+                let lag = (0..3)
+                    .map(|j| (want[j] - cur[j]).abs())
+                    .fold(0.0, Real::max);
+                self.report.max_tendon_lag = self.report.max_tendon_lag.max(lag);
             }
-            let lag = (0..3)
-                .map(|j| (want[j] - cur[j]).abs())
-                .fold(0.0, Real::max);
-            self.report.max_tendon_lag = self.report.max_tendon_lag.max(lag);
+            self.previous_command = cmd;
         }
-        self.previous_command = cmd;
         self.config(robot)
     }
 }

@@ -1,6 +1,6 @@
 //! Gaits on the ground: the quasi-static simulation loop and the parameter sweeps.
 
-use super::body::{Rest, RestStatus, ShapeModel, SnakeBody, candidate_friction, settle};
+use super::body::{BodyShape, Rest, RestStatus, ShapeModel, SnakeBody, candidate_friction, settle};
 use super::contact::{Contact, ContactFriction, StepMethod, StepStatus, quasi_static_step};
 use super::follow::{FollowReport, GaitFollower, MotorRate};
 use crate::PlanError;
@@ -34,6 +34,10 @@ impl Default for LocomotionSettings {
         }
     }
 }
+
+/// Longest part of a step in which the body tips, s: a step that tips is redone in equal parts
+/// no longer than this (module docs of [`crate::locomotion`], «Step rate»).
+pub const TIP_RESOLUTION: Real = 5e-3;
 
 /// Most steps of one run (`duration × rate_hz`).
 pub const MAX_STEPS: Real = 1e6;
@@ -161,17 +165,23 @@ pub fn simulate(
         1.0, 0.0, 0.0, //
         0.0, 1.0, 0.0,
     ));
-    let mut rest = settle(
+    let rest = settle(
         &shape,
         -Vector3::y_axis(),
         body.suspension_travel,
         body.shell_compliance,
     );
     rot = level(&rot, &rest) * rot;
-    let mut origin = Vector2::zeros();
-    let mut prev_pos: Vec<Vector3<Real>> = shape.candidates.iter().map(|c| rot * c).collect();
-    let mut prev_load = loads(&rest, shape.candidates.len());
-    let mut prev_friction = frictions(&shape, body, &rot);
+    let mut ground = Ground {
+        prev_pos: shape.candidates.iter().map(|c| rot * c).collect(),
+        prev_load: loads(&rest, shape.candidates.len()),
+        prev_friction: frictions(&shape, body, &rot),
+        rot,
+        origin: Vector2::zeros(),
+        rest,
+        contacts: Vec::new(),
+        weight,
+    };
 
     let mut out = Locomotion {
         samples: Vec::with_capacity(n + 1),
@@ -231,124 +241,54 @@ pub fn simulate(
         }
     };
     let mut heading = {
-        let chord = rot * shape.backbone.last().copied().unwrap_or_else(Vector3::z);
+        let chord = ground.rot * shape.backbone.last().copied().unwrap_or_else(Vector3::z);
         chord.y.atan2(chord.x)
     };
-    record(&mut out, 0.0, &shape, &rot, &origin, &rest, &mut heading);
+    record(
+        &mut out,
+        0.0,
+        &shape,
+        &ground.rot,
+        &ground.origin,
+        &ground.rest,
+        &mut heading,
+    );
 
-    let mut contacts: Vec<Contact> = Vec::new();
     for k in 1..=n {
         let t = k as Real * dt;
+        let before = follower.clone();
         let q = follower.advance(&robot, t, dt)?;
         shape = model.shape(&q)?;
-        rest = settle(
-            &shape,
-            rest.down,
-            body.suspension_travel,
-            body.shell_compliance,
-        );
-        if rest.status == RestStatus::Unsettled {
-            out.unsettled_steps += 1;
-        }
-        let tilt = level(&rot, &rest);
-        let tilted = tilt * rot;
-        // The body tips about its support, not about its reference point: the rotation keeps
-        // the pivot fixed, the load-weighted centroid of the contacts loaded before and after
-        // (on the tipping edge when the body rolls over one), else of the new contacts.
-        let new_load = loads(&rest, shape.candidates.len());
-        let centroid = |both: bool| {
-            let (mut sum, mut weight) = (Vector3::zeros(), 0.0);
-            for k in 0..shape.candidates.len() {
-                if new_load[k] > 0.0 && (!both || prev_load[k] > 0.0) {
-                    let w = new_load[k] + if both { prev_load[k] } else { 0.0 };
-                    // Where the candidate was before the tilt: the shape's new point under
-                    // the previous rotation.
-                    sum += (rot * shape.candidates[k]) * w;
-                    weight += w;
-                }
-            }
-            (weight > 0.0).then(|| sum / weight)
-        };
-        let pivot = centroid(true)
-            .or_else(|| centroid(false))
-            .unwrap_or_else(Vector3::zeros);
-        let shift = pivot - tilt * pivot;
-        // The step is solved in a frame that turns with the body (its tail's heading), so that
-        // a shape change and its reverse give opposite twists there, which the update undoes
-        // exactly: pose ← pose · exp(twist).
-        let frame = {
-            let a = rot * Vector3::z();
-            Rotation3::from_axis_angle(&Vector3::z_axis(), -a.y.atan2(a.x))
-        };
-        let new_pos: Vec<Vector3<Real>> = shape
-            .candidates
-            .iter()
-            .map(|c| frame * (tilted * c + shift))
-            .collect();
-        contacts.clear();
-        let to_frame = frame * tilted;
-        for c in 0..shape.candidates.len() {
-            let load = 0.5 * (prev_load[c] + new_load[c]);
-            if load <= 0.0 {
-                continue;
-            }
-            let prev = frame * prev_pos[c];
-            let mid = 0.5 * (prev + new_pos[c]);
-            // Friction and rolling direction at the middle of the step (the mean of its ends),
-            // so that a step and its reverse see the same contact.
-            let (f_new, d_new) = candidate_friction(&shape, body, c, &to_frame);
-            let (f_old, d_old) = prev_friction[c];
-            let d_old = frame * Vector3::new(d_old.x, d_old.y, 0.0);
-            let sum = d_new + Vector2::new(d_old.x, d_old.y);
-            let rolling_direction = if sum.norm() > 1e-9 {
-                sum.normalize()
-            } else {
-                d_new
-            };
-            let friction = ContactFriction {
-                rolling: 0.5 * (f_new.rolling + f_old.rolling),
-                lateral: 0.5 * (f_new.lateral + f_old.lateral),
-            };
-            contacts.push(Contact {
-                position: Vector2::new(mid.x, mid.y),
-                shape_displacement: Vector2::new(new_pos[c].x - prev.x, new_pos[c].y - prev.y),
-                rolling_direction,
-                normal_force: load,
-                friction,
-            });
-        }
-        let step = quasi_static_step(&contacts)?;
-        if step.status == StepStatus::Failed {
-            out.failed_steps += 1;
-        }
-        match step.method {
-            StepMethod::Conic => out.conic_steps += 1,
-            StepMethod::NewtonSticking => out.sticking_steps += 1,
-            StepMethod::Newton | StepMethod::None => {}
-        }
-        out.max_force_residual = out.max_force_residual.max(step.force_residual / weight);
-        out.dissipation += step.dissipation;
-        // exp of the planar twist (Δ, Δθ): p ↦ R(Δθ) p + V(Δθ) Δ.
-        let th = step.rotation;
-        let (sa, ca) = th.sin_cos();
-        let (a, b) = if th.abs() < 1e-9 {
-            (1.0 - th * th / 6.0, th / 2.0)
+        let mut rest = ground.settle(&shape, body);
+        // A tip is an event inside the step: redo a step that tips in parts of at most
+        // TIP_RESOLUTION, so that the tip is placed to that resolution whatever the step rate
+        // (module docs of `crate::locomotion`, «Step rate»).
+        let parts = if rest.tips > 0 {
+            (dt / TIP_RESOLUTION * (1.0 - 1e-9)).ceil().max(1.0) as usize
         } else {
-            (sa / th, (1.0 - ca) / th)
+            1
         };
-        let d = step.translation;
-        let local = Vector3::new(a * d.x - b * d.y, b * d.x + a * d.y, 0.0);
-        let world = frame.inverse() * local;
-        let spin = Rotation3::from_axis_angle(&Vector3::z_axis(), th);
-        // Points relative to the reference point were `tilted · c + shift` before the step
-        // and are `spin · (tilted · c + shift) + world` after it.
-        let moved = spin * shift;
-        origin += Vector2::new(world.x + moved.x, world.y + moved.y);
-        rot = spin * tilted;
-        prev_pos = shape.candidates.iter().map(|c| rot * c).collect();
-        prev_load = new_load;
-        prev_friction = frictions(&shape, body, &rot);
-        record(&mut out, t, &shape, &rot, &origin, &rest, &mut heading);
+        if parts > 1 {
+            let mut sub = before;
+            let h = dt / parts as Real;
+            for j in 1..parts {
+                let q = sub.advance(&robot, t - dt + h * j as Real, h)?;
+                let part = model.shape(&q)?;
+                let part_rest = ground.settle(&part, body);
+                ground.step(&part, part_rest, body, &mut out)?;
+            }
+            rest = ground.settle(&shape, body);
+        }
+        ground.step(&shape, rest, body, &mut out)?;
+        record(
+            &mut out,
+            t,
+            &shape,
+            &ground.rot,
+            &ground.origin,
+            &ground.rest,
+            &mut heading,
+        );
     }
     out.follow = follower.report;
     // Speed over the last whole periods.
@@ -377,6 +317,148 @@ pub fn simulate(
         0.0
     };
     Ok(out)
+}
+
+/// The body's placement on the ground between steps.
+struct Ground {
+    /// World ← body rotation.
+    rot: Rotation3<Real>,
+    /// The reference point (body origin) on the ground plane, m.
+    origin: Vector2<Real>,
+    /// How the body rests.
+    rest: Rest,
+    /// Candidates relative to the reference point, world axes, m.
+    prev_pos: Vec<Vector3<Real>>,
+    /// Candidates' loads, N.
+    prev_load: Vec<Real>,
+    /// Candidates' friction and rolling directions, world axes.
+    prev_friction: Vec<(ContactFriction, Vector2<Real>)>,
+    contacts: Vec<Contact>,
+    weight: Real,
+}
+
+impl Ground {
+    /// How `shape` rests, tipping from the current ground plane.
+    fn settle(&self, shape: &BodyShape, body: &SnakeBody) -> Rest {
+        settle(
+            shape,
+            self.rest.down,
+            body.suspension_travel,
+            body.shell_compliance,
+        )
+    }
+
+    /// Moves the body to `shape` resting as `rest`: the tips, then the quasi-static friction
+    /// step of the shape change.
+    fn step(
+        &mut self,
+        shape: &BodyShape,
+        rest: Rest,
+        body: &SnakeBody,
+        out: &mut Locomotion,
+    ) -> Result<(), PlanError> {
+        if rest.status == RestStatus::Unsettled {
+            out.unsettled_steps += 1;
+        }
+        let new_load = loads(&rest, shape.candidates.len());
+        // Each tip turns the body about its own support edge, x ↦ r (x − p) + p, in order;
+        // the last turn also levels away the rounding of the rest's plane.
+        let (mut tilt, mut shift) = (Rotation3::identity(), Vector3::zeros());
+        for tip in &rest.tipping {
+            let d = tilt * self.rot * tip.down.into_inner();
+            let r =
+                Rotation3::rotation_between(&d, &-Vector3::z()).unwrap_or_else(Rotation3::identity);
+            let p = tilt * (self.rot * tip.pivot) + shift;
+            shift = r * (shift - p) + p;
+            tilt = r * tilt;
+        }
+        let r = level(&(tilt * self.rot), &rest);
+        tilt = r * tilt;
+        shift = r * shift;
+        let tilted = tilt * self.rot;
+        // The step is solved in a frame that turns with the body (its tail's heading), so that
+        // a shape change and its reverse give opposite twists there, which the update undoes
+        // exactly: pose ← pose · exp(twist).
+        let frame = {
+            let a = self.rot * Vector3::z();
+            Rotation3::from_axis_angle(&Vector3::z_axis(), -a.y.atan2(a.x))
+        };
+        let new_pos: Vec<Vector3<Real>> = shape
+            .candidates
+            .iter()
+            .map(|c| frame * (tilted * c + shift))
+            .collect();
+        self.contacts.clear();
+        let to_frame = frame * tilted;
+        for c in 0..shape.candidates.len() {
+            let load = 0.5 * (self.prev_load[c] + new_load[c]);
+            if load <= 0.0 {
+                continue;
+            }
+            // The tip turns the body first, as a whole (no sliding: the edge it turns about
+            // stays put, the rest is in the air); the friction step then takes the shape change
+            // alone, both ends seen in the tipped pose.
+            let prev = frame * (tilt * self.prev_pos[c] + shift);
+            let mid = 0.5 * (prev + new_pos[c]);
+            // Friction and rolling direction at the middle of the step (the mean of its ends),
+            // so that a step and its reverse see the same contact.
+            let (f_new, d_new) = candidate_friction(shape, body, c, &to_frame);
+            let (f_old, d_old) = self.prev_friction[c];
+            let d_old = frame * Vector3::new(d_old.x, d_old.y, 0.0);
+            let sum = d_new + Vector2::new(d_old.x, d_old.y);
+            let rolling_direction = if sum.norm() > 1e-9 {
+                sum.normalize()
+            } else {
+                d_new
+            };
+            let friction = ContactFriction {
+                rolling: 0.5 * (f_new.rolling + f_old.rolling),
+                lateral: 0.5 * (f_new.lateral + f_old.lateral),
+            };
+            self.contacts.push(Contact {
+                position: Vector2::new(mid.x, mid.y),
+                shape_displacement: Vector2::new(new_pos[c].x - prev.x, new_pos[c].y - prev.y),
+                rolling_direction,
+                normal_force: load,
+                friction,
+            });
+        }
+        let step = quasi_static_step(&self.contacts)?;
+        if step.status == StepStatus::Failed {
+            out.failed_steps += 1;
+        }
+        match step.method {
+            StepMethod::Conic => out.conic_steps += 1,
+            StepMethod::NewtonSticking => out.sticking_steps += 1,
+            StepMethod::Newton | StepMethod::None => {}
+        }
+        out.max_force_residual = out
+            .max_force_residual
+            .max(step.force_residual / self.weight);
+        out.dissipation += step.dissipation;
+        // exp of the planar twist (Δ, Δθ): p ↦ R(Δθ) p + V(Δθ) Δ.
+        let th = step.rotation;
+        let (sa, ca) = th.sin_cos();
+        let (a, b) = if th.abs() < 1e-9 {
+            (1.0 - th * th / 6.0, th / 2.0)
+        } else {
+            (sa / th, (1.0 - ca) / th)
+        };
+        let d = step.translation;
+        let local = Vector3::new(a * d.x - b * d.y, b * d.x + a * d.y, 0.0);
+        let world = frame.inverse() * local;
+        let spin = Rotation3::from_axis_angle(&Vector3::z_axis(), th);
+        // Points relative to the reference point were `tilted · c + shift` before the step
+        // and are `spin · (tilted · c + shift) + world` after it.
+        let moved = spin * shift;
+        self.origin += Vector2::new(world.x + moved.x, world.y + moved.y);
+        self.rot = spin * tilted;
+        self.prev_pos = shape.candidates.iter().map(|c| self.rot * c).collect();
+        self.prev_load = new_load;
+        self.prev_friction = frictions(shape, body, &self.rot);
+        self.rest = rest;
+        Ok(())
+    }
 }
 
 /// Per-candidate friction and rolling direction, world axes.

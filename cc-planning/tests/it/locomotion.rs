@@ -301,6 +301,41 @@ fn the_flat_body_rests_on_every_wheel_and_the_sidewinder_lifts() {
 }
 
 #[test]
+fn the_sidewinding_speed_does_not_depend_on_the_step_rate() {
+    // The dissertation's sidewinding gait (motor-limited) over nine whole periods at 50, 100
+    // and 200 steps per second. Tips are events inside a step: they are placed to
+    // TIP_RESOLUTION (5 ms) and the motors are stepped in parts of FOLLOW_RESOLUTION (1 ms)
+    // whatever the rate, so the rates differ only in the steps without events. Those take
+    // positions, loads and friction at the middle of the step, a midpoint rule: its relative
+    // error is of the order of the square of the gait phase a step covers, (ω Δt)², 0.92 % at
+    // 50 Hz and 0.23 % at 100 Hz. (Without the event handling, 50 and 100 Hz differed by
+    // 2.5 %.)
+    let body = SnakeBody::orisnake();
+    let gait = GaitParams::sidewinding();
+    let at = |rate_hz: f64| {
+        let run = simulate(
+            &body,
+            &gait,
+            &LocomotionSettings {
+                duration: 12.0,
+                rate_hz,
+                ..LocomotionSettings::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(run.failed_steps, 0);
+        run.speed
+    };
+    let (v50, v100, v200) = (at(50.0), at(100.0), at(200.0));
+    let phase = |rate_hz: f64| (gait.rate / rate_hz).powi(2);
+    assert!((v50 - v100).abs() < phase(50.0) * v100, "{v50} vs {v100}");
+    assert!(
+        (v100 - v200).abs() < phase(100.0) * v200,
+        "{v100} vs {v200}"
+    );
+}
+
+#[test]
 fn fast_schedules_are_limited_by_the_motors() {
     // Sidewinding at 276°/s with β = 45° asks r β ω = 0.04 × 0.785 × 4.82 = 0.151 m/s of a
     // tendon (chord routing: a few per cent less); the motors give 0.0793 m/s.
