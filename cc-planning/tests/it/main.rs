@@ -4,4 +4,5 @@ mod collision;
 mod gait;
 mod grow;
 mod locomotion;
+mod locomotion_rapier;
 mod wrap;
