@@ -63,8 +63,12 @@ pub const GAMMA: Real = 90.0 * std::f64::consts::PI / 180.0;
 pub const DURATION: Real = 12.0;
 
 /// Steps per second of the searches, Hz (a test checks that 100 Hz changes the best
-/// serpentine speed by less than 1 %).
+/// serpentine speed by less than 1 %; the sidewinding section measures its gait at
+/// [`SIDE_RATES_HZ`] and checks them against the midpoint rule's `(ω Δt)²`).
 pub const RATE_HZ: Real = 50.0;
+
+/// Step rates at which the sidewinding section measures the dissertation's gait, Hz.
+pub const SIDE_RATES_HZ: [Real; 4] = [25.0, 50.0, 100.0, 200.0];
 
 /// Offsets `α` of the serpentine search at `β = 45°`, degrees (Fig. 5.2b–d: 5° steps).
 pub const ALPHAS_FINE_DEG: [Real; 17] = [
@@ -478,6 +482,8 @@ impl SerpentineSearch {
 pub struct SidewindingSearch {
     /// [`SIDE_BETAS_DEG`] × [`SIDE_OMEGAS_DEG`], `β` first.
     pub runs: Vec<GaitRun>,
+    /// `β = 45°`, `ω = 276°/s` at each of [`SIDE_RATES_HZ`]: (rate, run).
+    pub rates: Vec<(Real, Locomotion)>,
 }
 
 impl SidewindingSearch {
@@ -489,8 +495,21 @@ impl SidewindingSearch {
         let gaits = SIDE_BETAS_DEG
             .iter()
             .flat_map(|&b| SIDE_OMEGAS_DEG.iter().map(move |&w| sidewinding(b, w)));
+        let reported = sidewinding(45.0, 276.0);
+        let rates = SIDE_RATES_HZ
+            .iter()
+            .map(|&rate_hz| {
+                let s = LocomotionSettings {
+                    rate_hz,
+                    snapshot_interval: 0.0,
+                    ..settings()
+                };
+                Ok((rate_hz, simulate(&SnakeBody::orisnake(), &reported, &s)?))
+            })
+            .collect::<Result<_>>()?;
         Ok(Self {
             runs: runs(&SnakeBody::orisnake(), gaits)?,
+            rates,
         })
     }
 
@@ -598,6 +617,43 @@ impl SidewindingSearch {
                     format!("{:.3}", best.run.body_lengths_per_s),
                 ],
             ],
+        );
+        // Claim: the step rate does not move the speed beyond the midpoint rule's (ω Δt)²
+        // between neighbouring rates from 50 Hz on (module docs of cc_planning::locomotion,
+        // «Step rate»).
+        let omega = SIDEWINDING_BEST.parameter;
+        for w in self.rates.windows(2).filter(|w| w[0].0 >= RATE_HZ) {
+            let ((r0, a), (r1, b)) = (&w[0], &w[1]);
+            let bound = (omega / r0).powi(2);
+            ensure((a.speed - b.speed).abs() <= bound * b.speed, || {
+                format!(
+                    "β = 45°, ω = 276°/s: {} mm/s at {r0} Hz against {} mm/s at {r1} Hz",
+                    mm_s(a.speed),
+                    mm_s(b.speed)
+                )
+            })?;
+        }
+        s.line(
+            "The step rate: the dissertation's gait at several rates (steps that tip are redone \
+             in 5 ms parts and the motors are stepped in 1 ms parts whatever the rate, so the \
+             rates differ only in the steps without events, a midpoint rule of relative error \
+             (ω Δt)²).",
+        );
+        let rate_rows: Vec<Vec<String>> = self
+            .rates
+            .iter()
+            .map(|(r, run)| {
+                vec![
+                    format!("{r:.0} Hz"),
+                    mm_s(run.speed),
+                    format!("{}°", degrees2(run.rotation_per_period)),
+                    format!("{:.2} %", 100.0 * (omega / r).powi(2)),
+                ]
+            })
+            .collect();
+        s.table(
+            &["step rate", "speed [mm/s]", "turn per period", "(ω Δt)²"],
+            &rate_rows,
         );
         s.line(format!(
             "Where it agrees: at β = 30° and 45° the speed peaks at the dissertation's \

@@ -79,6 +79,17 @@ fn the_searches_hold_their_claims_and_the_step_rate_does_not_matter() {
     side.section(&Options::default()).unwrap();
     let reported = side.at(45.0, 276.0).unwrap();
     assert!(reported.run.follow.limited_by_motors);
+    // The step rate (the claim of the section's table): 50 Hz, the study's rate, against
+    // 100 Hz within the midpoint rule's (ω Δt)² at 50 Hz, 0.93 %.
+    let at = |hz: f64| side.rates.iter().find(|(r, _)| *r == hz).unwrap().1.speed;
+    assert!((at(RATE_HZ) - reported.run.speed).abs() < 1e-12);
+    let bound = (SIDEWINDING_BEST.parameter / RATE_HZ).powi(2);
+    assert!(
+        (at(50.0) - at(100.0)).abs() < bound * at(100.0),
+        "{} vs {}",
+        at(50.0),
+        at(100.0)
+    );
     assert!(reported.run.speed > SIDEWINDING_BEST.speed / 3.0);
     assert_eq!(locomotion::sections(&Options::default()).unwrap().len(), 3);
 }

@@ -307,7 +307,7 @@ fn the_sidewinding_speed_does_not_depend_on_the_step_rate() {
     // TIP_RESOLUTION (5 ms) and the motors are stepped in parts of FOLLOW_RESOLUTION (1 ms)
     // whatever the rate, so the rates differ only in the steps without events. Those take
     // positions, loads and friction at the middle of the step, a midpoint rule: its relative
-    // error is of the order of the square of the gait phase a step covers, (ω Δt)², 0.92 % at
+    // error is of the order of the square of the gait phase a step covers, (ω Δt)², 0.93 % at
     // 50 Hz and 0.23 % at 100 Hz. (Without the event handling, 50 and 100 Hz differed by
     // 2.5 %.)
     let body = SnakeBody::orisnake();
