@@ -9,7 +9,7 @@
 //! | [`settle`], [`Rest`] | how the body rests on the ground: tipping to a stable support, loads on a suspension |
 //! | [`Contact`], [`quasi_static_step`], [`PlanarStep`] | the minimum-dissipation planar motion of a step (SOCP, clarabel) |
 //! | [`MotorRate`], [`GaitFollower`], [`FollowReport`] | the schedule through the module limits and the motors' tendon speed |
-//! | [`simulate`], [`LocomotionSettings`], [`Locomotion`] | a gait on the ground: centre-of-mass path, heading, speed |
+//! | [`simulate`], [`LocomotionSettings`], [`Locomotion`], [`TIP_RESOLUTION`] | a gait on the ground: centre-of-mass path, heading, speed |
 //! | [`sweep`], [`SweepRow`], [`fastest`] | parameter searches |
 //!
 //! # The model
@@ -56,10 +56,15 @@
 //!
 //! # Validation
 //! The tests check the step against closed forms (a straight body translating, the
-//! weighted-median rule of a straight body stretching on wheels), the symmetries of the
-//! serpentine gait (no net rotation per period for a mirror-symmetric body, no net motion
-//! for a standing wave), and the friction forces against the limit surfaces and force
-//! balance.
+//! weighted-median rule of a straight body stretching on wheels, a planted contact), the
+//! symmetries of the serpentine gait (no net rotation per period for a mirror-symmetric body,
+//! no net motion for a standing wave), the friction forces against the limit surfaces and
+//! force balance, the step rate («Step rate» above), and the whole model against rigid-body
+//! dynamics: rapier3d (a dev-dependency) drives a chain of rigid links on sprung wheels
+//! through a slow isotropic serpentine, with inertia; its displacement per period differs
+//! from the quasi-static one by 7.5 % at γ = 30°/s and 1.9 % at 15°/s, falling as γ², the
+//! inertia the quasi-static model leaves out (`tests/it/locomotion_rapier.rs` derives the
+//! tolerance).
 //!
 //! An isotropic-friction serpenoid does *not* stand still here. Zero net speed is the closed
 //! form for linear (viscous) isotropic drag, where force balance pins the load-weighted
@@ -77,12 +82,15 @@
 //! «Sidewinding parameter search».
 //!
 //! # Performance
-//! Medians of `cargo bench --bench cc -- locomotion/` (release, one core of the 2-core CI
-//! machine): a 10 s serpentine run at 100 Hz takes 44 ms (most steps certified by Newton,
-//! 4.2 µs for ten contacts), a 10 s sidewinding run 151 ms (sticking contacts send every step
-//! to clarabel, 250 µs for ten contacts), and the 18 runs of the serpentine search
-//! (β ∈ {45°, 60°} × nine α, 10 s at 100 Hz each) 0.96 s. The 50 ms per 10 s gait is
-//! met by the serpentine gait, not by sidewinding.
+//! Medians of `taskset -c 0 cargo bench --bench cc -- locomotion/` (release, one core of the
+//! 2-core machine, load average 1.8–2.4 from other work when measured): a 10 s serpentine run
+//! at 100 Hz takes 25 ms (most steps certified by Newton, 1.9 µs for ten sliding contacts;
+//! the 1 ms parts of the motor follower cost about 5 ms of it), a 10 s sidewinding run 38–44 ms
+//! (95 % of its steps certified with one contact sticking, the cone program 120 µs for ten
+//! contacts on the rest; the tipping steps are redone in 5 ms parts), and the 18 runs of the
+//! serpentine search (β ∈ {45°, 60°} × nine α, 10 s at 100 Hz each) 0.51 s. Both gaits meet
+//! the 50 ms per 10 s gait at 100 Hz. Before the sticking shortcut the sidewinding run
+//! took 65 ms (every step a cone program).
 //!
 //! # Limitations
 //! * Quasi-static: no inertia, so no coasting on the wheels and no dynamic tipping; the
