@@ -86,8 +86,8 @@
 //! 2-core machine, load average 1.8–2.4 from other work when measured): a 10 s serpentine run
 //! at 100 Hz takes 25 ms (most steps certified by Newton, 1.9 µs for ten sliding contacts;
 //! the 1 ms parts of the motor follower cost about 5 ms of it), a 10 s sidewinding run 38–44 ms
-//! (95 % of its steps certified with one contact sticking, the cone program 120 µs for ten
-//! contacts on the rest; the tipping steps are redone in 5 ms parts), and the 18 runs of the
+//! (1551 solves, its tipping steps redone in 5 ms parts; 95 % of them certified with one
+//! contact sticking, 2 % by the cone program at 120 µs for ten contacts), and the 18 runs of the
 //! serpentine search (β ∈ {45°, 60°} × nine α, 10 s at 100 Hz each) 0.51 s. Both gaits meet
 //! the 50 ms per 10 s gait at 100 Hz. Before the sticking shortcut the sidewinding run
 //! took 65 ms (every step a cone program).

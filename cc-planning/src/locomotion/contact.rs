@@ -39,8 +39,8 @@
 //! the sticking contact's friction can balance the others, `n_j M_jᵀ λ = −∇(Σ_{k≠j} n_k ‖y_k‖)`
 //! with `‖λ‖ ≤ 1` (the subgradient condition; `λ` scaled by the limit surface is the contact's
 //! friction direction). It tries the three contacts nearest to sticking at Newton's last
-//! iterate. On the default sidewinding run (10 s at 100 Hz) 95 % of the steps are certified
-//! this way and 2 % go to clarabel; on the certified steps clarabel's own answer costs more
+//! iterate. On the default sidewinding run (10 s at 100 Hz, 1551 solves with the parts of its
+//! tipping steps) 95 % of the solves are certified this way and 2 % go to clarabel; on the certified steps clarabel's own answer costs more
 //! every time (by 6·10⁻¹³ to 3·10⁻⁹ of the cost, its 10⁻⁸ tolerance) and lies 6·10⁻⁷ of the
 //! step's scale away (median; 5·10⁻⁴ at most, along directions in which the cost is flat), so
 //! the shortcut changes a run only by the cone program's own error (measured when this was

@@ -112,14 +112,17 @@ pub struct Locomotion {
     pub follow: FollowReport,
     /// Steps simulated.
     pub steps: usize,
-    /// Steps whose cone program ended [`StepStatus::Failed`].
+    /// Friction steps solved: one per step, and one more for every extra part of a step that
+    /// tips ([`TIP_RESOLUTION`]). The counts below count these.
+    pub solves: usize,
+    /// Solves whose cone program ended [`StepStatus::Failed`].
     pub failed_steps: usize,
-    /// Steps solved by the cone program (the others by one of the certified Newton methods,
+    /// Solves by the cone program (the others by one of the certified Newton methods,
     /// [`StepMethod`]).
     pub conic_steps: usize,
-    /// Steps certified with one contact sticking ([`StepMethod::NewtonSticking`]).
+    /// Solves certified with one contact sticking ([`StepMethod::NewtonSticking`]).
     pub sticking_steps: usize,
-    /// Steps whose rest did not settle ([`RestStatus::Unsettled`]).
+    /// Solves whose rest did not settle ([`RestStatus::Unsettled`]).
     pub unsettled_steps: usize,
     /// Largest force imbalance of a step, relative to the body's weight.
     pub max_force_residual: Real,
@@ -195,6 +198,7 @@ pub fn simulate(
         rotation_per_period: 0.0,
         follow: FollowReport::default(),
         steps: n,
+        solves: 0,
         failed_steps: 0,
         conic_steps: 0,
         sticking_steps: 0,
@@ -424,6 +428,7 @@ impl Ground {
             });
         }
         let step = quasi_static_step(&self.contacts)?;
+        out.solves += 1;
         if step.status == StepStatus::Failed {
             out.failed_steps += 1;
         }

@@ -293,7 +293,12 @@ fn the_flat_body_rests_on_every_wheel_and_the_sidewinder_lifts() {
             .iter()
             .all(|s| s.contacts == 2 * (body.modules + 1))
     );
+    // The flat body never tips, so no step is redone in parts; the sidewinder rolls over
+    // its support edges and its tipping steps (10 ms) are redone in two 5 ms parts.
+    assert_eq!(run.solves, run.steps);
     let side = simulate(&body, &GaitParams::sidewinding(), &short()).unwrap();
+    assert!(side.solves > side.steps, "{} solves", side.solves);
+    assert!(side.solves <= 2 * side.steps, "{} solves", side.solves);
     let most = side.samples.iter().map(|s| s.contacts).max().unwrap();
     assert!(most < 2 * (body.modules + 1), "{most}");
     assert!(side.speed > 0.0);
