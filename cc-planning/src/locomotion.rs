@@ -83,14 +83,14 @@
 //!
 //! # Performance
 //! Medians of `taskset -c 0 cargo bench --bench cc -- locomotion/` (release, one core of the
-//! 2-core machine, load average 1.8–2.4 from other work when measured): a 10 s serpentine run
-//! at 100 Hz takes 25 ms (most steps certified by Newton, 1.9 µs for ten sliding contacts;
-//! the 1 ms parts of the motor follower cost about 5 ms of it), a 10 s sidewinding run 38–44 ms
-//! (1551 solves, its tipping steps redone in 5 ms parts; 95 % of them certified with one
-//! contact sticking, 2 % by the cone program at 120 µs for ten contacts), and the 18 runs of the
-//! serpentine search (β ∈ {45°, 60°} × nine α, 10 s at 100 Hz each) 0.51 s. Both gaits meet
-//! the 50 ms per 10 s gait at 100 Hz. Before the sticking shortcut the sidewinding run
-//! took 65 ms (every step a cone program).
+//! 2-core machine, load average 0.5–0.8 when measured): a 10 s serpentine run at 100 Hz takes
+//! 23 ms (most steps certified by Newton, 1.8 µs for ten sliding contacts; the 1 ms parts of
+//! the motor follower cost about 5 ms of it), a 10 s sidewinding run 39 ms (1551 solves, its
+//! tipping steps redone in 5 ms parts; 95 % of them certified with one contact sticking, 2 %
+//! by the cone program at 99 µs for ten contacts), and the 18 runs of the serpentine search
+//! (β ∈ {45°, 60°} × nine α, 10 s at 100 Hz each) 0.43 s. Both gaits meet the 50 ms
+//! per 10 s gait at 100 Hz (under a load average of 2–4 from other work the sidewinding run
+//! took 41–44 ms). Before the sticking shortcut it took 65 ms (every step a cone program).
 //!
 //! # Limitations
 //! * Quasi-static: no inertia, so no coasting on the wheels and no dynamic tipping; the
