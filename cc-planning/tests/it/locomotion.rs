@@ -293,11 +293,51 @@ fn the_flat_body_rests_on_every_wheel_and_the_sidewinder_lifts() {
             .iter()
             .all(|s| s.contacts == 2 * (body.modules + 1))
     );
+    // The flat body never tips, so no step is redone in parts; the sidewinder rolls over
+    // its support edges and its tipping steps (10 ms) are redone in two 5 ms parts.
+    assert_eq!(run.solves, run.steps);
     let side = simulate(&body, &GaitParams::sidewinding(), &short()).unwrap();
+    assert!(side.solves > side.steps, "{} solves", side.solves);
+    assert!(side.solves <= 2 * side.steps, "{} solves", side.solves);
     let most = side.samples.iter().map(|s| s.contacts).max().unwrap();
     assert!(most < 2 * (body.modules + 1), "{most}");
     assert!(side.speed > 0.0);
     assert_eq!(side.failed_steps, 0);
+}
+
+#[test]
+fn the_sidewinding_speed_does_not_depend_on_the_step_rate() {
+    // The dissertation's sidewinding gait (motor-limited) over nine whole periods at 50, 100
+    // and 200 steps per second. Tips are events inside a step: they are placed to
+    // TIP_RESOLUTION (5 ms) and the motors are stepped in parts of FOLLOW_RESOLUTION (1 ms)
+    // whatever the rate, so the rates differ only in the steps without events. Those take
+    // positions, loads and friction at the middle of the step, a midpoint rule: its relative
+    // error is of the order of the square of the gait phase a step covers, (ω Δt)², 0.93 % at
+    // 50 Hz and 0.23 % at 100 Hz. (Without the event handling, 50 and 100 Hz differed by
+    // 2.5 %.)
+    let body = SnakeBody::orisnake();
+    let gait = GaitParams::sidewinding();
+    let at = |rate_hz: f64| {
+        let run = simulate(
+            &body,
+            &gait,
+            &LocomotionSettings {
+                duration: 12.0,
+                rate_hz,
+                ..LocomotionSettings::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(run.failed_steps, 0);
+        run.speed
+    };
+    let (v50, v100, v200) = (at(50.0), at(100.0), at(200.0));
+    let phase = |rate_hz: f64| (gait.rate / rate_hz).powi(2);
+    assert!((v50 - v100).abs() < phase(50.0) * v100, "{v50} vs {v100}");
+    assert!(
+        (v100 - v200).abs() < phase(100.0) * v200,
+        "{v100} vs {v200}"
+    );
 }
 
 #[test]
@@ -349,6 +389,51 @@ fn the_newton_shortcut_agrees_with_the_cone_program() {
     // agree to about the square root of the gap in units of the 1 mm scale.
     assert!((a.translation - b.translation).norm() < 1e-4 * 1e-3);
     assert!((a.dissipation - b.dissipation).abs() < 1e-8 * 6.0 * 0.6 * 1e-3);
+}
+
+#[test]
+fn a_planted_contact_sticks_and_the_shortcut_certifies_it() {
+    // A heavy isotropic contact (10 N, μ = 0.5: it holds up to 5 N) and three light wheels
+    // (1 N each, at most 0.5 N of friction each): the light ones can never balance a sliding
+    // heavy one, so the heavy contact sticks and the body pivots about it. The shortcut must
+    // find that case (not the cone program) and agree with the cone program: its motion is the
+    // exact minimiser, so clarabel's costs at least as much (to rounding, 1e-12 of the scale
+    // N·|δu|), and no more than its 1e-8 relative tolerance above it.
+    let mut planted = wheel(0.0, 0.0, Vector2::new(0.6e-3, -0.2e-3), 10.0);
+    planted.friction = ContactFriction::isotropic(0.5);
+    let mut contacts = vec![planted];
+    for (k, (x, y)) in [(0.15, 0.02), (-0.12, 0.05), (0.05, -0.1)]
+        .iter()
+        .enumerate()
+    {
+        let a = 1.1 * k as f64;
+        let mut c = wheel(*x, *y, Vector2::new(1e-3 * a.cos(), 1e-3 * a.sin()), 1.0);
+        c.rolling_direction = Vector2::new((0.4 + a).cos(), (0.4 + a).sin());
+        contacts.push(c);
+    }
+    let fast = quasi_static_step(&contacts).unwrap();
+    let reference = quasi_static_step_conic(&contacts).unwrap();
+    assert_eq!(fast.method, StepMethod::NewtonSticking);
+    // The planted contact does not slide: the body moves it back by its shape displacement.
+    let w = fast.translation
+        + Vector2::new(-contacts[0].position.y, contacts[0].position.x) * fast.rotation
+        + contacts[0].shape_displacement;
+    assert!(w.norm() < 1e-12, "{w:?}");
+    // Its friction balances the others' and stays inside its limit (5 N).
+    assert!(fast.forces[0].norm() < 5.0);
+    assert!(fast.force_residual < 1e-9 * 13.0, "{}", fast.force_residual);
+    assert!(
+        fast.moment_residual < 1e-9 * 13.0,
+        "{}",
+        fast.moment_residual
+    );
+    let scale = 13.0 * 1e-3;
+    let (best, conic) = (
+        work(&contacts, fast.translation, fast.rotation),
+        work(&contacts, reference.translation, reference.rotation),
+    );
+    assert!(conic >= best - 1e-12 * scale, "{conic} < {best}");
+    assert!(conic - best <= 1e-8 * scale, "{conic} vs {best}");
 }
 
 #[test]
