@@ -36,12 +36,12 @@
 //!
 //! # Performance
 //! `cargo bench --bench cc -- fk/workspace/` (10⁶ samples of the default arm, 1 cm voxels) on
-//! the development machine's 2 cores: arc sampling 212 ms with the machine otherwise idle
-//! (393 ms on one thread, also idle). Tendon sampling takes 0.72 s (measured with a build
-//! running; load average 3): each section's lengths are redrawn until that section is in its
-//! limits. Redrawing all sections together until all are in their limits, as this module
-//! first did, gives the same distribution and took 3.7 s. Figures of the default arm's
-//! workspace are in `RESULTS.md`, section «Reachable workspace of the default arm».
+//! the development machine's 2 cores, otherwise idle: arc sampling 212–232 ms (386–393 ms on
+//! one thread), tendon sampling 764 ms. Tendon sampling redraws each section's lengths until
+//! that section is in its limits; redrawing all sections together until all are in their
+//! limits, as this module first did, gives the same distribution and took 3.7 s. Figures of
+//! the default arm's workspace are in `RESULTS.md`, section «Reachable workspace of the
+//! default arm».
 //!
 //! The voxel map and the dexterity are written here rather than taken from a point-cloud
 //! crate: they are a parallel sort of integer cube indices and a count and a 128-bit

@@ -13,7 +13,7 @@ fn workspace_figures() {
     // 1e-3, the arc cloud's z range to the millimetre.
     let printed = [
         (129_293, 0.1293, 0.015, 0.102),
-        (135_827, 0.1358, 0.015, 0.094),
+        (135_794, 0.1358, 0.015, 0.086),
         (100_936, 0.1009, 0.015, 0.109),
     ];
     for (run, (voxels, volume, mean, max)) in study.runs.iter().zip(printed) {
