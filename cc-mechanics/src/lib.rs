@@ -26,6 +26,7 @@
 //! | [`CosseratSolution::compliance`], [`CosseratSolution::tension_sensitivity`] | the 6 × 6 tip compliance and the tip's sensitivity to every tension, at an equilibrium |
 //! | [`solve_arcs`], [`ArcSettings`], [`ArcSolution`] | model 2: one constant-curvature arc per section, exact Newton; reports the twist the arcs cannot take |
 //! | [`unloaded_tensions`] | the tensions that hold given arcs without load: how a tension-driven robot realises a kinematic configuration |
+//! | [`solve_tensions`], [`InverseSettings`], [`InverseTarget`], [`InverseSolution`] | inverse statics: tensions (≥ 0) that put the tip at a target pose under a load, with either model ([`StaticsModel`]) |
 //! | [`arc_residual`], [`shooting_residual`] | the raw equations of either model with their exact Jacobians |
 //! | [`SolveStatus`] | converged / iteration limit / stalled / non-finite, always with the best iterate |
 //! | [`sorosim`] | the SoRoSim data format and its conventions, confirmed from the data |
@@ -129,8 +130,9 @@
 //! * Tensions are inputs; length-controlled tendons (the origami robot's encoders), tendon
 //!   elasticity and friction are not modelled, and a tendon cannot go slack by itself (zero
 //!   tension is the caller's choice). Inverse statics (tensions for a target under a load)
-//!   is built on the exact [`CosseratSolution::tension_sensitivity`]: `cctk statics
-//!   --inverse` and the `payload` example do it.
+//!   is [`solve_tensions`], built on the exact tension sensitivities of either model
+//!   ([`CosseratSolution::tension_sensitivity`], [`ArcSolution::tension_sensitivity`]);
+//!   `cctk statics --inverse` uses it.
 //! * No stability test: beyond a buckling load several equilibria exist and cold solves return
 //!   the one continuation in load reaches.
 //! * Fixed-step RK4: the integration check keeps the tip error near `integration_tolerance`
