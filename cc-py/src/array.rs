@@ -216,3 +216,20 @@ pub(crate) fn pose_from(m: &[Real], name: &str) -> PyResult<Pose> {
     .to_pose()
     .map_err(|e| invalid(format!("`{name}`: {e}")))
 }
+
+/// Reads argument `name` as three finite real numbers (a point or direction), shape `(3,)`.
+pub(crate) fn three(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[Real; 3]> {
+    let a = real(obj, name)?;
+    let view = a.as_array();
+    if view.shape() != [3] {
+        return Err(invalid(format!(
+            "`{name}` must have shape (3,), got {:?}",
+            view.shape()
+        )));
+    }
+    let v: Vec<Real> = view.iter().copied().collect();
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(invalid(format!("`{name}` holds {x}: must be finite")));
+    }
+    Ok([v[0], v[1], v[2]])
+}

@@ -555,19 +555,7 @@ fn group(name: &str) -> PyResult<Group> {
 }
 
 fn point(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<Real>> {
-    let a = array::real(obj, name)?;
-    let view = a.as_array();
-    if view.shape() != [3] {
-        return Err(invalid(format!(
-            "`{name}` must have shape (3,), got {:?}",
-            view.shape()
-        )));
-    }
-    let v: Vec<Real> = view.iter().copied().collect();
-    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-        return Err(invalid(format!("`{name}` holds {x}: must be finite")));
-    }
-    Ok(Vector3::new(v[0], v[1], v[2]))
+    Ok(Vector3::from(array::three(obj, name)?))
 }
 
 /// The outcome of `calibrate`: how the fit ended, its residuals, every parameter with its

@@ -85,19 +85,6 @@ fn voxel_dict<'py, 'a>(
     Ok(out)
 }
 
-fn triple(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[Real; 3]> {
-    let a = array::real(obj, name)?;
-    let view = a.as_array();
-    if view.shape() != [3] {
-        return Err(invalid(format!(
-            "`{name}` must have shape (3,), got {:?}",
-            view.shape()
-        )));
-    }
-    let v: Vec<Real> = view.iter().copied().collect();
-    Ok([v[0], v[1], v[2]])
-}
-
 #[pymethods]
 impl PyWorkspace {
     /// The settings it was sampled with, as a dict (for a grid, `samples` is the grid's size).
@@ -159,7 +146,7 @@ impl PyWorkspace {
         py: Python<'py>,
         point: &Bound<'py, PyAny>,
     ) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let p = triple(point, "point")?;
+        let p = array::three(point, "point")?;
         if let Some(x) = p.iter().find(|x| !x.is_finite()) {
             return Err(invalid(format!("`point` holds {x}: must be finite")));
         }
@@ -186,8 +173,8 @@ impl PyWorkspace {
         normal: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let plane = Plane {
-            point: point.map_or(Ok([0.0; 3]), |p| triple(p, "point"))?,
-            normal: normal.map_or(Ok([0.0, 1.0, 0.0]), |n| triple(n, "normal"))?,
+            point: point.map_or(Ok([0.0; 3]), |p| array::three(p, "point"))?,
+            normal: normal.map_or(Ok([0.0, 1.0, 0.0]), |n| array::three(n, "normal"))?,
         };
         let c = self.inner.cross_section(&plane).map_err(error)?;
         let out = voxel_dict(py, c.cells.iter().map(|(_, v)| v))?;
