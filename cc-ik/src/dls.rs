@@ -16,8 +16,9 @@
 //! `λ² · min(1, |e|² / e_λ²)` ([`DlsSettings::damping_error_scale`], `e_λ` = 1 cm of weighted
 //! error by default). Eq. 3.5 damps by `σ_min` alone, so a target whose solutions lie near a
 //! singular configuration (a planar S of the default arm, the two outer sections bent alike
-//! and the middle one against them: `σ_min` about 0.02) is approached at a few per cent of
-//! the error per iteration, the damped step shrinking the one direction the error lies in.
+//! and the middle one against them: `σ_min` about 0.005, inside the singular region `ε` =
+//! 0.01, so `λ²` ≈ 0.0018 ≫ `σ_min²`) is approached at a few per cent of the error per
+//! iteration: the damped step shrinks the one direction the error lies in.
 //! Measured on the default arm, 1000 random full poses per target set, cold: with eq. 3.5
 //! alone two of eight sets of 1000 had a target that ran through every restart (780
 //! iterations, ending at the iteration limit within 1e-7 m but not 1e-6 rad); with the fade

@@ -325,10 +325,12 @@ fn min_curvature_and_min_step_do_what_they_say() {
 
 /// A target whose solutions are near a singular configuration: the tip pose of a nearly
 /// planar S (the outer sections bent a little alike, the middle one against them), whose
-/// nearest solutions have `σ_min` ≈ 0.02 of the weighted Jacobian. Eq. 3.5's damping alone approaches it at about 3 % of the error per iteration
-/// and ran through every restart (780 iterations, found among 1000 random targets); with
-/// the damping fading near the target (`damping_error_scale`) Gauss–Newton converges in a
-/// few steps, so one attempt from the seed table, at most one restart, suffices.
+/// nearest solutions have `σ_min` ≈ 0.005 of the weighted Jacobian (inside eq. 3.5's
+/// singular region of 0.01). Eq. 3.5's damping alone approaches it at about 3 % of the
+/// error per iteration and ran through every restart (780 iterations, found among 1000
+/// random targets); with the damping fading near the target (`damping_error_scale`)
+/// Gauss–Newton converges in a few steps, so one attempt from the seed table, at most one
+/// restart, suffices.
 #[test]
 fn a_target_near_a_singular_configuration_converges_without_a_crawl() {
     let robot = Robot::origami_arm();
