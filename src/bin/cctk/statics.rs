@@ -252,11 +252,6 @@ pub(crate) fn run(args: &StaticsArgs, robot: Option<&str>, request: &str) -> Res
             )?))
         }
     };
-    if let Some(path) = first_null(&serde_json::to_value(&out)?, "") {
-        bail!(
-            "the solve produced a non-finite value at `{path}`; not printed (the load may be beyond what the model can take)"
-        );
-    }
     Ok(out)
 }
 
@@ -264,38 +259,9 @@ const ROBOT_SHAPE: &str = "a statics request {\"tensions\":[[N,..],..],\"gravity
 const ROD_SHAPE: &str = "a passive-rod request {\"rod\":{\"length\",\"radius\",\"youngs_modulus\",\"poisson_ratio\",\"density\"},\"gravity\"?,\"point_wrenches\":[{\"s\",\"force\",\"moment\"}]?,\"stations\":[s,..]?}";
 const INVERSE_SHAPE: &str = "an inverse-statics request {\"target\":{\"translation\",\"rotation\"?},\"initial_tensions\"?,\"gravity\"?,\"tip_wrench\"?,\"section_wrenches\"?}";
 
+/// The typed request (the text is already known to be one JSON document).
 fn parse<T: DeserializeOwned>(text: &str, what: &str) -> Result<T> {
-    let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
-        let path = e.path().to_string();
-        let at = if path == "." {
-            String::new()
-        } else {
-            format!(" at `{path}`")
-        };
-        anyhow::anyhow!("stdin is not {what}{at}: {}", e.inner())
-    })
-}
-
-/// The path of the first `null` in a JSON value (serde_json writes NaN and infinities as
-/// `null`), or `None`.
-fn first_null(v: &serde_json::Value, at: &str) -> Option<String> {
-    match v {
-        serde_json::Value::Null => Some(at.to_string()),
-        serde_json::Value::Array(a) => a
-            .iter()
-            .enumerate()
-            .find_map(|(i, x)| first_null(x, &format!("{at}[{i}]"))),
-        serde_json::Value::Object(m) => m.iter().find_map(|(k, x)| {
-            let p = if at.is_empty() {
-                k.clone()
-            } else {
-                format!("{at}.{k}")
-            };
-            first_null(x, &p)
-        }),
-        _ => None,
-    }
+    crate::io::parse_json(text.as_bytes(), "stdin", what)
 }
 
 /// A preset name or a JSON file of an `ElasticRobotDescription`.
@@ -310,16 +276,7 @@ fn load_robot(name: &str) -> Result<ElasticRobot> {
             cc_mechanics::PRESET_NAMES.join(", ")
         );
     }
-    let text = crate::io::read_text(path, "--robot")?;
-    let de = &mut serde_json::Deserializer::from_str(&text);
-    let robot: ElasticRobot = serde_path_to_error::deserialize(de).map_err(|e| {
-        anyhow::anyhow!(
-            "--robot {name}: not an elastic robot description at `{}`: {}",
-            e.path(),
-            e.inner()
-        )
-    })?;
-    Ok(robot)
+    crate::io::json_file(path, "--robot", "an elastic robot description")
 }
 
 /// The tensions grouped by the section where each tendon ends, flattened in robot order.
