@@ -72,7 +72,7 @@ fn method(
 }
 
 /// The targets in `obj`: `(4, 4)` / `(N, 4, 4)` poses or `(3,)` / `(N, 3)` positions.
-fn targets(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<IkTarget>, Batch)> {
+pub(crate) fn targets(obj: &Bound<'_, PyAny>) -> PyResult<(Vec<IkTarget>, Batch)> {
     let a = array::real(obj, "target")?;
     let view = a.as_array();
     let pose_batch = array::batch_of(&view, &[4, 4], "target");

@@ -474,15 +474,14 @@ fn statics_inverse(
             )));
         }
     };
-    let a = array::real(target, "target")?;
-    let view = a.as_array();
-    let values: Vec<Real> = view.iter().copied().collect();
-    let target = match view.shape() {
-        [3] => InverseTarget::position([values[0], values[1], values[2]]),
-        [4, 4] => InverseTarget::pose(array::pose_from(&values, "target")?),
-        other => {
+    let target = match crate::ik::targets(target)? {
+        (t, array::Batch::One) => InverseTarget {
+            pose: t[0].pose,
+            orientation: !t[0].position_only,
+        },
+        (_, array::Batch::Many(n)) => {
             return Err(invalid(format!(
-                "`target` must be a (4, 4) pose or a (3,) position, got shape {other:?}"
+                "`target` must be one (4, 4) pose or (3,) position, got a batch of {n}"
             )));
         }
     };
