@@ -518,9 +518,6 @@ fn inverse(robot: &ElasticRobot, model: StaticsModel, req: InverseRequest) -> Re
         pose,
         orientation: with_rotation,
     };
-    if robot.tendon_count() == 0 {
-        bail!("the robot has no tendons to solve for");
-    }
     let start_tensions = match &req.initial_tensions {
         Some(g) => flatten_tensions(robot, g).context("`initial_tensions`")?,
         None => vec![0.0; robot.tendon_count()],
